@@ -1,0 +1,184 @@
+//! `vitrum render`: load, override, trace, write atomically, report.
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
+use clap::Args;
+use indicatif::{ProgressBar, ProgressStyle};
+
+use vitrum::scene::{MAX_DEPTH, MAX_SAMPLES, MAX_SIZE, ShadowMode, builtin};
+use vitrum::{Error, Scene, cpu, image};
+
+#[derive(Args, Default)]
+pub struct RenderArgs {
+    /// Scene file (TOML). Without it, the built-in scene named by --scene.
+    pub file: Option<PathBuf>,
+    /// Built-in scene to render (see `vitrum scenes`).
+    #[arg(long, conflicts_with = "file")]
+    pub scene: Option<String>,
+    /// Output image; the extension picks the format (png, bmp, ppm, tga, jpg).
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+    #[arg(long)]
+    pub width: Option<u32>,
+    #[arg(long)]
+    pub height: Option<u32>,
+    /// Secondary-ray generations (render.max_depth).
+    #[arg(long)]
+    pub depth: Option<u32>,
+    /// n for an n x n supersampling grid per pixel.
+    #[arg(long)]
+    pub samples: Option<u32>,
+    /// none, solid or realistic.
+    #[arg(long)]
+    pub shadows: Option<String>,
+    /// Skip secondary rays whose path weight is below this.
+    #[arg(long)]
+    pub cutoff: Option<f64>,
+    /// Quick look: quarter size, depth 1, no shadows (explicit flags still win).
+    #[arg(long)]
+    pub preview: bool,
+    /// CPU worker threads (default: one per core).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// No progress bar.
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+fn setting(key: &str, message: String) -> Error {
+    Error::Setting {
+        key: key.into(),
+        message,
+    }
+}
+
+fn in_range(key: &str, v: u32, min: u32, max: u32) -> Result<u32, Error> {
+    if v < min || v > max {
+        return Err(setting(key, format!("must be in {min}..={max}, got {v}")));
+    }
+    Ok(v)
+}
+
+/// Loads the scene the arguments name, with its default output file name.
+pub fn load_scene(file: &Option<PathBuf>, name: &Option<String>) -> Result<(Scene, String), Error> {
+    match file {
+        Some(path) => {
+            let stem = path
+                .file_stem()
+                .map_or("render".into(), |s| s.to_string_lossy().into_owned());
+            Ok((Scene::load(path)?, stem))
+        }
+        None => {
+            let name = name.as_deref().unwrap_or("glass");
+            let b = builtin(name).ok_or_else(|| Error::UnknownScene(name.into()))?;
+            Ok((b.load()?, name.to_string()))
+        }
+    }
+}
+
+/// Applies --preview and the explicit overrides, validated like the scene keys.
+pub fn apply_overrides(scene: &mut Scene, a: &RenderArgs) -> Result<(), Error> {
+    let r = &mut scene.render;
+    if a.preview {
+        r.width = r.width.div_ceil(4);
+        r.height = r.height.div_ceil(4);
+        r.max_depth = r.max_depth.min(1);
+        r.shadows = ShadowMode::None;
+    }
+    if let Some(w) = a.width {
+        r.width = in_range("--width", w, 1, MAX_SIZE)?;
+    }
+    if let Some(h) = a.height {
+        r.height = in_range("--height", h, 1, MAX_SIZE)?;
+    }
+    if let Some(d) = a.depth {
+        r.max_depth = in_range("--depth", d, 0, MAX_DEPTH)?;
+    }
+    if let Some(s) = a.samples {
+        r.samples = in_range("--samples", s, 1, MAX_SAMPLES)?;
+    }
+    if let Some(s) = &a.shadows {
+        r.shadows = ShadowMode::parse(s).ok_or_else(|| {
+            setting(
+                "--shadows",
+                format!("expected none, solid or realistic, got \"{s}\""),
+            )
+        })?;
+    }
+    if let Some(c) = a.cutoff {
+        if !(c.is_finite() && c >= 0.0) {
+            return Err(setting(
+                "--cutoff",
+                format!("must be a finite number >= 0, got {c}"),
+            ));
+        }
+        r.cutoff = c;
+    }
+    if a.threads == Some(0) {
+        return Err(setting("--threads", "must be >= 1".into()));
+    }
+    Ok(())
+}
+
+/// A progress bar over `len` steps, or none when it should not show.
+pub fn progress_bar(len: u64, quiet: bool) -> Option<ProgressBar> {
+    if quiet || !std::io::stderr().is_terminal() {
+        return None;
+    }
+    let bar = ProgressBar::new(len);
+    bar.set_style(
+        ProgressStyle::with_template("{spinner} {msg} [{bar:40}] {percent}% {elapsed} (eta {eta})")
+            .expect("a valid template")
+            .progress_chars("=> "),
+    );
+    Some(bar)
+}
+
+pub fn run(a: &RenderArgs) -> Result<(), Error> {
+    let (mut scene, stem) = load_scene(&a.file, &a.scene)?;
+    apply_overrides(&mut scene, a)?;
+    let out = a
+        .output
+        .clone()
+        .unwrap_or_else(|| PathBuf::from(format!("{stem}.png")));
+    // Refuse a bad extension before spending time on the render.
+    image::output_format(&out)?;
+
+    let r = &scene.render;
+    let bar = progress_bar(u64::from(r.height), a.quiet);
+    if let Some(b) = &bar {
+        b.set_message(format!("cpu {}x{}", r.width, r.height));
+    }
+    let tick = |n: u64| {
+        if let Some(b) = &bar {
+            b.inc(n);
+        }
+    };
+    let options = cpu::CpuOptions {
+        threads: a.threads,
+        progress: Some(&tick),
+    };
+    let render = cpu::render(&scene, &options)?;
+    if let Some(b) = &bar {
+        b.finish_and_clear();
+    }
+    render.image.save(&out)?;
+    let rays = render.rays;
+    println!(
+        "{}: {}x{} cpu, depth {}, {} sample(s)/px, shadows {}: {:.3} s, {} rays ({} primary, {} secondary, {} shadow), {:.2} Mrays/s",
+        out.display(),
+        r.width,
+        r.height,
+        r.max_depth,
+        r.samples * r.samples,
+        r.shadows.name(),
+        render.seconds,
+        rays.total(),
+        rays.primary,
+        rays.secondary,
+        rays.shadow,
+        render.mrays_per_second()
+    );
+    Ok(())
+}

@@ -1,0 +1,242 @@
+//! The recursive Whitted algorithm of SPEC §4–§6: nearest hit, local
+//! intensity with shadows, Fresnel-weighted reflection and refraction.
+
+use glam::{DVec2, DVec3};
+
+use super::geometry::{Geometry, Hit, Ray};
+use crate::scene::{Scene, ShadowMode, Shape};
+
+/// Rays traced, by kind.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct RayCounts {
+    pub primary: u64,
+    pub secondary: u64,
+    pub shadow: u64,
+}
+
+impl RayCounts {
+    pub fn total(&self) -> u64 {
+        self.primary + self.secondary + self.shadow
+    }
+
+    pub fn add(&mut self, o: &RayCounts) {
+        self.primary += o.primary;
+        self.secondary += o.secondary;
+        self.shadow += o.shadow;
+    }
+}
+
+/// A scene with its intersection structure, ready to trace.
+pub struct Tracer<'s> {
+    pub scene: &'s Scene,
+    pub geometry: Geometry,
+}
+
+/// Fresnel reflectance and refracted direction (SPEC §5), with `n` facing the
+/// incoming ray and `m = n2 / n1`; `None` for the direction under total
+/// internal reflection.
+pub fn fresnel(d: DVec3, n: DVec3, m: f64) -> (f64, Option<DVec3>) {
+    let cos_a = (-d.dot(n)).clamp(0.0, 1.0);
+    let k = 1.0 - (1.0 - cos_a * cos_a) / (m * m);
+    if k < 0.0 {
+        return (1.0, None);
+    }
+    let cos_b = k.sqrt();
+    let (s_num, s_den) = (cos_a - m * cos_b, cos_a + m * cos_b);
+    let (p_num, p_den) = (m * cos_a - cos_b, m * cos_a + cos_b);
+    if s_den == 0.0 || p_den == 0.0 {
+        // Grazing incidence with m = 1: everything is reflected.
+        return (1.0, None);
+    }
+    let r = (0.5 * (s_num / s_den).powi(2) + 0.5 * (p_num / p_den).powi(2)).min(1.0);
+    let t = d / m + (cos_a / m - cos_b) * n;
+    (r, t.try_normalize())
+}
+
+impl<'s> Tracer<'s> {
+    pub fn new(scene: &'s Scene) -> Self {
+        Self {
+            scene,
+            geometry: Geometry::new(scene),
+        }
+    }
+
+    /// Texture coordinates of a hit (SPEC §8).
+    fn uv(&self, hit: &Hit, p: DVec3) -> DVec2 {
+        let turn = |dx: f64, dy: f64| {
+            let u = dy.atan2(dx) / std::f64::consts::TAU;
+            let u = if u < 0.0 { u + 1.0 } else { u };
+            if u >= 1.0 { 0.0 } else { u }
+        };
+        match &self.scene.objects[hit.object].shape {
+            Shape::Triangle { uv, .. } => {
+                let (b, c) = (hit.bary.x, hit.bary.y);
+                (1.0 - b - c) * uv[0] + b * uv[1] + c * uv[2]
+            }
+            Shape::Ellipsoid { center, axes, .. } => {
+                let q = p - *center;
+                DVec2::new(turn(q.x, q.y), (q.z / axes.z + 1.0) / 2.0)
+            }
+            Shape::Hyperboloid { center, axes, .. } => {
+                let q = p - *center;
+                DVec2::new(turn(q.x, q.y), q.z / axes.z)
+            }
+            Shape::Disk { center, radius, .. } => {
+                let q = p - *center;
+                DVec2::new(turn(q.x, q.y), q.x.hypot(q.y) / radius)
+            }
+        }
+    }
+
+    /// Visibility of a light at distance `dist` along unit `l` from `origin`.
+    fn visibility(&self, origin: DVec3, l: DVec3, dist: f64, counts: &mut RayCounts) -> f64 {
+        let mode = self.scene.render.shadows;
+        if mode == ShadowMode::None {
+            return 1.0;
+        }
+        counts.shadow += 1;
+        let ray = Ray { origin, dir: l };
+        let objects = &self.scene.objects;
+        let materials = &self.scene.materials;
+        if mode == ShadowMode::Solid {
+            let mut blocked = false;
+            self.geometry.all_crossings(&ray, dist, |_, _, _| {
+                blocked = true;
+                false
+            });
+            return if blocked { 0.0 } else { 1.0 };
+        }
+        // Realistic: any opaque crossing blocks whatever the order; otherwise
+        // walk the crossings in order of distance.
+        let mut crossings: Vec<(f64, f64)> = Vec::new();
+        let mut blocked = false;
+        self.geometry.all_crossings(&ray, dist, |t, i, n| {
+            let o = &objects[i];
+            if materials[o.material].ior.is_none() {
+                blocked = true;
+                return false;
+            }
+            let exiting = l.dot(n) >= 0.0;
+            let left = if exiting { Some(o.material) } else { o.outside };
+            let d = self.scene.attenuation_of(left).unwrap_or(f64::INFINITY);
+            crossings.push((t, d));
+            true
+        });
+        if blocked {
+            return 0.0;
+        }
+        crossings.sort_by(|a, b| a.0.total_cmp(&b.0));
+        let mut vis = 1.0;
+        let mut prev = 0.0;
+        for (t, d) in crossings {
+            if d.is_finite() {
+                vis *= (1.0 - (t - prev) / d).max(0.0);
+                if vis == 0.0 {
+                    return 0.0;
+                }
+            }
+            prev = t;
+        }
+        vis
+    }
+
+    /// Intensity returned by a ray of generation `generation` and path weight
+    /// `weight`, travelling in `medium` (`None` = air).
+    pub fn trace(
+        &self,
+        ray: Ray,
+        medium: Option<usize>,
+        generation: u32,
+        weight: f64,
+        counts: &mut RayCounts,
+    ) -> DVec3 {
+        let scene = self.scene;
+        let absorb = scene.attenuation_of(medium);
+        let Some(hit) = self.geometry.nearest(&ray) else {
+            // Infinite distance inside an absorbing medium leaves nothing.
+            return if absorb.is_some() {
+                DVec3::ZERO
+            } else {
+                scene.background
+            };
+        };
+        let fade = absorb.map_or(1.0, |d| (1.0 - hit.t / d).max(0.0));
+        if fade == 0.0 {
+            return DVec3::ZERO;
+        }
+        let object = &scene.objects[hit.object];
+        let mat = &scene.materials[object.material];
+        let p = ray.at(hit.t);
+        let entering = ray.dir.dot(hit.n_out) < 0.0;
+        let n = if entering { hit.n_out } else { -hit.n_out };
+        let eps = self.geometry.offset_at(p);
+        let above = p + eps * n;
+
+        let c = match &mat.texture {
+            Some(tex) => tex.color_at(self.uv(&hit, p)),
+            None => mat.color,
+        };
+        let reflected = ray.dir - 2.0 * ray.dir.dot(n) * n;
+        let mut color = scene.ambient * mat.kd * c;
+        for light in &scene.lights {
+            let to_light = light.position - p;
+            let dist = to_light.length();
+            let Some(l) = to_light.try_normalize() else {
+                continue;
+            };
+            let cos_a = n.dot(l);
+            if cos_a <= 0.0 {
+                continue;
+            }
+            let vis = self.visibility(above, l, dist, counts);
+            if vis == 0.0 {
+                continue;
+            }
+            let cos_b = reflected.dot(l).max(0.0);
+            color += vis * light.intensity * (mat.kd * c * cos_a + mat.ks * cos_b.powf(mat.p));
+        }
+
+        if mat.kd < 1.0 && generation < scene.render.max_depth {
+            let share = 1.0 - mat.kd;
+            let (r, t_dir) = match mat.ior {
+                None => (1.0, None),
+                Some(ior) => {
+                    let outside = scene.ior_of(object.outside);
+                    let m = if entering {
+                        ior / outside
+                    } else {
+                        outside / ior
+                    };
+                    fresnel(ray.dir, n, m)
+                }
+            };
+            let cutoff = scene.render.cutoff;
+            let w_r = weight * share * r;
+            if w_r >= cutoff {
+                counts.secondary += 1;
+                let child = Ray {
+                    origin: above,
+                    dir: reflected.normalize(),
+                };
+                color += share * r * self.trace(child, medium, generation + 1, w_r, counts);
+            }
+            let w_t = weight * share * (1.0 - r);
+            if let Some(t_dir) = t_dir
+                && w_t >= cutoff
+            {
+                counts.secondary += 1;
+                let into = if entering {
+                    Some(object.material)
+                } else {
+                    object.outside
+                };
+                let child = Ray {
+                    origin: p - eps * n,
+                    dir: t_dir,
+                };
+                color += share * (1.0 - r) * self.trace(child, into, generation + 1, w_t, counts);
+            }
+        }
+        color * fade
+    }
+}

@@ -1,0 +1,24 @@
+//! The library's error type: every failure names what it concerns.
+
+use std::path::PathBuf;
+
+use crate::scene::SceneError;
+
+/// Anything that can go wrong between a scene file and an image file.
+#[derive(Debug, thiserror::Error)]
+pub enum Error {
+    #[error("{0}")]
+    Scene(#[from] SceneError),
+    #[error("unknown built-in scene \"{0}\" (see `vitrum scenes`)")]
+    UnknownScene(String),
+    #[error("image of {width}x{height} pixels is too large to allocate")]
+    TooLarge { width: u32, height: u32 },
+    #[error("cannot start worker threads: {0}")]
+    Threads(String),
+    #[error("cannot write {}: {message}", path.display())]
+    Output { path: PathBuf, message: String },
+    #[error("cannot read {}: {message}", path.display())]
+    Input { path: PathBuf, message: String },
+    #[error("invalid setting {key}: {message}")]
+    Setting { key: String, message: String },
+}

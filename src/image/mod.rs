@@ -1,0 +1,104 @@
+//! The rendered image: 8-bit linear RGB, saved atomically in the format the
+//! file extension names.
+
+use std::path::{Path, PathBuf};
+
+use image::{ExtendedColorType, ImageFormat};
+
+use crate::Error;
+
+/// An RGB8 image, row-major from the top-left; values are linear (no gamma).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct Image {
+    pub width: u32,
+    pub height: u32,
+    /// `width * height * 3` bytes.
+    pub rgb8: Vec<u8>,
+}
+
+/// Output formats by extension: those `image` writes without loss of RGB8.
+const WRITABLE: &[ImageFormat] = &[
+    ImageFormat::Png,
+    ImageFormat::Bmp,
+    ImageFormat::Pnm,
+    ImageFormat::Tga,
+    ImageFormat::Jpeg,
+];
+
+/// The format a path's extension asks for, or a clear error.
+pub fn output_format(path: &Path) -> Result<ImageFormat, Error> {
+    let format = ImageFormat::from_path(path)
+        .ok()
+        .filter(|f| WRITABLE.contains(f));
+    format.ok_or_else(|| Error::Output {
+        path: path.to_path_buf(),
+        message: "unsupported image extension (use .png, .bmp, .ppm, .tga or .jpg)".into(),
+    })
+}
+
+impl Image {
+    pub fn from_rgb8(width: u32, height: u32, rgb8: Vec<u8>) -> Self {
+        debug_assert_eq!(rgb8.len(), width as usize * height as usize * 3);
+        Self {
+            width,
+            height,
+            rgb8,
+        }
+    }
+
+    /// The pixel at column `x`, row `y`.
+    pub fn pixel(&self, x: u32, y: u32) -> [u8; 3] {
+        let i = (y as usize * self.width as usize + x as usize) * 3;
+        [self.rgb8[i], self.rgb8[i + 1], self.rgb8[i + 2]]
+    }
+
+    /// Reads an image file as RGB8.
+    pub fn load(path: impl AsRef<Path>) -> Result<Self, Error> {
+        let path = path.as_ref();
+        let img = image::open(path).map_err(|e| Error::Input {
+            path: path.to_path_buf(),
+            message: e.to_string(),
+        })?;
+        let rgb = img.to_rgb8();
+        Ok(Self::from_rgb8(rgb.width(), rgb.height(), rgb.into_raw()))
+    }
+
+    /// Writes the image in the format of the path's extension. The bytes go
+    /// to a temporary file in the same folder first and are renamed into
+    /// place, so a failed write never leaves a partial file.
+    pub fn save(&self, path: impl AsRef<Path>) -> Result<(), Error> {
+        let path = path.as_ref();
+        let format = output_format(path)?;
+        let tmp = temp_path(path);
+        let result = image::save_buffer_with_format(
+            &tmp,
+            &self.rgb8,
+            self.width,
+            self.height,
+            ExtendedColorType::Rgb8,
+            format,
+        )
+        .map_err(|e| e.to_string())
+        .and_then(|()| std::fs::rename(&tmp, path).map_err(|e| e.to_string()));
+        result.map_err(|message| {
+            let _ = std::fs::remove_file(&tmp);
+            Error::Output {
+                path: path.to_path_buf(),
+                message,
+            }
+        })
+    }
+}
+
+/// `dir/.name.tmp-PID.ext`: hidden, unique per process, same extension.
+fn temp_path(path: &Path) -> PathBuf {
+    let name = path
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let ext = path
+        .extension()
+        .map(|e| e.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    path.with_file_name(format!(".{name}.tmp-{}.{ext}", std::process::id()))
+}

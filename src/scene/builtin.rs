@@ -1,0 +1,37 @@
+//! Scenes embedded in the binary, so `vitrum render` works with no files.
+
+use super::{Scene, SceneError};
+
+/// A scene shipped inside the binary.
+#[derive(Clone, Copy, Debug)]
+pub struct BuiltinScene {
+    pub name: &'static str,
+    pub description: &'static str,
+    pub toml: &'static str,
+}
+
+/// The built-in scenes; the first is the default.
+pub const BUILTIN_SCENES: &[BuiltinScene] = &[
+    BuiltinScene {
+        name: "glass",
+        description: "a hollow drinking glass on a chequered table in front of a wall (default)",
+        toml: include_str!("../../scenes/glass.toml"),
+    },
+    BuiltinScene {
+        name: "spheres",
+        description: "Whitted-1980 style: mirror, glass and opaque balls on a checker floor",
+        toml: include_str!("../../scenes/spheres.toml"),
+    },
+];
+
+/// Looks a built-in scene up by name.
+pub fn builtin(name: &str) -> Option<&'static BuiltinScene> {
+    BUILTIN_SCENES.iter().find(|s| s.name == name)
+}
+
+impl BuiltinScene {
+    /// Parses the embedded TOML (built-ins use no texture files).
+    pub fn load(&self) -> Result<Scene, SceneError> {
+        Scene::from_toml_str(self.toml, ".")
+    }
+}

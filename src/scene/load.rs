@@ -1,0 +1,475 @@
+//! TOML scene loading and validation (SPEC §1, §7, §8): every refusal names
+//! its key path and, where known, its line.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::sync::Arc;
+
+use glam::{DVec2, DVec3};
+
+use super::reader::{self, Node, Source, Table};
+use super::texture::{Texture, load_image};
+use super::{
+    Camera, Light, Material, Object, RenderSettings, Scene, SceneError, ShadowMode, Shape,
+};
+
+/// Largest `max_depth` accepted (SPEC §7).
+pub const MAX_DEPTH: u32 = 16;
+/// Largest `samples` accepted (SPEC §7).
+pub const MAX_SAMPLES: u32 = 16;
+/// Largest image width or height accepted (SPEC §7).
+pub const MAX_SIZE: u32 = 16384;
+/// Most lights a scene may have; refused before anything is allocated for them.
+pub const MAX_LIGHTS: usize = 4096;
+/// Most objects a scene may have.
+pub const MAX_OBJECTS: usize = 1 << 20;
+
+impl Scene {
+    /// Loads and validates a scene file; textures load relative to its folder.
+    pub fn load(path: impl AsRef<Path>) -> Result<Scene, SceneError> {
+        let path = path.as_ref();
+        let text = std::fs::read_to_string(path).map_err(|e| SceneError {
+            path: String::new(),
+            line: None,
+            message: format!("cannot read scene file {}: {e}", path.display()),
+            file: None,
+        })?;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        Self::from_toml_str(&text, dir).map_err(|mut e| {
+            e.file = Some(path.to_path_buf());
+            e
+        })
+    }
+
+    /// Parses and validates scene TOML; `base_dir` resolves texture paths.
+    pub fn from_toml_str(text: &str, base_dir: impl AsRef<Path>) -> Result<Scene, SceneError> {
+        let src = Source::new(text);
+        let doc = reader::parse_document(text)?;
+        let root = reader::root(&doc, &src);
+        let scene = read_scene(&root, base_dir.as_ref())?;
+        root.finish()?;
+        Ok(scene)
+    }
+}
+
+fn vec3(node: &Node) -> Result<DVec3, SceneError> {
+    Ok(DVec3::from_array(node.f64s::<3>()?))
+}
+
+fn color(node: &Node) -> Result<DVec3, SceneError> {
+    let c = vec3(node)?;
+    if c.min_element() < 0.0 {
+        return Err(node.error("colour components must be >= 0"));
+    }
+    Ok(c)
+}
+
+fn opt<T>(
+    t: &Table,
+    key: &str,
+    f: impl FnOnce(&Node) -> Result<T, SceneError>,
+) -> Result<Option<T>, SceneError> {
+    t.get(key).map(|n| f(&n)).transpose()
+}
+
+fn read_scene(root: &Table, base_dir: &Path) -> Result<Scene, SceneError> {
+    let ambient = opt(root, "ambient", color)?.unwrap_or(DVec3::ZERO);
+    let background = opt(root, "background", color)?.unwrap_or(ambient);
+    let render = match root.get("render") {
+        Some(n) => read_render(&n.table()?)?,
+        None => RenderSettings::default(),
+    };
+
+    let (materials, names) = match root.get("materials") {
+        Some(n) => read_materials(&n.table()?, base_dir)?,
+        None => (Vec::new(), BTreeMap::new()),
+    };
+    let lookup = |node: &Node| -> Result<usize, SceneError> {
+        let name = node.str()?;
+        names
+            .get(name)
+            .copied()
+            .ok_or_else(|| node.error(format!("unknown material \"{name}\"")))
+    };
+    let transparent = |node: &Node| -> Result<usize, SceneError> {
+        let m = lookup(node)?;
+        if materials[m].ior.is_none() {
+            return Err(node.error(format!(
+                "material \"{}\" has no ior: a medium must be transparent",
+                materials[m].name
+            )));
+        }
+        Ok(m)
+    };
+
+    let camera = read_camera(&root.require("camera")?.table()?, &transparent)?;
+
+    let lights = match root.get("lights") {
+        Some(n) => {
+            let items = n.array()?;
+            if items.len() > MAX_LIGHTS {
+                return Err(n.error(format!("at most {MAX_LIGHTS} lights are supported")));
+            }
+            items
+                .iter()
+                .map(|item| read_light(&item.table()?))
+                .collect::<Result<_, _>>()?
+        }
+        None => Vec::new(),
+    };
+
+    let objects = match root.get("objects") {
+        Some(n) => {
+            let items = n.array()?;
+            if items.len() > MAX_OBJECTS {
+                return Err(n.error(format!("at most {MAX_OBJECTS} objects are supported")));
+            }
+            items
+                .iter()
+                .map(|item| read_object(&item.table()?, &lookup, &transparent))
+                .collect::<Result<_, _>>()?
+        }
+        None => Vec::new(),
+    };
+
+    Ok(Scene {
+        ambient,
+        background,
+        render,
+        camera,
+        lights,
+        materials,
+        objects,
+    })
+}
+
+fn bounded_u32(node: &Node, min: u64, max: u32, what: &str) -> Result<u32, SceneError> {
+    let v = node.u64()?;
+    if v < min || v > u64::from(max) {
+        return Err(node.error(format!("{what} must be in {min}..={max}, got {v}")));
+    }
+    Ok(v as u32)
+}
+
+fn read_render(t: &Table) -> Result<RenderSettings, SceneError> {
+    let d = RenderSettings::default();
+    let size = |key: &str, def: u32| -> Result<u32, SceneError> {
+        opt(t, key, |n| {
+            let v = n.u64()?;
+            if v == 0 {
+                return Err(n.error("image size must be > 0"));
+            }
+            if v > u64::from(MAX_SIZE) {
+                return Err(n.error(format!("image size must be at most {MAX_SIZE}, got {v}")));
+            }
+            Ok(v as u32)
+        })
+        .map(|v| v.unwrap_or(def))
+    };
+    let settings = RenderSettings {
+        width: size("width", d.width)?,
+        height: size("height", d.height)?,
+        max_depth: opt(t, "max_depth", |n| {
+            bounded_u32(n, 0, MAX_DEPTH, "max_depth")
+        })?
+        .unwrap_or(d.max_depth),
+        samples: opt(t, "samples", |n| bounded_u32(n, 1, MAX_SAMPLES, "samples"))?
+            .unwrap_or(d.samples),
+        shadows: opt(t, "shadows", |n| {
+            let s = n.str()?;
+            ShadowMode::parse(s).ok_or_else(|| {
+                n.error(format!(
+                    "unknown shadow mode \"{s}\" (expected \"none\", \"solid\" or \"realistic\")"
+                ))
+            })
+        })?
+        .unwrap_or(d.shadows),
+        cutoff: opt(t, "cutoff", |n| {
+            let v = n.f64()?;
+            if v < 0.0 {
+                return Err(n.error("cutoff must be >= 0"));
+            }
+            Ok(v)
+        })?
+        .unwrap_or(d.cutoff),
+    };
+    t.finish()?;
+    Ok(settings)
+}
+
+fn read_camera(
+    t: &Table,
+    medium: &dyn Fn(&Node) -> Result<usize, SceneError>,
+) -> Result<Camera, SceneError> {
+    let look_at_node = t.require("look_at")?;
+    let look_at = vec3(&look_at_node)?;
+    let fov_node = t.require("fov")?;
+    let fov = fov_node.f64()?;
+    if !(fov > 0.0 && fov < 180.0) {
+        return Err(fov_node.error("fov must be in (0, 180) degrees"));
+    }
+    let orbit_keys = ["radius", "azimuth", "elevation"];
+    let mut camera = if let Some(eye_node) = t.get("eye") {
+        if let Some(k) = orbit_keys.iter().find(|k| t.contains(k)) {
+            return Err(t.get(k).expect("checked by contains").error(
+                "the look-at form (eye, up) and the orbit form (radius, azimuth, elevation) cannot be mixed",
+            ));
+        }
+        let eye = vec3(&eye_node)?;
+        let up = match t.get("up") {
+            Some(n) => vec3(&n)?,
+            None => DVec3::Z,
+        };
+        if (look_at - eye).length() == 0.0 {
+            return Err(eye_node.error("eye and look_at must differ"));
+        }
+        Camera::look_at(eye, look_at, up, fov).ok_or_else(|| {
+            t.get("up")
+                .map(|n| n.error("up must not be zero or parallel to the view direction"))
+                .unwrap_or_else(|| {
+                    eye_node.error("the view direction must not be parallel to up = [0, 0, 1]")
+                })
+        })?
+    } else {
+        if let Some(n) = t.get("up") {
+            return Err(n.error(
+                "the look-at form (eye, up) and the orbit form (radius, azimuth, elevation) cannot be mixed",
+            ));
+        }
+        let radius_node = t.require("radius")?;
+        let radius = radius_node.f64()?;
+        if radius <= 0.0 {
+            return Err(radius_node.error("radius must be > 0"));
+        }
+        let azimuth = t.require("azimuth")?.f64()?.to_radians();
+        let el_node = t.require("elevation")?;
+        let elevation = el_node.f64()?;
+        if elevation.abs() >= 90.0 {
+            return Err(el_node.error("|elevation| must be < 90 degrees"));
+        }
+        let el = elevation.to_radians();
+        let offset = DVec3::new(el.cos() * azimuth.cos(), el.cos() * azimuth.sin(), el.sin());
+        let eye = look_at + radius * offset;
+        Camera::look_at(eye, look_at, DVec3::Z, fov)
+            .ok_or_else(|| radius_node.error("radius is too small for a distinct eye point"))?
+    };
+    camera.medium = opt(t, "medium", |n| medium(n))?;
+    t.finish()?;
+    Ok(camera)
+}
+
+fn read_light(t: &Table) -> Result<Light, SceneError> {
+    let light = Light {
+        position: vec3(&t.require("position")?)?,
+        intensity: {
+            let n = t.require("intensity")?;
+            let v = vec3(&n)?;
+            if v.min_element() < 0.0 {
+                return Err(n.error("intensity components must be >= 0"));
+            }
+            v
+        },
+    };
+    t.finish()?;
+    Ok(light)
+}
+
+type Materials = (Vec<Material>, BTreeMap<String, usize>);
+
+fn read_materials(t: &Table, base_dir: &Path) -> Result<Materials, SceneError> {
+    let mut materials = Vec::new();
+    let mut names = BTreeMap::new();
+    let keys: Vec<&str> = t.keys().collect();
+    for name in keys {
+        let node = t.get(name).expect("key listed by the table");
+        let m = read_material(name, &node.table()?, base_dir)?;
+        names.insert(name.to_string(), materials.len());
+        materials.push(m);
+    }
+    Ok((materials, names))
+}
+
+fn unit(node: &Node, what: &str) -> Result<f64, SceneError> {
+    let v = node.f64()?;
+    if !(0.0..=1.0).contains(&v) {
+        return Err(node.error(format!("{what} must be in [0, 1], got {v}")));
+    }
+    Ok(v)
+}
+
+fn positive(node: &Node, what: &str) -> Result<f64, SceneError> {
+    let v = node.f64()?;
+    if v <= 0.0 {
+        return Err(node.error(format!("{what} must be > 0, got {v}")));
+    }
+    Ok(v)
+}
+
+fn read_material(name: &str, t: &Table, base_dir: &Path) -> Result<Material, SceneError> {
+    let m = Material {
+        name: name.to_string(),
+        color: opt(t, "color", color)?.unwrap_or(DVec3::ONE),
+        kd: opt(t, "kd", |n| unit(n, "kd"))?.unwrap_or(1.0),
+        ks: opt(t, "ks", |n| unit(n, "ks"))?.unwrap_or(0.0),
+        p: opt(t, "p", |n| {
+            let v = n.f64()?;
+            if v < 0.0 {
+                return Err(n.error("the Phong exponent p must be >= 0"));
+            }
+            Ok(v)
+        })?
+        .unwrap_or(1.0),
+        ior: opt(t, "ior", |n| positive(n, "ior"))?,
+        attenuation: opt(t, "attenuation", |n| positive(n, "attenuation"))?,
+        texture: opt(t, "texture", |n| read_texture(&n.table()?, base_dir))?,
+    };
+    t.finish()?;
+    Ok(m)
+}
+
+fn read_texture(t: &Table, base_dir: &Path) -> Result<Texture, SceneError> {
+    let repeat = match t.get("repeat") {
+        Some(n) => {
+            let r = n.f64s::<2>()?;
+            if r[0] <= 0.0 || r[1] <= 0.0 {
+                return Err(n.error("repeat must be > 0"));
+            }
+            DVec2::from_array(r)
+        }
+        None => DVec2::ONE,
+    };
+    let texture = match (t.get("checker"), t.get("file")) {
+        (Some(c), None) => {
+            let items = c.array()?;
+            if items.len() != 2 {
+                return Err(c.error(format!("expected 2 colours, found {}", items.len())));
+            }
+            Texture::Checker {
+                colors: [color(&items[0])?, color(&items[1])?],
+                repeat,
+            }
+        }
+        (None, Some(f)) => {
+            let rel = PathBuf::from(f.str()?);
+            let path = base_dir.join(&rel);
+            let image = load_image(&path).map_err(|e| f.error(e))?;
+            Texture::Image {
+                path,
+                image: Arc::new(image),
+                repeat,
+            }
+        }
+        (Some(c), Some(_)) => return Err(c.error("give either checker or file, not both")),
+        (None, None) => {
+            return Err(t
+                .loc
+                .error("a texture needs checker = [[..], [..]] or file = \"..\""));
+        }
+    };
+    t.finish()?;
+    Ok(texture)
+}
+
+fn z_range(t: &Table) -> Result<[f64; 2], SceneError> {
+    match t.get("z_range") {
+        Some(n) => {
+            let r = n.f64s::<2>()?;
+            if r[0] > r[1] {
+                return Err(n.error(format!("zmin must be <= zmax, got [{}, {}]", r[0], r[1])));
+            }
+            Ok(r)
+        }
+        None => Ok([f64::NEG_INFINITY, f64::INFINITY]),
+    }
+}
+
+fn axes(t: &Table) -> Result<DVec3, SceneError> {
+    let n = t.require("axes")?;
+    let a = vec3(&n)?;
+    if a.min_element() <= 0.0 {
+        return Err(n.error("semi-axes must be > 0"));
+    }
+    Ok(a)
+}
+
+fn read_object(
+    t: &Table,
+    lookup: &dyn Fn(&Node) -> Result<usize, SceneError>,
+    transparent: &dyn Fn(&Node) -> Result<usize, SceneError>,
+) -> Result<Object, SceneError> {
+    let type_node = t.require("type")?;
+    let shape = match type_node.str()? {
+        "triangle" => {
+            let vn = t.require("vertices")?;
+            let items = vn.array()?;
+            if items.len() != 3 {
+                return Err(vn.error(format!("expected 3 vertices, found {}", items.len())));
+            }
+            let v = [vec3(&items[0])?, vec3(&items[1])?, vec3(&items[2])?];
+            let normal = (v[1] - v[0]).cross(v[2] - v[0]);
+            if !(normal.length() > 0.0) {
+                return Err(vn.error("triangle has zero area"));
+            }
+            let uv = match t.get("uv") {
+                Some(un) => {
+                    let items = un.array()?;
+                    if items.len() != 3 {
+                        return Err(un.error(format!("expected 3 uv pairs, found {}", items.len())));
+                    }
+                    let mut uv = [DVec2::ZERO; 3];
+                    for (o, item) in uv.iter_mut().zip(&items) {
+                        *o = DVec2::from_array(item.f64s::<2>()?);
+                    }
+                    uv
+                }
+                None => [DVec2::ZERO, DVec2::X, DVec2::Y],
+            };
+            Shape::Triangle { vertices: v, uv }
+        }
+        "ellipsoid" => Shape::Ellipsoid {
+            center: vec3(&t.require("center")?)?,
+            axes: axes(t)?,
+            z_range: z_range(t)?,
+        },
+        "hyperboloid" => Shape::Hyperboloid {
+            center: vec3(&t.require("center")?)?,
+            axes: axes(t)?,
+            z_range: z_range(t)?,
+        },
+        "disk" => {
+            let center = vec3(&t.require("center")?)?;
+            let radius = positive(&t.require("radius")?, "radius")?;
+            let inner_radius = match t.get("inner_radius") {
+                Some(n) => {
+                    let r = n.f64()?;
+                    if !(0.0..radius).contains(&r) {
+                        return Err(
+                            n.error(format!("inner_radius must be in [0, radius), got {r}"))
+                        );
+                    }
+                    r
+                }
+                None => 0.0,
+            };
+            Shape::Disk {
+                center,
+                radius,
+                inner_radius,
+            }
+        }
+        "mesh" => return Err(type_node.error("\"mesh\" objects are not supported yet")),
+        other => {
+            return Err(type_node.error(format!(
+                "unknown object type \"{other}\" (expected triangle, ellipsoid, hyperboloid, disk or mesh)"
+            )));
+        }
+    };
+    let object = Object {
+        shape,
+        material: lookup(&t.require("material")?)?,
+        outside: opt(t, "outside", |n| transparent(n))?,
+        flip_normal: opt(t, "flip_normal", |n| n.bool())?.unwrap_or(false),
+    };
+    t.finish()?;
+    Ok(object)
+}
