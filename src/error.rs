@@ -19,6 +19,8 @@ pub enum Error {
     Output { path: PathBuf, message: String },
     #[error("cannot read {}: {message}", path.display())]
     Input { path: PathBuf, message: String },
+    #[error("{0}")]
+    Gpu(String),
     #[error("invalid setting {key}: {message}")]
     Setting { key: String, message: String },
 }

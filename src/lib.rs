@@ -15,6 +15,7 @@
 
 pub mod cpu;
 mod error;
+pub mod gpu;
 pub mod image;
 pub mod scene;
 

@@ -22,6 +22,16 @@ struct Cli {
 enum Command {
     /// Render a scene file or a built-in scene to an image.
     Render(render::RenderArgs),
+    /// Compare two images of the same size: error figures and a diff image.
+    Compare {
+        a: std::path::PathBuf,
+        b: std::path::PathBuf,
+        /// Write a heat map of the absolute difference here.
+        #[arg(long)]
+        diff: Option<std::path::PathBuf>,
+    },
+    /// List the GPU adapters.
+    Info,
     /// List the built-in scenes.
     Scenes,
     /// Print a built-in scene's TOML, to start a scene of your own from.
@@ -36,6 +46,44 @@ pub fn run() -> Result<(), Error> {
     match cli.command {
         None => render::run(&render::RenderArgs::default()),
         Some(Command::Render(args)) => render::run(&args),
+        Some(Command::Compare { a, b, diff }) => {
+            let (ia, ib) = (vitrum::Image::load(&a)?, vitrum::Image::load(&b)?);
+            let d = vitrum::image::difference(&ia, &ib)?;
+            println!(
+                "rmse {:.6}  psnr {:.2} dB  max {}  >1/255 {:.4}%  >2/255 {:.4}%  >4/255 {:.4}%",
+                d.rmse,
+                d.psnr,
+                d.max_abs,
+                100.0 * d.share_over(1),
+                100.0 * d.share_over(2),
+                100.0 * d.share_over(4)
+            );
+            if let Some(path) = diff {
+                vitrum::image::heat_map(&ia, &ib, 32)?.save(path)?;
+            }
+            Ok(())
+        }
+        Some(Command::Info) => {
+            let list = vitrum::gpu::summaries();
+            if list.is_empty() {
+                println!("{}", vitrum::gpu::NO_ADAPTER_HELP);
+            }
+            for a in list {
+                println!(
+                    "{}: {} ({}, {}, driver {})",
+                    a.index, a.name, a.backend, a.device_type, a.driver
+                );
+                println!(
+                    "   max_storage_buffer_binding_size {}  max_buffer_size {}  max_compute_workgroups_per_dimension {}  max_compute_invocations_per_workgroup {}  max_storage_buffers_per_shader_stage {}",
+                    a.max_storage_buffer_binding_size,
+                    a.max_buffer_size,
+                    a.max_compute_workgroups_per_dimension,
+                    a.max_compute_invocations_per_workgroup,
+                    a.max_storage_buffers_per_shader_stage
+                );
+            }
+            Ok(())
+        }
         Some(Command::Scenes) => {
             for s in BUILTIN_SCENES {
                 println!("{:<10} {}", s.name, s.description);

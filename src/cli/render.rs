@@ -7,7 +7,15 @@ use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
 use vitrum::scene::{MAX_DEPTH, MAX_SAMPLES, MAX_SIZE, ShadowMode, builtin};
-use vitrum::{Error, Scene, cpu, image};
+use vitrum::{Error, Scene, cpu, gpu, image};
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum Backend {
+    #[default]
+    Auto,
+    Gpu,
+    Cpu,
+}
 
 #[derive(Args, Default)]
 pub struct RenderArgs {
@@ -41,6 +49,15 @@ pub struct RenderArgs {
     /// CPU worker threads (default: one per core).
     #[arg(long)]
     pub threads: Option<usize>,
+    /// auto (GPU if an adapter exists, else CPU), gpu or cpu.
+    #[arg(long, value_enum, default_value_t = Backend::Auto)]
+    pub backend: Backend,
+    /// GPU adapter: an index from `vitrum info` or part of its name.
+    #[arg(long)]
+    pub adapter: Option<String>,
+    /// GPU tile side in pixels (default 256; smaller with many samples).
+    #[arg(long)]
+    pub tile: Option<u32>,
     /// No progress bar.
     #[arg(short, long)]
     pub quiet: bool,
@@ -115,6 +132,9 @@ pub fn apply_overrides(scene: &mut Scene, a: &RenderArgs) -> Result<(), Error> {
         }
         r.cutoff = c;
     }
+    if a.tile == Some(0) {
+        return Err(setting("--tile", "must be >= 1".into()));
+    }
     if a.threads == Some(0) {
         return Err(setting("--threads", "must be >= 1".into()));
     }
@@ -155,18 +175,40 @@ pub fn run(a: &RenderArgs) -> Result<(), Error> {
             b.inc(n);
         }
     };
-    let options = cpu::CpuOptions {
-        threads: a.threads,
-        progress: Some(&tick),
+    let use_gpu = match a.backend {
+        Backend::Cpu => false,
+        Backend::Gpu => true,
+        Backend::Auto => {
+            let any = !gpu::adapters().is_empty();
+            if !any && !a.quiet {
+                eprintln!("note: no GPU adapter found, rendering with the CPU reference");
+            }
+            any
+        }
     };
-    let render = cpu::render(&scene, &options)?;
+    let render = if use_gpu {
+        let options = gpu::GpuOptions {
+            adapter: a.adapter.as_deref(),
+            tile: a.tile.unwrap_or(0),
+            variant: None,
+            progress: Some(&tick),
+        };
+        gpu::render(&scene, &options)?
+    } else {
+        let options = cpu::CpuOptions {
+            threads: a.threads,
+            progress: Some(&tick),
+        };
+        cpu::render(&scene, &options)?
+    };
+    let backend = if use_gpu { "gpu" } else { "cpu" };
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
     render.image.save(&out)?;
     let rays = render.rays;
     println!(
-        "{}: {}x{} cpu, depth {}, {} sample(s)/px, shadows {}: {:.3} s, {} rays ({} primary, {} secondary, {} shadow), {:.2} Mrays/s",
+        "{}: {}x{} {backend}, depth {}, {} sample(s)/px, shadows {}: {:.3} s, {} rays ({} primary, {} secondary, {} shadow), {:.2} Mrays/s",
         out.display(),
         r.width,
         r.height,

@@ -299,6 +299,12 @@ impl Geometry {
         Self { objects, scale }
     }
 
+    /// The padded bounding box of object `i`, if it has a finite one worth testing.
+    pub fn bounds(&self, i: usize) -> Option<(DVec3, DVec3)> {
+        let o = &self.objects[i];
+        o.boxed.then_some((o.lo, o.hi))
+    }
+
     /// Distance to move a spawned ray's origin off a surface at `p`.
     pub fn offset_at(&self, p: DVec3) -> f64 {
         OFFSET_REL * (self.scale + p.abs().max_element())

@@ -1,9 +1,13 @@
 //! The rendered image: 8-bit linear RGB, saved atomically in the format the
 //! file extension names.
 
+mod compare;
+
 use std::path::{Path, PathBuf};
 
 use image::{ExtendedColorType, ImageFormat};
+
+pub use compare::{Difference, difference, heat_map};
 
 use crate::Error;
 

@@ -232,6 +232,10 @@ fn read_camera(
         })?
     } else {
         if let Some(n) = t.get("up") {
+            if !orbit_keys.iter().any(|k| t.contains(k)) {
+                // `up` alone means the look-at form was meant: `eye` is what is missing.
+                t.require("eye")?;
+            }
             return Err(n.error(
                 "the look-at form (eye, up) and the orbit form (radius, azimuth, elevation) cannot be mixed",
             ));

@@ -1,0 +1,140 @@
+// Local shading (SPEC §5): textures, shadows (§6), Fresnel.
+
+const TAU: f32 = 6.283185307179586;
+
+fn turn(x: f32, y: f32) -> f32 {
+    var u = atan2(y, x) / TAU;
+    if u < 0.0 {
+        u += 1.0;
+    }
+    return select(u, 0.0, u >= 1.0);
+}
+
+// Texture coordinates of a hit at point p (SPEC §8).
+fn hit_uv(hit: Hit, p: vec3<f32>) -> vec2<f32> {
+    let ob = objects[hit.object];
+    let kind = object_kind(hit.object);
+    let q = p - ob.origin.xyz;
+    if kind == KIND_TRIANGLE {
+        let b = hit.bary.x;
+        let c = hit.bary.y;
+        return (1.0 - b - c) * ob.uv_ab.xy + b * ob.uv_ab.zw + c * ob.uv_c.xy;
+    }
+    if kind == KIND_DISK {
+        return vec2<f32>(turn(q.x, q.y), sqrt(q.x * q.x + q.y * q.y) / ob.axis_u.z);
+    }
+    let v = q.z / ob.axis_v.z;
+    return vec2<f32>(turn(q.x, q.y), select(v, (v + 1.0) / 2.0, kind == KIND_ELLIPSOID));
+}
+
+fn fract_unit(x: f32) -> f32 {
+    let f = x - floor(x);
+    return select(f, 0.0, f >= 1.0);
+}
+
+fn texture_color(index: u32, uv: vec2<f32>) -> vec3<f32> {
+    let tex = textures[index];
+    if HAS_CHECKER && tex.kind == TEXTURE_CHECKER {
+        let cell = floor(uv.x * tex.repeat.x) + floor(uv.y * tex.repeat.y);
+        let odd = cell - 2.0 * floor(cell / 2.0);
+        return select(tex.color1.xyz, tex.color0.xyz, odd == 0.0);
+    }
+    if HAS_IMAGE_TEXTURES {
+        let fu = fract_unit(uv.x * tex.repeat.x);
+        let fv = fract_unit(uv.y * tex.repeat.y);
+        let x = min(u32(floor(fu * f32(tex.width))), tex.width - 1u);
+        let y = min(u32(floor((1.0 - fv) * f32(tex.height))), tex.height - 1u);
+        let t = texels[tex.offset + y * tex.width + x];
+        return vec3<f32>(f32(t & 0xffu), f32((t >> 8u) & 0xffu), f32((t >> 16u) & 0xffu)) / 255.0;
+    }
+    return vec3<f32>(0.0);
+}
+
+fn attenuation_of(medium: u32) -> f32 {
+    if medium == NONE {
+        return 0.0;
+    }
+    return materials[medium].attenuation;
+}
+
+fn ior_of(medium: u32) -> f32 {
+    if medium == NONE {
+        return 1.0;
+    }
+    return materials[medium].ior;
+}
+
+fn shadow_mode() -> u32 {
+    if SHADOW_MODE == SHADOW_RUNTIME {
+        return params.shadows;
+    }
+    return SHADOW_MODE;
+}
+
+// Visibility of a light at distance dist along unit l from origin.
+fn visibility(origin: vec3<f32>, l: vec3<f32>, dist: f32) -> f32 {
+    let mode = shadow_mode();
+    if mode == SHADOW_NONE {
+        return 1.0;
+    }
+    if mode == SHADOW_SOLID {
+        return select(1.0, 0.0, nearest_after(origin, l, dist, 0.0, NONE).object != NONE);
+    }
+    // Realistic: walk the crossings in order of distance.
+    var vis = 1.0;
+    var prev_t = 0.0;
+    var prev_i = NONE;
+    for (var k = 0u; k < MAX_SHADOW_CROSSINGS; k++) {
+        let h = nearest_after(origin, l, dist, prev_t, prev_i);
+        if h.object == NONE {
+            break;
+        }
+        let ob = objects[h.object];
+        if materials[ob.material].ior <= 0.0 {
+            return 0.0;
+        }
+        let exiting = dot(l, outward_normal(h.object, origin + h.t * l)) >= 0.0;
+        let left_d = attenuation_of(select(ob.outside, ob.material, exiting));
+        if left_d > 0.0 {
+            vis *= max(0.0, 1.0 - (h.t - prev_t) / left_d);
+            if vis <= 0.0 {
+                return 0.0;
+            }
+        }
+        prev_t = h.t;
+        prev_i = h.object;
+    }
+    return vis;
+}
+
+struct Fresnel {
+    r: f32,
+    // The refracted direction; valid only when has_t.
+    t: vec3<f32>,
+    has_t: bool,
+}
+
+// Fresnel reflectance and refracted direction with n facing the incoming
+// ray and m = n2 / n1 (SPEC §5).
+fn fresnel(d: vec3<f32>, n: vec3<f32>, m: f32) -> Fresnel {
+    let cos_a = clamp(-dot(d, n), 0.0, 1.0);
+    let k = 1.0 - (1.0 - cos_a * cos_a) / (m * m);
+    if k < 0.0 {
+        return Fresnel(1.0, vec3<f32>(0.0), false);
+    }
+    let cos_b = sqrt(k);
+    let s_den = cos_a + m * cos_b;
+    let p_den = m * cos_a + cos_b;
+    if s_den == 0.0 || p_den == 0.0 {
+        return Fresnel(1.0, vec3<f32>(0.0), false);
+    }
+    let s = (cos_a - m * cos_b) / s_den;
+    let p = (m * cos_a - cos_b) / p_den;
+    let r = min(0.5 * s * s + 0.5 * p * p, 1.0);
+    let t = d / m + (cos_a / m - cos_b) * n;
+    let len = length(t);
+    if !(len > 0.0) {
+        return Fresnel(r, vec3<f32>(0.0), false);
+    }
+    return Fresnel(r, t / len, true);
+}

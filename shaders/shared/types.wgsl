@@ -1,0 +1,86 @@
+// GPU-visible structs and bindings. Mirrors src/gpu/layout.rs member for
+// member; tests/gpu_layout.rs checks offsets and sizes with naga.
+
+struct GpuParams {
+    forward: vec4<f32>,
+    right: vec4<f32>,
+    up: vec4<f32>,
+    ambient: vec4<f32>,
+    background: vec4<f32>,
+    width: u32,
+    height: u32,
+    samples: u32,
+    max_depth: u32,
+    tile_x: u32,
+    tile_y: u32,
+    tile_w: u32,
+    tile_h: u32,
+    camera_medium: u32,
+    num_lights: u32,
+    shadows: u32,
+    num_objects: u32,
+    first_ellipsoid: u32,
+    first_hyperboloid: u32,
+    first_disk: u32,
+    cutoff: f32,
+    half_height: f32,
+    aspect: f32,
+    scene_scale: f32,
+    _pad0: u32,
+}
+
+struct GpuObject {
+    material: u32,
+    outside: u32,
+    flip: f32,
+    boxed: u32,
+    origin: vec4<f32>,
+    axis_u: vec4<f32>,
+    axis_v: vec4<f32>,
+    normal: vec4<f32>,
+    uv_ab: vec4<f32>,
+    uv_c: vec4<f32>,
+    lo: vec4<f32>,
+    hi: vec4<f32>,
+}
+
+struct GpuMaterial {
+    color: vec4<f32>,
+    kd: f32,
+    ks: f32,
+    p: f32,
+    ior: f32,
+    attenuation: f32,
+    texture: u32,
+    _pad0: u32,
+    _pad1: u32,
+}
+
+struct GpuTexture {
+    kind: u32,
+    width: u32,
+    height: u32,
+    offset: u32,
+    repeat: vec2<f32>,
+    _pad0: vec2<f32>,
+    color0: vec4<f32>,
+    color1: vec4<f32>,
+}
+
+struct GpuLight {
+    position: vec4<f32>,
+    intensity: vec4<f32>,
+}
+
+@group(0) @binding(0) var<uniform> params: GpuParams;
+@group(0) @binding(1) var<storage, read> objects: array<GpuObject>;
+@group(0) @binding(2) var<storage, read> materials: array<GpuMaterial>;
+@group(0) @binding(3) var<storage, read> lights: array<GpuLight>;
+@group(0) @binding(4) var<storage, read> textures: array<GpuTexture>;
+@group(0) @binding(5) var<storage, read> texels: array<u32>;
+// One clamped colour per pixel sample of the tile, sample-major.
+@group(0) @binding(6) var<storage, read_write> sample_colors: array<vec4<f32>>;
+// One RGBA8 word per pixel of the tile.
+@group(0) @binding(7) var<storage, read_write> pixels: array<u32>;
+// Ray counts as (low, high) u32 pairs: primary, secondary, shadow.
+@group(0) @binding(8) var<storage, read_write> counters: array<atomic<u32>, COUNTER_SLOTS>;

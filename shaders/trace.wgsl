@@ -1,0 +1,175 @@
+// The compute entry points: `trace_samples` runs one invocation per pixel
+// sample of a tile, an iterative explicit-stack version of the recursive
+// Whitted algorithm; `resolve` averages each pixel's samples and quantises.
+
+struct Entry {
+    origin: vec3<f32>,
+    // Path weight: the product of (1-KD)*r and (1-KD)*(1-r) factors.
+    weight: f32,
+    dir: vec3<f32>,
+    // What this ray's intensity is multiplied by on its way to the pixel.
+    mult: f32,
+    generation: u32,
+    medium: u32,
+}
+
+var<private> count_secondary: u32 = 0u;
+var<private> count_shadow: u32 = 0u;
+
+fn spawn_offset(p: vec3<f32>) -> f32 {
+    let a = abs(p);
+    return OFFSET_REL * (params.scene_scale + max(max(a.x, a.y), a.z));
+}
+
+fn trace_ray(dir0: vec3<f32>) -> vec3<f32> {
+    var stack: array<Entry, STACK_SIZE>;
+    stack[0] = Entry(vec3<f32>(0.0), 1.0, dir0, 1.0, 0u, params.camera_medium);
+    var sp = 1u;
+    var color = vec3<f32>(0.0);
+    while sp > 0u {
+        sp -= 1u;
+        let e = stack[sp];
+        let hit = nearest(e.origin, e.dir);
+        let absorb = attenuation_of(e.medium);
+        if hit.object == NONE {
+            // Infinite distance inside an absorbing medium leaves nothing.
+            if absorb <= 0.0 {
+                color += e.mult * params.background.xyz;
+            }
+            continue;
+        }
+        var fade = 1.0;
+        if absorb > 0.0 {
+            fade = max(0.0, 1.0 - hit.t / absorb);
+        }
+        if fade <= 0.0 {
+            continue;
+        }
+        let mult = e.mult * fade;
+        let ob = objects[hit.object];
+        let mat = materials[ob.material];
+        let p = e.origin + hit.t * e.dir;
+        let n_out = outward_normal(hit.object, p);
+        let entering = dot(e.dir, n_out) < 0.0;
+        let n = select(-n_out, n_out, entering);
+        let eps = spawn_offset(p);
+        let above = p + eps * n;
+
+        var c = mat.color.xyz;
+        if (HAS_CHECKER || HAS_IMAGE_TEXTURES) && mat.texture != NONE {
+            c = texture_color(mat.texture, hit_uv(hit, p));
+        }
+        let reflected = e.dir - 2.0 * dot(e.dir, n) * n;
+        var local = params.ambient.xyz * mat.kd * c;
+        for (var li = 0u; li < params.num_lights; li++) {
+            let light = lights[li];
+            let to_light = light.position.xyz - p;
+            let dist = length(to_light);
+            if !(dist > 0.0) {
+                continue;
+            }
+            let l = to_light / dist;
+            let cos_a = dot(n, l);
+            if cos_a <= 0.0 {
+                continue;
+            }
+            if shadow_mode() != SHADOW_NONE {
+                count_shadow += 1u;
+            }
+            let vis = visibility(above, l, dist);
+            if vis <= 0.0 {
+                continue;
+            }
+            let cos_b = max(dot(reflected, l), 0.0);
+            // pow(0, 0) is undefined in WGSL; SPEC wants 0^0 = 1.
+            var spec = 1.0;
+            if mat.p != 0.0 {
+                spec = select(0.0, pow(cos_b, mat.p), cos_b > 0.0);
+            }
+            local += vis * light.intensity.xyz * (mat.kd * c * cos_a + mat.ks * spec);
+        }
+        color += mult * local;
+
+        if mat.kd < 1.0 && e.generation < params.max_depth {
+            let share = 1.0 - mat.kd;
+            var f = Fresnel(1.0, vec3<f32>(0.0), false);
+            if mat.ior > 0.0 {
+                let outside = ior_of(ob.outside);
+                let m = select(outside / mat.ior, mat.ior / outside, entering);
+                f = fresnel(e.dir, n, m);
+            }
+            let w_r = e.weight * share * f.r;
+            if w_r >= params.cutoff && sp < STACK_SIZE {
+                count_secondary += 1u;
+                stack[sp] = Entry(above, w_r, normalize(reflected), mult * share * f.r, e.generation + 1u, e.medium);
+                sp += 1u;
+            }
+            let w_t = e.weight * share * (1.0 - f.r);
+            if f.has_t && w_t >= params.cutoff && sp < STACK_SIZE {
+                count_secondary += 1u;
+                let into = select(ob.outside, ob.material, entering);
+                stack[sp] = Entry(p - eps * n, w_t, f.t, mult * share * (1.0 - f.r), e.generation + 1u, into);
+                sp += 1u;
+            }
+        }
+    }
+    return color;
+}
+
+// Adds to a 64-bit counter kept as a (low, high) pair of u32.
+fn count(slot: u32, n: u32) {
+    if n == 0u {
+        return;
+    }
+    let old = atomicAdd(&counters[slot], n);
+    if old > 0xffffffffu - n {
+        atomicAdd(&counters[slot + 1u], 1u);
+    }
+}
+
+@compute @workgroup_size(WORKGROUP_SIZE)
+fn trace_samples(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let n = params.samples;
+    let tile_pixels = params.tile_w * params.tile_h;
+    let index = gid.x;
+    if index >= tile_pixels * n * n {
+        return;
+    }
+    let s = index / tile_pixels;
+    let pix = index % tile_pixels;
+    let i = params.tile_x + pix % params.tile_w;
+    let j = params.tile_y + pix / params.tile_w;
+    let px = f32(i) + (f32(s % n) + 0.5) / f32(n);
+    let py = f32(j) + (f32(s / n) + 0.5) / f32(n);
+    let w = f32(params.width);
+    let h = f32(params.height);
+    let x = (2.0 * px / w - 1.0) * params.half_height * params.aspect;
+    let y = (1.0 - 2.0 * py / h) * params.half_height;
+    let dir = normalize(params.forward.xyz + x * params.right.xyz + y * params.up.xyz);
+    var c = trace_ray(dir);
+    // No NaN or Inf reaches a pixel.
+    // (A bit test, because `c != c` may be folded away under fast math.)
+    let bits = bitcast<vec3<u32>>(c) & vec3<u32>(0x7fffffffu);
+    c = select(c, vec3<f32>(0.0), bits > vec3<u32>(0x7f800000u));
+    sample_colors[index] = vec4<f32>(clamp(c, vec3<f32>(0.0), vec3<f32>(1.0)), 0.0);
+    count(COUNTER_PRIMARY, 1u);
+    count(COUNTER_SECONDARY, count_secondary);
+    count(COUNTER_SHADOW, count_shadow);
+}
+
+@compute @workgroup_size(WORKGROUP_SIZE)
+fn resolve(@builtin(global_invocation_id) gid: vec3<u32>) {
+    let tile_pixels = params.tile_w * params.tile_h;
+    let pix = gid.x;
+    if pix >= tile_pixels {
+        return;
+    }
+    let nn = params.samples * params.samples;
+    var sum = vec3<f32>(0.0);
+    for (var s = 0u; s < nn; s++) {
+        sum += sample_colors[s * tile_pixels + pix].xyz;
+    }
+    let mean = sum * (1.0 / f32(nn));
+    let q = vec3<u32>(clamp(floor(255.0 * mean + 0.5), vec3<f32>(0.0), vec3<f32>(255.0)));
+    pixels[pix] = q.x | (q.y << 8u) | (q.z << 16u) | (255u << 24u);
+}

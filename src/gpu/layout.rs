@@ -1,0 +1,298 @@
+//! Every GPU-visible struct and constant, in one place. The WGSL in
+//! `shaders/shared/types.wgsl` mirrors these structs member for member; a test
+//! parses the composed shader with naga and checks each offset and size.
+
+use bytemuck::{Pod, Zeroable};
+
+/// "No index": air as a medium, no texture, no object.
+pub const NONE: u32 = u32::MAX;
+
+/// Object kinds; the encoder sorts objects into one range per kind.
+pub const KIND_TRIANGLE: u32 = 0;
+pub const KIND_ELLIPSOID: u32 = 1;
+pub const KIND_HYPERBOLOID: u32 = 2;
+pub const KIND_DISK: u32 = 3;
+
+/// Shadow modes, as in `params.shadows`; `SHADOW_RUNTIME` as a shader
+/// constant means "read the mode from the uniform".
+pub const SHADOW_NONE: u32 = 0;
+pub const SHADOW_SOLID: u32 = 1;
+pub const SHADOW_REALISTIC: u32 = 2;
+pub const SHADOW_RUNTIME: u32 = 3;
+
+/// Texture kinds.
+pub const TEXTURE_CHECKER: u32 = 0;
+pub const TEXTURE_IMAGE: u32 = 1;
+
+/// Slots of the ray counters: a (low, high) pair of u32 for each kind.
+pub const COUNTER_PRIMARY: u32 = 0;
+pub const COUNTER_SECONDARY: u32 = 2;
+pub const COUNTER_SHADOW: u32 = 4;
+pub const COUNTER_SLOTS: u32 = 6;
+
+/// Invocations per workgroup for both entry points.
+pub const WORKGROUP_SIZE: u32 = 64;
+
+/// A shadow walk stops after this many crossings (a guard against
+/// pathological scenes running a dispatch into the watchdog).
+pub const MAX_SHADOW_CROSSINGS: u32 = 4096;
+
+/// Relative size of the spawn offset in f32: far above f32 rounding of a
+/// camera-relative hit point, far below any feature of a sensible scene.
+pub const OFFSET_REL_F32: f32 = 2e-5;
+
+/// Bindings of group 0.
+pub const BINDING_PARAMS: u32 = 0;
+pub const BINDING_OBJECTS: u32 = 1;
+pub const BINDING_MATERIALS: u32 = 2;
+pub const BINDING_LIGHTS: u32 = 3;
+pub const BINDING_TEXTURES: u32 = 4;
+pub const BINDING_TEXELS: u32 = 5;
+pub const BINDING_SAMPLES: u32 = 6;
+pub const BINDING_PIXELS: u32 = 7;
+pub const BINDING_COUNTERS: u32 = 8;
+
+/// Camera, settings and the current tile: the uniform of both entry points.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct GpuParams {
+    /// Unit camera frame; positions everywhere are relative to the eye.
+    pub forward: [f32; 4],
+    pub right: [f32; 4],
+    pub up: [f32; 4],
+    pub ambient: [f32; 4],
+    pub background: [f32; 4],
+    pub width: u32,
+    pub height: u32,
+    pub samples: u32,
+    pub max_depth: u32,
+    pub tile_x: u32,
+    pub tile_y: u32,
+    pub tile_w: u32,
+    pub tile_h: u32,
+    pub camera_medium: u32,
+    pub num_lights: u32,
+    pub shadows: u32,
+    pub num_objects: u32,
+    /// Objects are sorted by kind: triangles first, then these ranges.
+    pub first_ellipsoid: u32,
+    pub first_hyperboloid: u32,
+    pub first_disk: u32,
+    pub cutoff: f32,
+    /// `tan(fov / 2)`.
+    pub half_height: f32,
+    /// `width / height`.
+    pub aspect: f32,
+    /// A length that scales with the scene, for spawn offsets.
+    pub scene_scale: f32,
+    pub _pad0: u32,
+}
+
+/// One surface. The vector fields mean different things per kind:
+///
+/// | field    | triangle        | ellipsoid / hyperboloid        | disk                  |
+/// |----------|-----------------|--------------------------------|-----------------------|
+/// | `origin` | vertex a        | centre                         | centre                |
+/// | `axis_u` | b - a           | 1 / semi-axes                  | (R², r², R, 0)        |
+/// | `axis_v` | c - a           | (zmin, zmax, C, 0)             | —                     |
+/// | `normal` | unit normal     | (1, 1, ±1, 0): the sign vector | —                     |
+/// | `uv_ab`  | uv of a and b   | —                              | —                     |
+/// | `uv_c`   | uv of c         | —                              | —                     |
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct GpuObject {
+    pub material: u32,
+    /// The medium in front of the outward normal; `NONE` is air.
+    pub outside: u32,
+    /// +1, or -1 with `flip_normal`.
+    pub flip: f32,
+    /// 1 when `lo`/`hi` bound the object and are worth testing.
+    pub boxed: u32,
+    pub origin: [f32; 4],
+    pub axis_u: [f32; 4],
+    pub axis_v: [f32; 4],
+    pub normal: [f32; 4],
+    pub uv_ab: [f32; 4],
+    pub uv_c: [f32; 4],
+    pub lo: [f32; 4],
+    pub hi: [f32; 4],
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct GpuMaterial {
+    pub color: [f32; 4],
+    pub kd: f32,
+    pub ks: f32,
+    pub p: f32,
+    /// 0 for an opaque body.
+    pub ior: f32,
+    /// 0 for a clear material.
+    pub attenuation: f32,
+    /// Index into the textures, or `NONE`.
+    pub texture: u32,
+    pub _pad0: u32,
+    pub _pad1: u32,
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct GpuTexture {
+    pub kind: u32,
+    pub width: u32,
+    pub height: u32,
+    /// First texel in the texel buffer.
+    pub offset: u32,
+    pub repeat: [f32; 2],
+    pub _pad0: [f32; 2],
+    pub color0: [f32; 4],
+    pub color1: [f32; 4],
+}
+
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct GpuLight {
+    pub position: [f32; 4],
+    pub intensity: [f32; 4],
+}
+
+/// `(member, offset)` pairs of a struct, for the layout test.
+macro_rules! members {
+    ($t:ty { $($f:ident),* $(,)? }) => {
+        vec![$((stringify!($f), std::mem::offset_of!($t, $f))),*]
+    };
+}
+
+/// Name, size and member offsets of each GPU struct, as Rust lays them out.
+pub fn struct_layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> {
+    vec![
+        (
+            "GpuParams",
+            size_of::<GpuParams>(),
+            members!(GpuParams {
+                forward,
+                right,
+                up,
+                ambient,
+                background,
+                width,
+                height,
+                samples,
+                max_depth,
+                tile_x,
+                tile_y,
+                tile_w,
+                tile_h,
+                camera_medium,
+                num_lights,
+                shadows,
+                num_objects,
+                first_ellipsoid,
+                first_hyperboloid,
+                first_disk,
+                cutoff,
+                half_height,
+                aspect,
+                scene_scale,
+                _pad0
+            }),
+        ),
+        (
+            "GpuObject",
+            size_of::<GpuObject>(),
+            members!(GpuObject {
+                material,
+                outside,
+                flip,
+                boxed,
+                origin,
+                axis_u,
+                axis_v,
+                normal,
+                uv_ab,
+                uv_c,
+                lo,
+                hi
+            }),
+        ),
+        (
+            "GpuMaterial",
+            size_of::<GpuMaterial>(),
+            members!(GpuMaterial {
+                color,
+                kd,
+                ks,
+                p,
+                ior,
+                attenuation,
+                texture,
+                _pad0,
+                _pad1
+            }),
+        ),
+        (
+            "GpuTexture",
+            size_of::<GpuTexture>(),
+            members!(GpuTexture {
+                kind,
+                width,
+                height,
+                offset,
+                repeat,
+                _pad0,
+                color0,
+                color1
+            }),
+        ),
+        (
+            "GpuLight",
+            size_of::<GpuLight>(),
+            members!(GpuLight {
+                position,
+                intensity
+            }),
+        ),
+    ]
+}
+
+/// Bindings as `(global variable name, binding)`, for the layout test.
+pub const BINDINGS: &[(&str, u32)] = &[
+    ("params", BINDING_PARAMS),
+    ("objects", BINDING_OBJECTS),
+    ("materials", BINDING_MATERIALS),
+    ("lights", BINDING_LIGHTS),
+    ("textures", BINDING_TEXTURES),
+    ("texels", BINDING_TEXELS),
+    ("sample_colors", BINDING_SAMPLES),
+    ("pixels", BINDING_PIXELS),
+    ("counters", BINDING_COUNTERS),
+];
+
+/// The shared constants as WGSL `const` declarations, prepended to every variant.
+pub fn wgsl_constants() -> String {
+    let u = [
+        ("NONE", NONE),
+        ("KIND_TRIANGLE", KIND_TRIANGLE),
+        ("KIND_ELLIPSOID", KIND_ELLIPSOID),
+        ("KIND_HYPERBOLOID", KIND_HYPERBOLOID),
+        ("KIND_DISK", KIND_DISK),
+        ("SHADOW_NONE", SHADOW_NONE),
+        ("SHADOW_SOLID", SHADOW_SOLID),
+        ("SHADOW_REALISTIC", SHADOW_REALISTIC),
+        ("SHADOW_RUNTIME", SHADOW_RUNTIME),
+        ("TEXTURE_CHECKER", TEXTURE_CHECKER),
+        ("TEXTURE_IMAGE", TEXTURE_IMAGE),
+        ("COUNTER_PRIMARY", COUNTER_PRIMARY),
+        ("COUNTER_SECONDARY", COUNTER_SECONDARY),
+        ("COUNTER_SHADOW", COUNTER_SHADOW),
+        ("COUNTER_SLOTS", COUNTER_SLOTS),
+        ("WORKGROUP_SIZE", WORKGROUP_SIZE),
+        ("MAX_SHADOW_CROSSINGS", MAX_SHADOW_CROSSINGS),
+    ];
+    let mut s = String::from("// Generated from src/gpu/layout.rs.\n");
+    for (name, v) in u {
+        s += &format!("const {name}: u32 = {v}u;\n");
+    }
+    s += &format!("const OFFSET_REL: f32 = {OFFSET_REL_F32:e};\n");
+    s
+}

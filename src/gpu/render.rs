@@ -1,0 +1,395 @@
+//! Buffers, pipelines and the tiled dispatch: each tile is its own
+//! submission, small enough that no dispatch trips a driver watchdog.
+
+use std::time::Instant;
+
+use wgpu::util::DeviceExt;
+
+use super::device::{Gpu, Needs, select_adapter};
+use super::encode::{Encoded, encode};
+use super::layout::{self, GpuParams};
+use super::shader::Variant;
+use crate::Error;
+use crate::cpu::{RayCounts, Render};
+use crate::image::Image;
+use crate::scene::Scene;
+
+/// Samples (invocations) one dispatch may run: bounds its time and the
+/// sample buffer (16 bytes each).
+pub const MAX_SAMPLES_PER_DISPATCH: u32 = 1 << 18;
+
+/// Default tile side in pixels (shrunk when supersampling needs it).
+pub const DEFAULT_TILE: u32 = 256;
+
+/// How to run the GPU tracer.
+#[derive(Clone, Copy, Default)]
+pub struct GpuOptions<'a> {
+    /// Adapter index or part of its name; `None` picks the best.
+    pub adapter: Option<&'a str>,
+    /// Tile side in pixels; 0 means [`DEFAULT_TILE`].
+    pub tile: u32,
+    /// Shader variant; `None` specialises it for the scene.
+    pub variant: Option<Variant>,
+    /// Called with the number of image rows finished.
+    pub progress: Option<&'a (dyn Fn(u64) + Sync)>,
+}
+
+/// A scene uploaded with its pipelines, ready to render (and re-render).
+pub struct GpuRenderer {
+    gpu: Gpu,
+    encoded: Encoded,
+    trace: wgpu::ComputePipeline,
+    resolve: wgpu::ComputePipeline,
+    bind_group: wgpu::BindGroup,
+    params: wgpu::Buffer,
+    pixels: wgpu::Buffer,
+    counters: wgpu::Buffer,
+    readback: wgpu::Buffer,
+    counter_readback: wgpu::Buffer,
+    tile: u32,
+    /// Seconds spent choosing the adapter, compiling and uploading.
+    pub setup_seconds: f64,
+}
+
+fn storage<T: bytemuck::Pod + Default>(
+    device: &wgpu::Device,
+    label: &str,
+    items: &[T],
+) -> wgpu::Buffer {
+    // A binding may not be empty: an absent list gets one unused element.
+    let one = [T::default()];
+    let items = if items.is_empty() { &one[..] } else { items };
+    device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some(label),
+        contents: bytemuck::cast_slice(items),
+        usage: wgpu::BufferUsages::STORAGE,
+    })
+}
+
+fn tile_side(requested: u32, samples: u32) -> u32 {
+    let by_budget = ((MAX_SAMPLES_PER_DISPATCH / (samples * samples)) as f64).sqrt() as u32;
+    let requested = if requested == 0 {
+        DEFAULT_TILE
+    } else {
+        requested
+    };
+    requested.min(by_budget).max(1)
+}
+
+fn byte_len<T>(n: usize) -> u64 {
+    (n.max(1) * size_of::<T>()) as u64
+}
+
+impl GpuRenderer {
+    /// Picks the adapter, checks its limits against the scene, compiles the
+    /// scene's shader variant and uploads the scene.
+    pub fn new(scene: &Scene, options: &GpuOptions) -> Result<Self, Error> {
+        let start = Instant::now();
+        let encoded = encode(scene);
+        let samples = scene.render.samples;
+        let tile = tile_side(options.tile, samples);
+        let tile_samples = tile * tile * samples * samples;
+        let sample_bytes = u64::from(tile_samples) * 16;
+        let largest = [
+            byte_len::<layout::GpuObject>(encoded.objects.len()),
+            byte_len::<layout::GpuMaterial>(encoded.materials.len()),
+            byte_len::<layout::GpuLight>(encoded.lights.len()),
+            byte_len::<layout::GpuTexture>(encoded.textures.len()),
+            byte_len::<u32>(encoded.texels.len()),
+            sample_bytes,
+        ]
+        .into_iter()
+        .max()
+        .expect("non-empty list");
+        let needs = Needs {
+            largest_buffer: largest,
+            workgroups: tile_samples.div_ceil(layout::WORKGROUP_SIZE),
+            workgroup_size: layout::WORKGROUP_SIZE,
+            storage_buffers: 8,
+        };
+        let gpu = Gpu::open(select_adapter(options.adapter)?, &needs)?;
+        let device = &gpu.device;
+
+        let variant = options.variant.unwrap_or_else(|| Variant::for_scene(scene));
+        let source = variant.source();
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("trace.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(source.into()),
+        });
+        let storage_entry = |binding: u32, read_only: bool| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer {
+                ty: wgpu::BufferBindingType::Storage { read_only },
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        };
+        let bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("trace bind group layout"),
+            entries: &[
+                wgpu::BindGroupLayoutEntry {
+                    binding: layout::BINDING_PARAMS,
+                    visibility: wgpu::ShaderStages::COMPUTE,
+                    ty: wgpu::BindingType::Buffer {
+                        ty: wgpu::BufferBindingType::Uniform,
+                        has_dynamic_offset: false,
+                        min_binding_size: None,
+                    },
+                    count: None,
+                },
+                storage_entry(layout::BINDING_OBJECTS, true),
+                storage_entry(layout::BINDING_MATERIALS, true),
+                storage_entry(layout::BINDING_LIGHTS, true),
+                storage_entry(layout::BINDING_TEXTURES, true),
+                storage_entry(layout::BINDING_TEXELS, true),
+                storage_entry(layout::BINDING_SAMPLES, false),
+                storage_entry(layout::BINDING_PIXELS, false),
+                storage_entry(layout::BINDING_COUNTERS, false),
+            ],
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("trace pipeline layout"),
+            bind_group_layouts: &[Some(&bgl)],
+            immediate_size: 0,
+        });
+        let pipeline = |entry: &str| {
+            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(entry),
+                layout: Some(&pipeline_layout),
+                module: &module,
+                entry_point: Some(entry),
+                compilation_options: Default::default(),
+                cache: None,
+            })
+        };
+        let trace = pipeline("trace_samples");
+        let resolve = pipeline("resolve");
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(Error::Gpu(format!("the shader failed to compile: {e}")));
+        }
+
+        let params = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("params"),
+            size: size_of::<GpuParams>() as u64,
+            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let objects = storage(device, "objects", &encoded.objects);
+        let materials = storage(device, "materials", &encoded.materials);
+        let lights = storage(device, "lights", &encoded.lights);
+        let textures = storage(device, "textures", &encoded.textures);
+        let texels = storage(device, "texels", &encoded.texels);
+        let sample_colors = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("sample_colors"),
+            size: sample_bytes,
+            usage: wgpu::BufferUsages::STORAGE,
+            mapped_at_creation: false,
+        });
+        let pixel_bytes = u64::from(tile * tile) * 4;
+        let pixels = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("pixels"),
+            size: pixel_bytes,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
+            mapped_at_creation: false,
+        });
+        let counter_bytes = u64::from(layout::COUNTER_SLOTS) * 4;
+        let counters = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("counters"),
+            size: counter_bytes,
+            usage: wgpu::BufferUsages::STORAGE
+                | wgpu::BufferUsages::COPY_SRC
+                | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        // Separate buffers, because MAP_READ can only be combined with COPY_DST.
+        let readback = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("pixels readback"),
+            size: pixel_bytes,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        let counter_readback = device.create_buffer(&wgpu::BufferDescriptor {
+            label: Some("counters readback"),
+            size: counter_bytes,
+            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
+            mapped_at_creation: false,
+        });
+        fn entry(binding: u32, buffer: &wgpu::Buffer) -> wgpu::BindGroupEntry<'_> {
+            wgpu::BindGroupEntry {
+                binding,
+                resource: buffer.as_entire_binding(),
+            }
+        }
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("trace bind group"),
+            layout: &bgl,
+            entries: &[
+                entry(layout::BINDING_PARAMS, &params),
+                entry(layout::BINDING_OBJECTS, &objects),
+                entry(layout::BINDING_MATERIALS, &materials),
+                entry(layout::BINDING_LIGHTS, &lights),
+                entry(layout::BINDING_TEXTURES, &textures),
+                entry(layout::BINDING_TEXELS, &texels),
+                entry(layout::BINDING_SAMPLES, &sample_colors),
+                entry(layout::BINDING_PIXELS, &pixels),
+                entry(layout::BINDING_COUNTERS, &counters),
+            ],
+        });
+        gpu.take_error()?;
+        Ok(Self {
+            gpu,
+            encoded,
+            trace,
+            resolve,
+            bind_group,
+            params,
+            pixels,
+            counters,
+            readback,
+            counter_readback,
+            tile,
+            setup_seconds: start.elapsed().as_secs_f64(),
+        })
+    }
+
+    /// The adapter's name.
+    pub fn adapter_name(&self) -> String {
+        self.gpu.adapter.get_info().name
+    }
+
+    /// The tile side actually used.
+    pub fn tile(&self) -> u32 {
+        self.tile
+    }
+
+    fn wait(&self) -> Result<(), Error> {
+        self.gpu
+            .device
+            .poll(wgpu::PollType::wait_indefinitely())
+            .map_err(|e| Error::Gpu(format!("waiting for the GPU failed: {e}")))?;
+        self.gpu.take_error()
+    }
+
+    /// Maps `buffer`, copies its first `len` bytes out and unmaps it.
+    fn read(&self, buffer: &wgpu::Buffer, len: u64) -> Result<Vec<u8>, Error> {
+        let (tx, rx) = std::sync::mpsc::channel();
+        buffer.map_async(wgpu::MapMode::Read, ..len, move |r| {
+            let _ = tx.send(r);
+        });
+        self.wait()?;
+        rx.recv()
+            .map_err(|_| Error::Gpu("the GPU never answered a readback".into()))?
+            .map_err(|e| Error::Gpu(format!("reading back from the GPU failed: {e}")))?;
+        let bytes = buffer
+            .get_mapped_range(..len)
+            .map_err(|e| Error::Gpu(format!("reading back from the GPU failed: {e}")))?
+            .to_vec();
+        buffer.unmap();
+        Ok(bytes)
+    }
+
+    /// Renders the whole image, tile by tile.
+    pub fn render(&self, progress: Option<&(dyn Fn(u64) + Sync)>) -> Result<Render, Error> {
+        let start = Instant::now();
+        let p = self.encoded.params;
+        let (w, h) = (p.width, p.height);
+        let len = (w as usize)
+            .checked_mul(h as usize)
+            .and_then(|n| n.checked_mul(3))
+            .ok_or(Error::TooLarge {
+                width: w,
+                height: h,
+            })?;
+        let mut rgb8 = Vec::new();
+        rgb8.try_reserve_exact(len).map_err(|_| Error::TooLarge {
+            width: w,
+            height: h,
+        })?;
+        rgb8.resize(len, 0u8);
+        let queue = &self.gpu.queue;
+        let device = &self.gpu.device;
+        let mut clear = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("clear counters"),
+        });
+        clear.clear_buffer(&self.counters, 0, None);
+        queue.submit([clear.finish()]);
+
+        let nn = p.samples * p.samples;
+        for ty in (0..h).step_by(self.tile as usize) {
+            let th = self.tile.min(h - ty);
+            for tx in (0..w).step_by(self.tile as usize) {
+                let tw = self.tile.min(w - tx);
+                let params = GpuParams {
+                    tile_x: tx,
+                    tile_y: ty,
+                    tile_w: tw,
+                    tile_h: th,
+                    ..p
+                };
+                queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
+                let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                    label: Some("tile"),
+                });
+                {
+                    let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                        label: Some("trace tile"),
+                        timestamp_writes: None,
+                    });
+                    pass.set_bind_group(0, &self.bind_group, &[]);
+                    pass.set_pipeline(&self.trace);
+                    pass.dispatch_workgroups((tw * th * nn).div_ceil(layout::WORKGROUP_SIZE), 1, 1);
+                    pass.set_pipeline(&self.resolve);
+                    pass.dispatch_workgroups((tw * th).div_ceil(layout::WORKGROUP_SIZE), 1, 1);
+                }
+                let bytes = u64::from(tw * th) * 4;
+                encoder.copy_buffer_to_buffer(&self.pixels, 0, &self.readback, 0, bytes);
+                queue.submit([encoder.finish()]);
+                let words = self.read(&self.readback, bytes)?;
+                // The tile's rows are packed (tw words each): place them in the image.
+                for row in 0..th as usize {
+                    for col in 0..tw as usize {
+                        let src = (row * tw as usize + col) * 4;
+                        let dst = ((ty as usize + row) * w as usize + tx as usize + col) * 3;
+                        rgb8[dst..dst + 3].copy_from_slice(&words[src..src + 3]);
+                    }
+                }
+            }
+            if let Some(f) = progress {
+                f(u64::from(th));
+            }
+        }
+
+        let counter_bytes = u64::from(layout::COUNTER_SLOTS) * 4;
+        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
+            label: Some("read counters"),
+        });
+        encoder.copy_buffer_to_buffer(&self.counters, 0, &self.counter_readback, 0, counter_bytes);
+        queue.submit([encoder.finish()]);
+        let raw = self.read(&self.counter_readback, counter_bytes)?;
+        let word = |slot: u32| -> u64 {
+            let i = slot as usize * 4;
+            u64::from(u32::from_le_bytes(
+                raw[i..i + 4].try_into().expect("4 bytes"),
+            ))
+        };
+        let pair = |slot: u32| word(slot) | word(slot + 1) << 32;
+        Ok(Render {
+            image: Image::from_rgb8(w, h, rgb8),
+            rays: RayCounts {
+                primary: pair(layout::COUNTER_PRIMARY),
+                secondary: pair(layout::COUNTER_SECONDARY),
+                shadow: pair(layout::COUNTER_SHADOW),
+            },
+            seconds: start.elapsed().as_secs_f64(),
+        })
+    }
+}
+
+/// Renders `scene` on the GPU: setup, then the tiled render.
+pub fn render(scene: &Scene, options: &GpuOptions) -> Result<Render, Error> {
+    let renderer = GpuRenderer::new(scene, options)?;
+    renderer.render(options.progress)
+}

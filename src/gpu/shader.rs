@@ -1,0 +1,126 @@
+//! Composes the WGSL for one scene: generated constants (from `layout`) and
+//! feature switches, then the shared files and the entry points. Kinds,
+//! textures and shadow modes a scene lacks compile away.
+
+use super::layout;
+use crate::scene::{Scene, ShadowMode, Shape, Texture};
+
+/// The shader files, in the order they are concatenated.
+pub const SOURCES: &[(&str, &str)] = &[
+    (
+        "shaders/shared/types.wgsl",
+        include_str!("../../shaders/shared/types.wgsl"),
+    ),
+    (
+        "shaders/shared/intersect.wgsl",
+        include_str!("../../shaders/shared/intersect.wgsl"),
+    ),
+    (
+        "shaders/shared/shade.wgsl",
+        include_str!("../../shaders/shared/shade.wgsl"),
+    ),
+    (
+        "shaders/trace.wgsl",
+        include_str!("../../shaders/trace.wgsl"),
+    ),
+];
+
+/// What one compiled shader supports.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Variant {
+    pub triangles: bool,
+    pub ellipsoids: bool,
+    pub hyperboloids: bool,
+    pub disks: bool,
+    pub checker: bool,
+    pub image_textures: bool,
+    /// `None` reads the shadow mode from the uniform at run time.
+    pub shadows: Option<ShadowMode>,
+    /// Ray-stack entries: `max_depth + 1` suffices for a depth-first walk.
+    pub stack_size: u32,
+}
+
+impl Variant {
+    /// Exactly what `scene` needs.
+    pub fn for_scene(scene: &Scene) -> Self {
+        let has = |f: fn(&Shape) -> bool| scene.objects.iter().any(|o| f(&o.shape));
+        let tex = |f: fn(&Texture) -> bool| {
+            scene
+                .materials
+                .iter()
+                .any(|m| m.texture.as_ref().is_some_and(f))
+        };
+        Self {
+            triangles: has(|s| matches!(s, Shape::Triangle { .. })),
+            ellipsoids: has(|s| matches!(s, Shape::Ellipsoid { .. })),
+            hyperboloids: has(|s| matches!(s, Shape::Hyperboloid { .. })),
+            disks: has(|s| matches!(s, Shape::Disk { .. })),
+            checker: tex(|t| matches!(t, Texture::Checker { .. })),
+            image_textures: tex(|t| matches!(t, Texture::Image { .. })),
+            shadows: Some(scene.render.shadows),
+            stack_size: scene.render.max_depth + 1,
+        }
+    }
+
+    /// Everything enabled: one shader for any scene (the benchmark's baseline).
+    pub fn generic() -> Self {
+        Self {
+            triangles: true,
+            ellipsoids: true,
+            hyperboloids: true,
+            disks: true,
+            checker: true,
+            image_textures: true,
+            shadows: None,
+            stack_size: crate::scene::MAX_DEPTH + 1,
+        }
+    }
+
+    fn constants(&self) -> String {
+        let shadow = match self.shadows {
+            None => layout::SHADOW_RUNTIME,
+            Some(ShadowMode::None) => layout::SHADOW_NONE,
+            Some(ShadowMode::Solid) => layout::SHADOW_SOLID,
+            Some(ShadowMode::Realistic) => layout::SHADOW_REALISTIC,
+        };
+        let flags = [
+            ("HAS_TRIANGLES", self.triangles),
+            ("HAS_ELLIPSOIDS", self.ellipsoids),
+            ("HAS_HYPERBOLOIDS", self.hyperboloids),
+            ("HAS_DISKS", self.disks),
+            ("HAS_CHECKER", self.checker),
+            ("HAS_IMAGE_TEXTURES", self.image_textures),
+        ];
+        let mut s = String::from("// Generated for this scene's variant.\n");
+        for (name, on) in flags {
+            s += &format!("const {name}: bool = {on};\n");
+        }
+        s += &format!("const SHADOW_MODE: u32 = {shadow}u;\n");
+        s += &format!("const STACK_SIZE: u32 = {}u;\n", self.stack_size.max(1));
+        s
+    }
+
+    /// The complete WGSL source of this variant.
+    pub fn source(&self) -> String {
+        let mut s = layout::wgsl_constants();
+        s += &self.constants();
+        for (path, text) in SOURCES {
+            s += &format!("\n// ---- {path}\n");
+            s += text;
+        }
+        s
+    }
+}
+
+/// Parses and validates WGSL with naga; errors point at lines of `source`.
+pub fn validate(source: &str) -> Result<naga::Module, String> {
+    let module = naga::front::wgsl::parse_str(source)
+        .map_err(|e| e.emit_to_string_with_path(source, "vitrum.wgsl"))?;
+    naga::valid::Validator::new(
+        naga::valid::ValidationFlags::all(),
+        naga::valid::Capabilities::empty(),
+    )
+    .validate(&module)
+    .map_err(|e| e.emit_to_string_with_path(source, "vitrum.wgsl"))?;
+    Ok(module)
+}

@@ -1,0 +1,63 @@
+//! Rust and WGSL cannot drift: naga parses the composed shader and every GPU
+//! struct's member offsets and size, and every binding, must match Rust's.
+
+use naga::{AddressSpace, TypeInner};
+use vitrum::gpu::{Variant, layout, shader};
+
+fn module() -> naga::Module {
+    shader::validate(&Variant::generic().source()).unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn struct_members_and_sizes_match_rust() {
+    let module = module();
+    let layouter = {
+        let mut l = naga::proc::Layouter::default();
+        l.update(module.to_ctx()).unwrap();
+        l
+    };
+    for (name, size, members) in layout::struct_layouts() {
+        let (handle, ty) = module
+            .types
+            .iter()
+            .find(|(_, t)| t.name.as_deref() == Some(name))
+            .unwrap_or_else(|| panic!("WGSL has no struct {name}"));
+        let TypeInner::Struct {
+            members: wgsl,
+            span,
+        } = &ty.inner
+        else {
+            panic!("{name} is not a struct in WGSL");
+        };
+        assert_eq!(*span as usize, size, "size of {name}");
+        assert_eq!(
+            layouter[handle].size as usize, size,
+            "layouter size of {name}"
+        );
+        let wgsl: Vec<(String, usize)> = wgsl
+            .iter()
+            .map(|m| (m.name.clone().unwrap_or_default(), m.offset as usize))
+            .collect();
+        let rust: Vec<(String, usize)> = members.iter().map(|(n, o)| (n.to_string(), *o)).collect();
+        assert_eq!(wgsl, rust, "members of {name} (name, offset)");
+    }
+}
+
+#[test]
+fn bindings_match_rust() {
+    let module = module();
+    for (name, binding) in layout::BINDINGS {
+        let (_, var) = module
+            .global_variables
+            .iter()
+            .find(|(_, v)| v.name.as_deref() == Some(*name))
+            .unwrap_or_else(|| panic!("WGSL has no global {name}"));
+        let b = var
+            .binding
+            .as_ref()
+            .unwrap_or_else(|| panic!("{name} has no binding"));
+        assert_eq!((b.group, b.binding), (0, *binding), "binding of {name}");
+        let uniform = matches!(var.space, AddressSpace::Uniform);
+        assert_eq!(uniform, *name == "params", "address space of {name}");
+    }
+}
