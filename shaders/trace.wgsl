@@ -46,24 +46,23 @@ fn trace_ray(dir0: vec3<f32>) -> vec3<f32> {
             continue;
         }
         let mult = e.mult * fade;
-        let ob = objects[hit.object];
-        let mat = materials[ob.material];
+        let kd = hit.surface.x;
+        let ks = hit.surface.y;
+        let phong = hit.surface.z;
+        let ior = hit.surface.w;
+        let material = hit.material;
+        let outside_medium = hit.outside;
+        let c = hit.color;
         let p = e.origin + hit.t * e.dir;
-        let n_out = outward_normal(hit.object, p);
-        let entering = dot(e.dir, n_out) < 0.0;
-        let n = select(-n_out, n_out, entering);
+        let entering = dot(e.dir, hit.n_out) < 0.0;
+        let n = select(-hit.n_out, hit.n_out, entering);
         let eps = spawn_offset(p);
         let above = p + eps * n;
 
-        var c = mat.color.xyz;
-        if (HAS_CHECKER || HAS_IMAGE_TEXTURES) && mat.texture != NONE {
-            c = texture_color(mat.texture, hit_uv(hit, p));
-        }
         let reflected = e.dir - 2.0 * dot(e.dir, n) * n;
-        var local = params.ambient.xyz * mat.kd * c;
+        var local = params.ambient.xyz * kd * c;
         for (var li = 0u; li < params.num_lights; li++) {
-            let light = lights[li];
-            let to_light = light.position.xyz - p;
+            let to_light = lights[li].position.xyz - p;
             let dist = length(to_light);
             if !(dist > 0.0) {
                 continue;
@@ -83,19 +82,19 @@ fn trace_ray(dir0: vec3<f32>) -> vec3<f32> {
             let cos_b = max(dot(reflected, l), 0.0);
             // pow(0, 0) is undefined in WGSL; SPEC wants 0^0 = 1.
             var spec = 1.0;
-            if mat.p != 0.0 {
-                spec = select(0.0, pow(cos_b, mat.p), cos_b > 0.0);
+            if phong != 0.0 {
+                spec = select(0.0, pow(cos_b, phong), cos_b > 0.0);
             }
-            local += vis * light.intensity.xyz * (mat.kd * c * cos_a + mat.ks * spec);
+            local += vis * lights[li].intensity.xyz * (kd * c * cos_a + ks * spec);
         }
         color += mult * local;
 
-        if mat.kd < 1.0 && e.generation < params.max_depth {
-            let share = 1.0 - mat.kd;
+        if kd < 1.0 && e.generation < params.max_depth {
+            let share = 1.0 - kd;
             var f = Fresnel(1.0, vec3<f32>(0.0), false);
-            if mat.ior > 0.0 {
-                let outside = ior_of(ob.outside);
-                let m = select(outside / mat.ior, mat.ior / outside, entering);
+            if ior > 0.0 {
+                let outside = ior_of(outside_medium);
+                let m = select(outside / ior, ior / outside, entering);
                 f = fresnel(e.dir, n, m);
             }
             let w_r = e.weight * share * f.r;
@@ -107,7 +106,7 @@ fn trace_ray(dir0: vec3<f32>) -> vec3<f32> {
             let w_t = e.weight * share * (1.0 - f.r);
             if f.has_t && w_t >= params.cutoff && sp < STACK_SIZE {
                 count_secondary += 1u;
-                let into = select(ob.outside, ob.material, entering);
+                let into = select(outside_medium, material, entering);
                 stack[sp] = Entry(p - eps * n, w_t, f.t, mult * share * (1.0 - f.r), e.generation + 1u, into);
                 sp += 1u;
             }
@@ -127,20 +126,24 @@ fn count(slot: u32, n: u32) {
     }
 }
 
+// Each workgroup traces one BLOCK x BLOCK square of pixels for one sample
+// index, so neighbouring lanes follow neighbouring rays.
 @compute @workgroup_size(WORKGROUP_SIZE)
-fn trace_samples(@builtin(global_invocation_id) gid: vec3<u32>) {
+fn trace_samples(@builtin(workgroup_id) group: vec3<u32>, @builtin(local_invocation_index) lane: u32) {
     let n = params.samples;
-    let tile_pixels = params.tile_w * params.tile_h;
-    let index = gid.x;
-    if index >= tile_pixels * n * n {
+    let blocks_x = (params.tile_w + BLOCK - 1u) / BLOCK;
+    let blocks_y = (params.tile_h + BLOCK - 1u) / BLOCK;
+    let blocks = blocks_x * blocks_y;
+    let s = group.x / blocks;
+    let block = group.x % blocks;
+    let col = (block % blocks_x) * BLOCK + lane % BLOCK;
+    let row = (block / blocks_x) * BLOCK + lane / BLOCK;
+    if s >= n * n || col >= params.tile_w || row >= params.tile_h {
         return;
     }
-    let s = index / tile_pixels;
-    let pix = index % tile_pixels;
-    let i = params.tile_x + pix % params.tile_w;
-    let j = params.tile_y + pix / params.tile_w;
-    let px = f32(i) + (f32(s % n) + 0.5) / f32(n);
-    let py = f32(j) + (f32(s / n) + 0.5) / f32(n);
+    let index = s * params.tile_w * params.tile_h + row * params.tile_w + col;
+    let px = f32(params.tile_x + col) + (f32(s % n) + 0.5) / f32(n);
+    let py = f32(params.tile_y + row) + (f32(s / n) + 0.5) / f32(n);
     let w = f32(params.width);
     let h = f32(params.height);
     let x = (2.0 * px / w - 1.0) * params.half_height * params.aspect;

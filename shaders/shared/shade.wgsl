@@ -10,20 +10,17 @@ fn turn(x: f32, y: f32) -> f32 {
     return select(u, 0.0, u >= 1.0);
 }
 
-// Texture coordinates of a hit at point p (SPEC §8).
-fn hit_uv(hit: Hit, p: vec3<f32>) -> vec2<f32> {
-    let ob = objects[hit.object];
-    let kind = object_kind(hit.object);
-    let q = p - ob.origin.xyz;
+// Texture coordinates at point p of object i (SPEC §8).
+fn surface_uv(i: u32, kind: u32, p: vec3<f32>, bary: vec2<f32>) -> vec2<f32> {
     if kind == KIND_TRIANGLE {
-        let b = hit.bary.x;
-        let c = hit.bary.y;
-        return (1.0 - b - c) * ob.uv_ab.xy + b * ob.uv_ab.zw + c * ob.uv_c.xy;
+        let ab = objects[i].uv_ab;
+        return (1.0 - bary.x - bary.y) * ab.xy + bary.x * ab.zw + bary.y * objects[i].uv_c.xy;
     }
+    let q = p - objects[i].origin.xyz;
     if kind == KIND_DISK {
-        return vec2<f32>(turn(q.x, q.y), sqrt(q.x * q.x + q.y * q.y) / ob.axis_u.z);
+        return vec2<f32>(turn(q.x, q.y), sqrt(q.x * q.x + q.y * q.y) / objects[i].axis_u.z);
     }
-    let v = q.z / ob.axis_v.z;
+    let v = q.z / objects[i].axis_v.z;
     return vec2<f32>(turn(q.x, q.y), select(v, (v + 1.0) / 2.0, kind == KIND_ELLIPSOID));
 }
 
@@ -33,18 +30,21 @@ fn fract_unit(x: f32) -> f32 {
 }
 
 fn texture_color(index: u32, uv: vec2<f32>) -> vec3<f32> {
-    let tex = textures[index];
-    if HAS_CHECKER && tex.kind == TEXTURE_CHECKER {
-        let cell = floor(uv.x * tex.repeat.x) + floor(uv.y * tex.repeat.y);
+    let repeat = textures[index].repeat;
+    let kind = textures[index].kind;
+    if HAS_CHECKER && kind == TEXTURE_CHECKER {
+        let cell = floor(uv.x * repeat.x) + floor(uv.y * repeat.y);
         let odd = cell - 2.0 * floor(cell / 2.0);
-        return select(tex.color1.xyz, tex.color0.xyz, odd == 0.0);
+        return select(textures[index].color1.xyz, textures[index].color0.xyz, odd == 0.0);
     }
     if HAS_IMAGE_TEXTURES {
-        let fu = fract_unit(uv.x * tex.repeat.x);
-        let fv = fract_unit(uv.y * tex.repeat.y);
-        let x = min(u32(floor(fu * f32(tex.width))), tex.width - 1u);
-        let y = min(u32(floor((1.0 - fv) * f32(tex.height))), tex.height - 1u);
-        let t = texels[tex.offset + y * tex.width + x];
+        let width = textures[index].width;
+        let height = textures[index].height;
+        let fu = fract_unit(uv.x * repeat.x);
+        let fv = fract_unit(uv.y * repeat.y);
+        let x = min(u32(floor(fu * f32(width))), width - 1u);
+        let y = min(u32(floor((1.0 - fv) * f32(height))), height - 1u);
+        let t = texels[textures[index].offset + y * width + x];
         return vec3<f32>(f32(t & 0xffu), f32((t >> 8u) & 0xffu), f32((t >> 16u) & 0xffu)) / 255.0;
     }
     return vec3<f32>(0.0);
@@ -78,23 +78,22 @@ fn visibility(origin: vec3<f32>, l: vec3<f32>, dist: f32) -> f32 {
         return 1.0;
     }
     if mode == SHADOW_SOLID {
-        return select(1.0, 0.0, nearest_after(origin, l, dist, 0.0, NONE).object != NONE);
+        return select(1.0, 0.0, nearest_after(origin, l, dist, 0.0, NONE, false).object != NONE);
     }
     // Realistic: walk the crossings in order of distance.
     var vis = 1.0;
     var prev_t = 0.0;
     var prev_i = NONE;
     for (var k = 0u; k < MAX_SHADOW_CROSSINGS; k++) {
-        let h = nearest_after(origin, l, dist, prev_t, prev_i);
+        let h = nearest_after(origin, l, dist, prev_t, prev_i, false);
         if h.object == NONE {
             break;
         }
-        let ob = objects[h.object];
-        if materials[ob.material].ior <= 0.0 {
+        if h.surface.w <= 0.0 {
             return 0.0;
         }
-        let exiting = dot(l, outward_normal(h.object, origin + h.t * l)) >= 0.0;
-        let left_d = attenuation_of(select(ob.outside, ob.material, exiting));
+        let exiting = dot(l, h.n_out) >= 0.0;
+        let left_d = attenuation_of(select(h.outside, h.material, exiting));
         if left_d > 0.0 {
             vis *= max(0.0, 1.0 - (h.t - prev_t) / left_d);
             if vis <= 0.0 {

@@ -1,5 +1,6 @@
 //! Argument parsing and the subcommands.
 
+mod bench;
 mod render;
 
 use clap::{Parser, Subcommand};
@@ -30,6 +31,8 @@ enum Command {
         #[arg(long)]
         diff: Option<std::path::PathBuf>,
     },
+    /// Time the CPU reference, the GPU path and optionally POV-Ray side by side.
+    Bench(bench::BenchArgs),
     /// List the GPU adapters.
     Info,
     /// List the built-in scenes.
@@ -63,6 +66,7 @@ pub fn run() -> Result<(), Error> {
             }
             Ok(())
         }
+        Some(Command::Bench(args)) => bench::run(&args),
         Some(Command::Info) => {
             let list = vitrum::gpu::summaries();
             if list.is_empty() {

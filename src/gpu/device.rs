@@ -25,12 +25,23 @@ pub const NO_ADAPTER_HELP: &str = "no GPU adapter found: install a Vulkan driver
 (for a software GPU, Mesa's lavapipe: `apt-get install mesa-vulkan-drivers`) or use --backend cpu";
 
 fn instance() -> wgpu::Instance {
-    wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env())
+    let mut desc = wgpu::InstanceDescriptor::new_without_display_handle_from_env();
+    // Vulkan (Metal, DX12) unless WGPU_BACKEND says otherwise: GL adds a
+    // second, slower view of the same devices.
+    if std::env::var_os("WGPU_BACKEND").is_none() {
+        desc.backends = wgpu::Backends::PRIMARY;
+    }
+    wgpu::Instance::new(desc)
+}
+
+fn instance_backends() -> wgpu::Backends {
+    wgpu::Backends::from_env().unwrap_or(wgpu::Backends::PRIMARY)
 }
 
 /// All adapters, best first: discrete, integrated, virtual, other, CPU.
 pub fn adapters() -> Vec<wgpu::Adapter> {
-    let mut list = pollster::block_on(instance().enumerate_adapters(wgpu::Backends::all()));
+    let instance = instance();
+    let mut list = pollster::block_on(instance.enumerate_adapters(instance_backends()));
     let rank = |a: &wgpu::Adapter| match a.get_info().device_type {
         wgpu::DeviceType::DiscreteGpu => 0,
         wgpu::DeviceType::IntegratedGpu => 1,

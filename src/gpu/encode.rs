@@ -116,11 +116,10 @@ pub fn encode(scene: &Scene) -> Encoded {
         g.outside = medium(o.outside);
         g.flip = if o.flip_normal { -1.0 } else { 1.0 };
         if let Some((lo, hi)) = geometry.bounds(i) {
-            g.boxed = 1;
             // Widen the box for f32 rounding in the shader's slab test.
             let (lo, hi) = (lo - eye, hi - eye);
             let pad = 1e-5 * ((hi - lo).max_element() + lo.abs().max(hi.abs()).max_element());
-            g.lo = v4(lo - pad, 0.0);
+            g.lo = v4(lo - pad, 1.0);
             g.hi = v4(hi + pad, 0.0);
         }
         objects.push(g);
@@ -132,7 +131,7 @@ pub fn encode(scene: &Scene) -> Encoded {
 
     let mut textures = Vec::new();
     let mut texels = Vec::new();
-    let materials = scene
+    let materials: Vec<GpuMaterial> = scene
         .materials
         .iter()
         .map(|m| {
@@ -214,6 +213,12 @@ pub fn encode(scene: &Scene) -> Encoded {
         scene_scale: geometry.scale as f32,
         ..Default::default()
     };
+    for (g, &i) in objects.iter_mut().zip(&order) {
+        let m: &GpuMaterial = &materials[scene.objects[i].material];
+        g.texture = m.texture;
+        g.color = m.color;
+        g.surface = [m.kd, m.ks, m.p, m.ior];
+    }
     Encoded {
         params,
         objects,

@@ -30,8 +30,11 @@ pub const COUNTER_SECONDARY: u32 = 2;
 pub const COUNTER_SHADOW: u32 = 4;
 pub const COUNTER_SLOTS: u32 = 6;
 
+/// Side of the square of pixels one `trace_samples` workgroup covers.
+pub const BLOCK: u32 = 8;
+
 /// Invocations per workgroup for both entry points.
-pub const WORKGROUP_SIZE: u32 = 64;
+pub const WORKGROUP_SIZE: u32 = BLOCK * BLOCK;
 
 /// A shadow walk stops after this many crossings (a guard against
 /// pathological scenes running a dispatch into the watchdog).
@@ -88,7 +91,12 @@ pub struct GpuParams {
     pub _pad0: u32,
 }
 
-/// One surface. The vector fields mean different things per kind:
+/// One surface. Its material's shading terms are copied in (`color`,
+/// `surface`, `texture`): the shader reads objects at a loop index that is
+/// the same for every lane, which a software GPU loads once, while a
+/// lookup by a per-lane material index costs a gather per member.
+///
+/// The vector fields mean different things per kind:
 ///
 /// | field    | triangle        | ellipsoid / hyperboloid        | disk                  |
 /// |----------|-----------------|--------------------------------|-----------------------|
@@ -98,6 +106,8 @@ pub struct GpuParams {
 /// | `normal` | unit normal     | (1, 1, ±1, 0): the sign vector | —                     |
 /// | `uv_ab`  | uv of a and b   | —                              | —                     |
 /// | `uv_c`   | uv of c         | —                              | —                     |
+///
+/// `lo`/`hi` bound the object; `lo.w` is 1 when the box is worth testing.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
 pub struct GpuObject {
@@ -106,8 +116,12 @@ pub struct GpuObject {
     pub outside: u32,
     /// +1, or -1 with `flip_normal`.
     pub flip: f32,
-    /// 1 when `lo`/`hi` bound the object and are worth testing.
-    pub boxed: u32,
+    /// The material's texture, or `NONE`.
+    pub texture: u32,
+    /// The material's colour.
+    pub color: [f32; 4],
+    /// The material's (kd, ks, p, ior); ior 0 is opaque.
+    pub surface: [f32; 4],
     pub origin: [f32; 4],
     pub axis_u: [f32; 4],
     pub axis_v: [f32; 4],
@@ -163,8 +177,11 @@ macro_rules! members {
     };
 }
 
+/// A struct's name, size and `(member, offset)` pairs.
+pub type StructLayout = (&'static str, usize, Vec<(&'static str, usize)>);
+
 /// Name, size and member offsets of each GPU struct, as Rust lays them out.
-pub fn struct_layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)> {
+pub fn struct_layouts() -> Vec<StructLayout> {
     vec![
         (
             "GpuParams",
@@ -204,7 +221,9 @@ pub fn struct_layouts() -> Vec<(&'static str, usize, Vec<(&'static str, usize)>)
                 material,
                 outside,
                 flip,
-                boxed,
+                texture,
+                color,
+                surface,
                 origin,
                 axis_u,
                 axis_v,
@@ -286,6 +305,7 @@ pub fn wgsl_constants() -> String {
         ("COUNTER_SECONDARY", COUNTER_SECONDARY),
         ("COUNTER_SHADOW", COUNTER_SHADOW),
         ("COUNTER_SLOTS", COUNTER_SLOTS),
+        ("BLOCK", BLOCK),
         ("WORKGROUP_SIZE", WORKGROUP_SIZE),
         ("MAX_SHADOW_CROSSINGS", MAX_SHADOW_CROSSINGS),
     ];

@@ -76,6 +76,11 @@ fn tile_side(requested: u32, samples: u32) -> u32 {
     requested.min(by_budget).max(1)
 }
 
+/// Workgroups of `trace_samples` for a tile: one per block and sample.
+fn trace_groups(tw: u32, th: u32, samples: u32) -> u32 {
+    tw.div_ceil(layout::BLOCK) * th.div_ceil(layout::BLOCK) * samples * samples
+}
+
 fn byte_len<T>(n: usize) -> u64 {
     (n.max(1) * size_of::<T>()) as u64
 }
@@ -103,7 +108,7 @@ impl GpuRenderer {
         .expect("non-empty list");
         let needs = Needs {
             largest_buffer: largest,
-            workgroups: tile_samples.div_ceil(layout::WORKGROUP_SIZE),
+            workgroups: trace_groups(tile, tile, samples),
             workgroup_size: layout::WORKGROUP_SIZE,
             storage_buffers: 8,
         };
@@ -317,7 +322,6 @@ impl GpuRenderer {
         clear.clear_buffer(&self.counters, 0, None);
         queue.submit([clear.finish()]);
 
-        let nn = p.samples * p.samples;
         for ty in (0..h).step_by(self.tile as usize) {
             let th = self.tile.min(h - ty);
             for tx in (0..w).step_by(self.tile as usize) {
@@ -340,7 +344,7 @@ impl GpuRenderer {
                     });
                     pass.set_bind_group(0, &self.bind_group, &[]);
                     pass.set_pipeline(&self.trace);
-                    pass.dispatch_workgroups((tw * th * nn).div_ceil(layout::WORKGROUP_SIZE), 1, 1);
+                    pass.dispatch_workgroups(trace_groups(tw, th, p.samples), 1, 1);
                     pass.set_pipeline(&self.resolve);
                     pass.dispatch_workgroups((tw * th).div_ceil(layout::WORKGROUP_SIZE), 1, 1);
                 }

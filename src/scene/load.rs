@@ -411,7 +411,8 @@ fn read_object(
             }
             let v = [vec3(&items[0])?, vec3(&items[1])?, vec3(&items[2])?];
             let normal = (v[1] - v[0]).cross(v[2] - v[0]);
-            if !(normal.length() > 0.0) {
+            // Overflowing coordinates give an infinite or NaN area: refuse those too.
+            if !normal.length().is_finite() || normal.length() == 0.0 {
                 return Err(vn.error("triangle has zero area"));
             }
             let uv = match t.get("uv") {
