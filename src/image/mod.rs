@@ -74,15 +74,9 @@ impl Image {
         let path = path.as_ref();
         let format = output_format(path)?;
         let tmp = temp_path(path);
-        let result = image::save_buffer_with_format(
-            &tmp,
-            &self.rgb8,
-            self.width,
-            self.height,
-            ExtendedColorType::Rgb8,
-            format,
-        )
-        .map_err(|e| e.to_string())
+        let result = self
+            .write_to(&tmp, format)
+            .map_err(|e| e.to_string())
         .and_then(|()| std::fs::rename(&tmp, path).map_err(|e| e.to_string()));
         result.map_err(|message| {
             let _ = std::fs::remove_file(&tmp);
@@ -91,6 +85,30 @@ impl Image {
                 message,
             }
         })
+    }
+}
+
+impl Image {
+    fn write_to(&self, path: &Path, format: ImageFormat) -> image::ImageResult<()> {
+        if format == ImageFormat::Pnm {
+            // A binary PPM (P6); image's default PNM encoder would write PAM (P7).
+            use image::ImageEncoder;
+            use image::codecs::pnm::{PnmEncoder, PnmSubtype, SampleEncoding};
+            // Encoded in memory, so a failed write is an error, not a lost flush.
+            let mut bytes = Vec::new();
+            PnmEncoder::new(&mut bytes)
+                .with_subtype(PnmSubtype::Pixmap(SampleEncoding::Binary))
+                .write_image(&self.rgb8, self.width, self.height, ExtendedColorType::Rgb8)?;
+            return Ok(std::fs::write(path, bytes)?);
+        }
+        image::save_buffer_with_format(
+            path,
+            &self.rgb8,
+            self.width,
+            self.height,
+            ExtendedColorType::Rgb8,
+            format,
+        )
     }
 }
 
