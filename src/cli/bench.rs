@@ -138,14 +138,8 @@ pub fn run(a: &BenchArgs) -> Result<(), Error> {
         a.runs
     );
     let mut rows = Vec::new();
-    if !a.no_cpu {
-        let mut row = time_runs(a.runs, || cpu::render(&scene, &cpu::CpuOptions::default()))?;
-        row.name = format!(
-            "cpu reference (f64, {} threads)",
-            rayon::current_num_threads()
-        );
-        rows.push(row);
-    }
+    // The GPU goes first: after a rayon render, lavapipe's threads were
+    // measured up to 1.7x slower in the same process.
     if !a.no_gpu {
         let variants: Vec<(&str, Option<gpu::Variant>)> = if a.generic {
             vec![
@@ -166,6 +160,14 @@ pub fn run(a: &BenchArgs) -> Result<(), Error> {
             row.name = format!("gpu {label} ({})", renderer.adapter_name());
             rows.push(row);
         }
+    }
+    if !a.no_cpu {
+        let mut row = time_runs(a.runs, || cpu::render(&scene, &cpu::CpuOptions::default()))?;
+        row.name = format!(
+            "cpu reference (f64, {} threads)",
+            rayon::current_num_threads()
+        );
+        rows.push(row);
     }
     if let Some(script) = &a.povray {
         rows.push(povray(script, r.width, r.height, r.max_depth, a.runs)?);

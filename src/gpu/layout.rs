@@ -42,7 +42,11 @@ pub const MAX_SHADOW_CROSSINGS: u32 = 4096;
 
 /// Relative size of the spawn offset in f32: far above f32 rounding of a
 /// camera-relative hit point, far below any feature of a sensible scene.
-pub const OFFSET_REL_F32: f32 = 2e-5;
+/// Measured on the built-in scenes (tests/gpu_accuracy.rs): 3e-8 shows
+/// self-intersection acne, 1e-7 is clean; 2e-5 moved spawned rays far
+/// enough (4e-4 in `glass`) to change what the glass shows, e.g. a refracted
+/// ray pushed through the table where the glass's bottom touches it.
+pub const OFFSET_REL_F32: f32 = 1e-6;
 
 /// Bindings of group 0.
 pub const BINDING_PARAMS: u32 = 0;
