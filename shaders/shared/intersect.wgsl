@@ -85,7 +85,12 @@ fn quadric_roots(i: u32, o: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
         let t = -c / (2.0 * b);
         return vec2<f32>(t, t);
     }
-    let disc = b * b - a * c;
+    // b^2 - a c by Lagrange's identity, a - sum s_i s_j (oc x dc)_k^2: the
+    // textbook form cancels two terms of size |oc|^2 |dc|^2 and, for a ray
+    // from far away, leaves the root too imprecise in f32 for a small spawn
+    // offset (the surface's own crossings came back as acne).
+    let cr = cross(oc, dc);
+    let disc = a - dot(sgn.yzx * sgn.zxy, cr * cr);
     if disc < 0.0 {
         return vec2<f32>(-1.0);
     }
@@ -98,25 +103,42 @@ fn quadric_roots(i: u32, o: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     return vec2<f32>(min(t0, t1), max(t0, t1));
 }
 
+// Reads object i, whose index differs from lane to lane. With SCALAR_FETCH
+// (scenes of few objects) it loops over all objects with an index the same
+// in every lane and keeps the one it wants: a software GPU (lavapipe) loads
+// a lane-uniform address once, but a per-lane one lane by lane, each with
+// its own bounds check, which measured slower than the loop.
+fn fetch_object(i: u32) -> GpuObject {
+    if !SCALAR_FETCH {
+        return objects[i];
+    }
+    var ob: GpuObject;
+    for (var j = 0u; j < params.num_objects; j++) {
+        if j == i {
+            ob = objects[j];
+        }
+    }
+    return ob;
+}
+
 // Everything shading needs about object i of `kind` at point p, read once
 // for the nearest crossing (not in the loops: a SIMD lane mask would run it
 // for every crossing any lane accepts).
 fn surface_at(i: u32, kind: u32, t: f32, p: vec3<f32>, bary: vec2<f32>, shade: bool) -> Hit {
+    let ob = fetch_object(i);
     var n = vec3<f32>(0.0, 0.0, 1.0);
     if kind == KIND_TRIANGLE {
-        n = objects[i].normal.xyz;
+        n = ob.normal.xyz;
     } else if kind != KIND_DISK {
-        let inv = objects[i].axis_u.xyz;
-        n = normalize((p - objects[i].origin.xyz) * inv * inv * objects[i].normal.xyz);
+        let inv = ob.axis_u.xyz;
+        n = normalize((p - ob.origin.xyz) * inv * inv * ob.normal.xyz);
     }
-    var hit = Hit(t, i, n * objects[i].flip, objects[i].material, objects[i].outside,
-        objects[i].surface, vec3<f32>(0.0));
+    var hit = Hit(t, i, n * ob.flip, ob.material, ob.outside, ob.surface, vec3<f32>(0.0));
     if shade {
-        let texture = objects[i].texture;
-        if (HAS_CHECKER || HAS_IMAGE_TEXTURES) && texture != NONE {
-            hit.color = texture_color(texture, surface_uv(i, kind, p, bary));
+        if (HAS_CHECKER || HAS_IMAGE_TEXTURES) && ob.texture != NONE {
+            hit.color = texture_color(ob.texture, surface_uv(ob, kind, p, bary));
         } else {
-            hit.color = objects[i].color.xyz;
+            hit.color = ob.color.xyz;
         }
     }
     return hit;

@@ -10,17 +10,17 @@ fn turn(x: f32, y: f32) -> f32 {
     return select(u, 0.0, u >= 1.0);
 }
 
-// Texture coordinates at point p of object i (SPEC §8).
-fn surface_uv(i: u32, kind: u32, p: vec3<f32>, bary: vec2<f32>) -> vec2<f32> {
+// Texture coordinates at point p of object `ob` (SPEC §8).
+fn surface_uv(ob: GpuObject, kind: u32, p: vec3<f32>, bary: vec2<f32>) -> vec2<f32> {
     if kind == KIND_TRIANGLE {
-        let ab = objects[i].uv_ab;
-        return (1.0 - bary.x - bary.y) * ab.xy + bary.x * ab.zw + bary.y * objects[i].uv_c.xy;
+        let ab = ob.uv_ab;
+        return (1.0 - bary.x - bary.y) * ab.xy + bary.x * ab.zw + bary.y * ob.uv_c.xy;
     }
-    let q = p - objects[i].origin.xyz;
+    let q = p - ob.origin.xyz;
     if kind == KIND_DISK {
-        return vec2<f32>(turn(q.x, q.y), sqrt(q.x * q.x + q.y * q.y) / objects[i].axis_u.z);
+        return vec2<f32>(turn(q.x, q.y), sqrt(q.x * q.x + q.y * q.y) / ob.axis_u.z);
     }
-    let v = q.z / objects[i].axis_v.z;
+    let v = q.z / ob.axis_v.z;
     return vec2<f32>(turn(q.x, q.y), select(v, (v + 1.0) / 2.0, kind == KIND_ELLIPSOID));
 }
 
@@ -29,22 +29,50 @@ fn fract_unit(x: f32) -> f32 {
     return select(f, 0.0, f >= 1.0);
 }
 
+// Reads texture i; see fetch_object.
+fn fetch_texture(i: u32) -> GpuTexture {
+    if !SCALAR_FETCH {
+        return textures[i];
+    }
+    var tex: GpuTexture;
+    for (var j = 0u; j < params.num_textures; j++) {
+        if j == i {
+            tex = textures[j];
+        }
+    }
+    return tex;
+}
+
+// Reads material i; see fetch_object.
+fn fetch_material(i: u32) -> GpuMaterial {
+    if !SCALAR_FETCH {
+        return materials[i];
+    }
+    var m: GpuMaterial;
+    for (var j = 0u; j < params.num_materials; j++) {
+        if j == i {
+            m = materials[j];
+        }
+    }
+    return m;
+}
+
 fn texture_color(index: u32, uv: vec2<f32>) -> vec3<f32> {
-    let repeat = textures[index].repeat;
-    let kind = textures[index].kind;
-    if HAS_CHECKER && kind == TEXTURE_CHECKER {
+    let tex = fetch_texture(index);
+    let repeat = tex.repeat;
+    if HAS_CHECKER && tex.kind == TEXTURE_CHECKER {
         let cell = floor(uv.x * repeat.x) + floor(uv.y * repeat.y);
         let odd = cell - 2.0 * floor(cell / 2.0);
-        return select(textures[index].color1.xyz, textures[index].color0.xyz, odd == 0.0);
+        return select(tex.color1.xyz, tex.color0.xyz, odd == 0.0);
     }
     if HAS_IMAGE_TEXTURES {
-        let width = textures[index].width;
-        let height = textures[index].height;
+        let width = tex.width;
+        let height = tex.height;
         let fu = fract_unit(uv.x * repeat.x);
         let fv = fract_unit(uv.y * repeat.y);
         let x = min(u32(floor(fu * f32(width))), width - 1u);
         let y = min(u32(floor((1.0 - fv) * f32(height))), height - 1u);
-        let t = texels[textures[index].offset + y * width + x];
+        let t = texels[tex.offset + y * width + x];
         return vec3<f32>(f32(t & 0xffu), f32((t >> 8u) & 0xffu), f32((t >> 16u) & 0xffu)) / 255.0;
     }
     return vec3<f32>(0.0);
@@ -54,14 +82,14 @@ fn attenuation_of(medium: u32) -> f32 {
     if medium == NONE {
         return 0.0;
     }
-    return materials[medium].attenuation;
+    return fetch_material(medium).attenuation;
 }
 
 fn ior_of(medium: u32) -> f32 {
     if medium == NONE {
         return 1.0;
     }
-    return materials[medium].ior;
+    return fetch_material(medium).ior;
 }
 
 fn shadow_mode() -> u32 {

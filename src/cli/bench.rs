@@ -44,6 +44,9 @@ pub struct BenchArgs {
     pub povray: Option<PathBuf>,
     #[arg(long)]
     pub adapter: Option<String>,
+    /// GPU tile side in pixels (default 256).
+    #[arg(long)]
+    pub tile: Option<u32>,
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -152,6 +155,7 @@ pub fn run(a: &BenchArgs) -> Result<(), Error> {
         for (label, variant) in variants {
             let options = gpu::GpuOptions {
                 adapter: a.adapter.as_deref(),
+                tile: a.tile.unwrap_or(0),
                 variant,
                 ..Default::default()
             };

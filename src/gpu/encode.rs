@@ -211,6 +211,8 @@ pub fn encode(scene: &Scene) -> Encoded {
         half_height: (cam.fov.to_radians() / 2.0).tan() as f32,
         aspect: (f64::from(r.width) / f64::from(r.height)) as f32,
         scene_scale: geometry.scale as f32,
+        num_materials: materials.len() as u32,
+        num_textures: textures.len() as u32,
         ..Default::default()
     };
     for (g, &i) in objects.iter_mut().zip(&order) {

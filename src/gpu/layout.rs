@@ -92,7 +92,11 @@ pub struct GpuParams {
     pub aspect: f32,
     /// A length that scales with the scene, for spawn offsets.
     pub scene_scale: f32,
+    pub num_materials: u32,
+    pub num_textures: u32,
     pub _pad0: u32,
+    pub _pad1: u32,
+    pub _pad2: u32,
 }
 
 /// One surface. Its material's shading terms are copied in (`color`,
@@ -215,7 +219,11 @@ pub fn struct_layouts() -> Vec<StructLayout> {
                 half_height,
                 aspect,
                 scene_scale,
-                _pad0
+                num_materials,
+                num_textures,
+                _pad0,
+                _pad1,
+                _pad2
             }),
         ),
         (

@@ -77,7 +77,7 @@ impl Image {
         let result = self
             .write_to(&tmp, format)
             .map_err(|e| e.to_string())
-        .and_then(|()| std::fs::rename(&tmp, path).map_err(|e| e.to_string()));
+            .and_then(|()| std::fs::rename(&tmp, path).map_err(|e| e.to_string()));
         result.map_err(|message| {
             let _ = std::fs::remove_file(&tmp);
             Error::Output {

@@ -1,0 +1,162 @@
+//! Helpers shared by the GPU tests: a visible skip where no adapter exists
+//! (a failure when CI requires the GPU), GPU and CPU renders, and the
+//! CPU-vs-GPU comparison that leaves PNGs under `target/` when it fails.
+
+#![allow(
+    dead_code,
+    reason = "each test crate uses its own subset of these helpers"
+)]
+
+use std::path::PathBuf;
+
+use vitrum::Scene;
+use vitrum::cpu::{self, CpuOptions, RayCounts, Render};
+use vitrum::gpu::{self, GpuOptions};
+use vitrum::image::{Image, difference, heat_map};
+
+/// Whether a GPU adapter exists. Without one, panics when `CI=true` (CI must
+/// exercise the GPU path) and otherwise prints a visible SKIP line.
+pub fn gpu_available(test: &str) -> bool {
+    if !gpu::adapters().is_empty() {
+        return true;
+    }
+    if std::env::var("CI").is_ok_and(|v| v == "true") {
+        panic!(
+            "{test}: CI=true requires a GPU adapter: {}",
+            gpu::NO_ADAPTER_HELP
+        );
+    }
+    eprintln!("SKIP: {test}: no GPU adapter ({})", gpu::NO_ADAPTER_HELP);
+    false
+}
+
+/// Parses scene TOML; `base_dir` resolves texture files.
+pub fn scene_in(toml: &str, base_dir: &str) -> Scene {
+    Scene::from_toml_str(toml, base_dir).unwrap_or_else(|e| panic!("test scene is invalid: {e}"))
+}
+
+/// Parses scene TOML that names no files.
+pub fn scene(toml: &str) -> Scene {
+    scene_in(toml, ".")
+}
+
+/// A built-in scene at `width` x `height`.
+pub fn builtin(name: &str, width: u32, height: u32) -> Scene {
+    let mut s = vitrum::scene::builtin(name)
+        .unwrap_or_else(|| panic!("no built-in scene {name:?}"))
+        .load()
+        .unwrap_or_else(|e| panic!("built-in scene {name:?} is invalid: {e}"));
+    s.render.width = width;
+    s.render.height = height;
+    s
+}
+
+pub fn gpu_render(scene: &Scene, tile: u32) -> Render {
+    let options = GpuOptions {
+        adapter: None,
+        tile,
+        variant: None,
+        progress: None,
+    };
+    gpu::render(scene, &options).unwrap_or_else(|e| panic!("GPU render failed: {e}"))
+}
+
+pub fn cpu_render(scene: &Scene) -> Render {
+    cpu::render(scene, &CpuOptions::default()).unwrap_or_else(|e| panic!("CPU render failed: {e}"))
+}
+
+/// Where a failing comparison leaves its images.
+fn out_dir() -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("target/gpu-accuracy")
+}
+
+fn save(image: &Image, path: &PathBuf) {
+    image
+        .save(path)
+        .unwrap_or_else(|e| panic!("cannot write {}: {e}", path.display()));
+}
+
+/// Largest share of pixels allowed to differ by more than 2/255 on some
+/// channel: f32 against f64 moves smooth shading by a level at most, so only
+/// the few pixels where the two pick different surfaces may differ more.
+pub const SHARE_OVER_2: f64 = 0.005;
+
+/// Relative difference of two counts, against the larger.
+fn relative(a: u64, b: u64) -> f64 {
+    a.abs_diff(b) as f64 / a.max(b).max(1) as f64
+}
+
+/// Checks the ray counts of the two backends: primary rays follow from the
+/// image size and sample count alone, so they are equal; secondary and
+/// shadow rays depend on which surface each ray hits and on path weights
+/// near the cutoff, which f32 and f64 decide differently on a few pixels,
+/// so they may differ by `rel` (a share of the larger count).
+pub fn assert_rays_close(name: &str, cpu: &RayCounts, gpu: &RayCounts, rel: f64) {
+    eprintln!(
+        "{name}: rays cpu {cpu:?}, gpu {gpu:?} (secondary off by {:.3}%, shadow by {:.3}%)",
+        100.0 * relative(cpu.secondary, gpu.secondary),
+        100.0 * relative(cpu.shadow, gpu.shadow)
+    );
+    assert_eq!(gpu.primary, cpu.primary, "{name}: primary ray counts");
+    assert!(
+        relative(cpu.secondary, gpu.secondary) <= rel,
+        "{name}: secondary rays differ by more than {}%: cpu {}, gpu {}",
+        100.0 * rel,
+        cpu.secondary,
+        gpu.secondary
+    );
+    assert!(
+        relative(cpu.shadow, gpu.shadow) <= rel,
+        "{name}: shadow rays differ by more than {}%: cpu {}, gpu {}",
+        100.0 * rel,
+        cpu.shadow,
+        gpu.shadow
+    );
+}
+
+/// Renders `scene` on both backends and asserts that at most 0.5% of the
+/// pixels differ by more than 2/255 on some channel and that no channel
+/// differs by more than `max_bound` levels; prints the measured figures.
+/// On failure writes `target/gpu-accuracy/<name>-{cpu,gpu,diff}.png` and
+/// prints their paths. Returns both renders for further checks.
+pub fn compare(name: &str, scene: &Scene, max_bound: u8) -> (Render, Render) {
+    let cpu = cpu_render(scene);
+    let gpu = gpu_render(scene, 0);
+    let d = difference(&cpu.image, &gpu.image).expect("both renders have the scene's size");
+    eprintln!(
+        "{name}: {}x{}: {:.3}% of pixels over 2/255 (bound {:.1}%), {:.3}% over 1/255, max {} (bound {max_bound}), psnr {:.1} dB; cpu {:.2} s, gpu {:.2} s",
+        scene.render.width,
+        scene.render.height,
+        100.0 * d.share_over(2),
+        100.0 * SHARE_OVER_2,
+        100.0 * d.share_over(1),
+        d.max_abs,
+        d.psnr,
+        cpu.seconds,
+        gpu.seconds,
+    );
+    let ok = d.share_over(2) <= SHARE_OVER_2 && d.max_abs <= max_bound;
+    if !ok {
+        let dir = out_dir();
+        std::fs::create_dir_all(&dir)
+            .unwrap_or_else(|e| panic!("cannot create {}: {e}", dir.display()));
+        let paths = ["cpu", "gpu", "diff"].map(|k| dir.join(format!("{name}-{k}.png")));
+        save(&cpu.image, &paths[0]);
+        save(&gpu.image, &paths[1]);
+        save(
+            &heat_map(&cpu.image, &gpu.image, 32).expect("same size"),
+            &paths[2],
+        );
+        for p in &paths {
+            eprintln!("{name}: wrote {}", p.display());
+        }
+        panic!(
+            "{name}: GPU differs from CPU: {:.3}% of pixels over 2/255 (allowed {:.1}%), max {} (allowed {max_bound}); images in {}",
+            100.0 * d.share_over(2),
+            100.0 * SHARE_OVER_2,
+            d.max_abs,
+            dir.display()
+        );
+    }
+    (cpu, gpu)
+}

@@ -1,0 +1,44 @@
+//! Tiling is invisible: the GPU image and ray counts do not depend on the
+//! tile size. An odd image size (67 x 45) leaves partial tiles at the right
+//! and bottom edges for every tile size, and samples = 2 exercises the
+//! sample-major layout within a tile.
+
+mod gpu_common;
+
+use gpu_common::{builtin, gpu_available, gpu_render};
+
+/// Tile sides: smaller than, close to and larger than the image; 256 is
+/// `DEFAULT_TILE`, one tile for the whole image. (A tile of 1 would take
+/// minutes on lavapipe.)
+const TILES: [u32; 4] = [7, 16, 64, 256];
+
+#[test]
+fn image_and_ray_counts_do_not_depend_on_tile_size() {
+    if !gpu_available("image_and_ray_counts_do_not_depend_on_tile_size") {
+        return;
+    }
+    let mut scene = builtin("glass", 67, 45);
+    scene.render.samples = 2;
+    let renders: Vec<_> = TILES.iter().map(|&t| (t, gpu_render(&scene, t))).collect();
+    let (t0, first) = &renders[0];
+    for (t, r) in &renders[1..] {
+        eprintln!("tile {t}: {:?} in {:.2} s", r.rays, r.seconds);
+        let differing = first
+            .image
+            .rgb8
+            .chunks_exact(3)
+            .zip(r.image.rgb8.chunks_exact(3))
+            .filter(|(a, b)| a != b)
+            .count();
+        assert!(
+            differing == 0,
+            "tile {t} renders differently from tile {t0}: {differing} pixels differ"
+        );
+        assert_eq!(r.rays, first.rays, "ray counts of tile {t} and tile {t0}");
+    }
+    assert_eq!(
+        first.rays.primary,
+        67 * 45 * 4,
+        "primary rays: one per sample"
+    );
+}

@@ -1,0 +1,96 @@
+//! Every shader variant composes to WGSL that naga accepts, and a scene asks
+//! for exactly the features it uses. Needs no GPU.
+
+use vitrum::gpu::{Variant, shader};
+use vitrum::scene::ShadowMode;
+
+const SHADOWS: [Option<ShadowMode>; 4] = [
+    None,
+    Some(ShadowMode::None),
+    Some(ShadowMode::Solid),
+    Some(ShadowMode::Realistic),
+];
+
+/// Stack sizes: the smallest, the default scene's (`max_depth` 8 + 1) and
+/// the largest (`MAX_DEPTH` 16 + 1).
+const STACK_SIZES: [u32; 3] = [1, 9, 17];
+
+/// The variant whose six feature flags are the bits of `bits`; any other
+/// field (a switch added later) comes from `base`.
+fn variant(base: Variant, bits: u32, shadows: Option<ShadowMode>, stack_size: u32) -> Variant {
+    let bit = |k: u32| bits & (1 << k) != 0;
+    Variant {
+        triangles: bit(0),
+        ellipsoids: bit(1),
+        hyperboloids: bit(2),
+        disks: bit(3),
+        checker: bit(4),
+        image_textures: bit(5),
+        shadows,
+        stack_size,
+        ..base
+    }
+}
+
+/// Two settings of the fields `variant` does not enumerate: the generic
+/// variant's and those a small scene (the built-in glass) asks for.
+fn bases() -> [Variant; 2] {
+    [Variant::generic(), Variant::for_scene(&glass())]
+}
+
+fn glass() -> vitrum::Scene {
+    vitrum::scene::builtin("glass").unwrap().load().unwrap()
+}
+
+#[test]
+fn every_variant_validates() {
+    let mut failures = Vec::new();
+    let mut count = 0;
+    for base in bases() {
+        for bits in 0..(1 << 6) {
+            for shadows in SHADOWS {
+                for stack_size in STACK_SIZES {
+                    let v = variant(base, bits, shadows, stack_size);
+                    count += 1;
+                    if let Err(e) = shader::validate(&v.source()) {
+                        failures.push(format!("{v:?}:\n{e}"));
+                    }
+                }
+            }
+        }
+    }
+    assert_eq!(count, 2 * 64 * 4 * 3);
+    assert!(
+        failures.is_empty(),
+        "{} of {count} shader variants fail naga validation; the first:\n{}",
+        failures.len(),
+        failures[0]
+    );
+}
+
+#[test]
+fn generic_variant_validates() {
+    if let Err(e) = shader::validate(&Variant::generic().source()) {
+        panic!("the generic variant fails naga validation:\n{e}");
+    }
+}
+
+#[test]
+fn glass_scene_asks_for_exactly_its_features() {
+    let v = Variant::for_scene(&glass());
+    let features = (
+        v.triangles,
+        v.ellipsoids,
+        v.hyperboloids,
+        v.disks,
+        v.checker,
+        v.image_textures,
+    );
+    assert_eq!(
+        features,
+        (true, true, true, true, true, false),
+        "(triangles, ellipsoids, hyperboloids, disks, checker, image_textures) of {v:?}"
+    );
+    assert_eq!(v.shadows, Some(ShadowMode::Realistic), "shadows of {v:?}");
+    assert_eq!(v.stack_size, 9, "stack size (max_depth 8 + 1) of {v:?}");
+}
