@@ -21,14 +21,25 @@ fn spawn_offset(p: vec3<f32>) -> f32 {
     return OFFSET_REL * (params.scene_scale + max(max(a.x, a.y), a.z));
 }
 
+// Depth first: a hit with two children goes on with the refracted ray and
+// pushes the reflected one, so the stack holds one pending ray per
+// generation at most (max_depth + 1 entries bound it) and half the rays
+// never touch it: a per-lane-indexed array is slow on a software GPU.
 fn trace_ray(dir0: vec3<f32>) -> vec3<f32> {
     var stack: array<Entry, STACK_SIZE>;
-    stack[0] = Entry(vec3<f32>(0.0), 1.0, dir0, 1.0, 0u, params.camera_medium);
-    var sp = 1u;
+    var sp = 0u;
+    var e = Entry(vec3<f32>(0.0), 1.0, dir0, 1.0, 0u, params.camera_medium);
+    var have = true;
     var color = vec3<f32>(0.0);
-    while sp > 0u {
-        sp -= 1u;
-        let e = stack[sp];
+    loop {
+        if !have {
+            if sp == 0u {
+                break;
+            }
+            sp -= 1u;
+            e = stack[sp];
+        }
+        have = false;
         let hit = nearest(e.origin, e.dir);
         let absorb = attenuation_of(e.medium);
         if hit.object == NONE {
@@ -98,17 +109,24 @@ fn trace_ray(dir0: vec3<f32>) -> vec3<f32> {
                 f = fresnel(e.dir, n, m);
             }
             let w_r = e.weight * share * f.r;
-            if w_r >= params.cutoff && sp < STACK_SIZE {
-                count_secondary += 1u;
-                stack[sp] = Entry(above, w_r, normalize(reflected), mult * share * f.r, e.generation + 1u, e.medium);
-                sp += 1u;
-            }
             let w_t = e.weight * share * (1.0 - f.r);
-            if f.has_t && w_t >= params.cutoff && sp < STACK_SIZE {
+            let reflect = w_r >= params.cutoff;
+            let refract = f.has_t && w_t >= params.cutoff;
+            let child = Entry(above, w_r, normalize(reflected), mult * share * f.r, e.generation + 1u, e.medium);
+            if refract {
+                if reflect && sp < STACK_SIZE {
+                    count_secondary += 1u;
+                    stack[sp] = child;
+                    sp += 1u;
+                }
                 count_secondary += 1u;
                 let into = select(outside_medium, material, entering);
-                stack[sp] = Entry(p - eps * n, w_t, f.t, mult * share * (1.0 - f.r), e.generation + 1u, into);
-                sp += 1u;
+                e = Entry(p - eps * n, w_t, f.t, mult * share * (1.0 - f.r), e.generation + 1u, into);
+                have = true;
+            } else if reflect {
+                count_secondary += 1u;
+                e = child;
+                have = true;
             }
         }
     }

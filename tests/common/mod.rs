@@ -1,0 +1,179 @@
+//! Helpers shared by the CPU reference's known-answer and invariance tests:
+//! scenes from TOML text, single-threaded renders, hand-side quantisation, and
+//! scaled or translated copies of a scene.
+
+#![allow(
+    dead_code,
+    reason = "each test crate uses its own subset of these helpers"
+)]
+
+use glam::DVec3;
+use vitrum::cpu::{self, CpuOptions, Render};
+use vitrum::scene::{Scene, Shape};
+
+/// Parses and validates scene TOML (no texture files are involved).
+pub fn scene(toml: &str) -> Scene {
+    Scene::from_toml_str(toml, ".").unwrap_or_else(|e| panic!("test scene is invalid: {e}"))
+}
+
+/// Renders on one thread, so a failure is reproducible by itself.
+pub fn render(scene: &Scene) -> Render {
+    cpu::render(
+        scene,
+        &CpuOptions {
+            threads: Some(1),
+            progress: None,
+        },
+    )
+    .expect("a tiny test image always fits in memory")
+}
+
+/// The 8-bit value of an expected intensity by SPEC §5/§8: clamp to [0, 1],
+/// then `floor(255 v + 0.5)`. Panics when `255 v` lies within 1e-6 of a
+/// rounding boundary, because then the last bits of f64 arithmetic (the
+/// tracer's order of operations, its spawn offsets) could legitimately move
+/// the pixel by a level and an exact-equality test would be fragile.
+pub fn quantize(v: f64) -> u8 {
+    let v = v.clamp(0.0, 1.0);
+    let x = 255.0 * v + 0.5;
+    let frac = x - x.floor();
+    assert!(
+        (v == 0.0 || v == 1.0) || (frac > 1e-6 && frac < 1.0 - 1e-6),
+        "expected value {v} (255 v = {}) sits on a quantisation boundary: choose other inputs",
+        255.0 * v
+    );
+    x.floor() as u8
+}
+
+/// `quantize` per channel.
+pub fn rgb8(v: DVec3) -> [u8; 3] {
+    [quantize(v.x), quantize(v.y), quantize(v.z)]
+}
+
+/// Asserts a pixel equals the hand-computed intensity `want` exactly.
+pub fn assert_pixel(render: &Render, x: u32, y: u32, want: DVec3, what: &str) {
+    let got = render.image.pixel(x, y);
+    let want8 = rgb8(want);
+    assert_eq!(
+        got, want8,
+        "{what}: pixel ({x}, {y}) is {got:?}, expected {want8:?} (by hand: {want:?})"
+    );
+}
+
+/// The camera ray direction of SPEC §2 for pixel (`i`, `j`) with sub-pixel
+/// offset (`sx`, `sy`), written out again here from the scene's inputs (eye,
+/// look_at, the `up` hint the TOML gave, fov, size) so that the known answers
+/// do not lean on the tracer's own camera code.
+pub fn camera_ray(scene: &Scene, up_hint: DVec3, i: u32, j: u32, sx: f64, sy: f64) -> DVec3 {
+    let c = &scene.camera;
+    let (w, h) = (
+        f64::from(scene.render.width),
+        f64::from(scene.render.height),
+    );
+    let f = (c.look_at - c.eye).normalize();
+    let r = f.cross(up_hint).normalize();
+    let u = r.cross(f);
+    let half = (c.fov.to_radians() / 2.0).tan();
+    let x = (2.0 * (f64::from(i) + sx) / w - 1.0) * half * w / h;
+    let y = (1.0 - 2.0 * (f64::from(j) + sy) / h) * half;
+    (f + x * r + y * u).normalize()
+}
+
+/// A copy of `scene` with every length multiplied by `s > 0`: positions,
+/// semi-axes, radii, z ranges, attenuation distances, the camera and the
+/// lights. Angles, colours and indices are unchanged, so the image should be.
+pub fn scale_scene(scene: &Scene, s: f64) -> Scene {
+    assert!(s > 0.0, "a scale must be positive to keep orientations");
+    map_lengths(scene, |p| p * s, s)
+}
+
+/// A copy of `scene` moved by `offset` (objects, camera and lights together).
+pub fn translate_scene(scene: &Scene, offset: DVec3) -> Scene {
+    map_lengths(scene, |p| p + offset, 1.0)
+}
+
+/// Applies the similarity `point` (whose length factor is `s`) to a scene.
+fn map_lengths(scene: &Scene, point: impl Fn(DVec3) -> DVec3, s: f64) -> Scene {
+    let mut out = scene.clone();
+    // z clip planes move like the z of a point; an infinite bound stays infinite.
+    let z = |v: f64| point(DVec3::new(0.0, 0.0, v)).z;
+    out.camera.eye = point(scene.camera.eye);
+    out.camera.look_at = point(scene.camera.look_at);
+    for light in &mut out.lights {
+        light.position = point(light.position);
+    }
+    for m in &mut out.materials {
+        m.attenuation = m.attenuation.map(|d| d * s);
+    }
+    for o in &mut out.objects {
+        o.shape = match &o.shape {
+            Shape::Triangle { vertices, uv } => Shape::Triangle {
+                vertices: vertices.map(&point),
+                uv: *uv,
+            },
+            Shape::Ellipsoid {
+                center,
+                axes,
+                z_range,
+            } => Shape::Ellipsoid {
+                center: point(*center),
+                axes: *axes * s,
+                z_range: [z(z_range[0]), z(z_range[1])],
+            },
+            Shape::Hyperboloid {
+                center,
+                axes,
+                z_range,
+            } => Shape::Hyperboloid {
+                center: point(*center),
+                axes: *axes * s,
+                z_range: [z(z_range[0]), z(z_range[1])],
+            },
+            Shape::Disk {
+                center,
+                radius,
+                inner_radius,
+            } => Shape::Disk {
+                center: point(*center),
+                radius: radius * s,
+                inner_radius: inner_radius * s,
+            },
+        };
+    }
+    out
+}
+
+/// How closely two images of the same size agree.
+#[derive(Debug)]
+pub struct Agreement {
+    /// Share of pixels whose every channel differs by at most one level.
+    pub within_one: f64,
+    /// Largest channel difference anywhere.
+    pub max_diff: u8,
+}
+
+pub fn agreement(a: &vitrum::Image, b: &vitrum::Image) -> Agreement {
+    assert_eq!(
+        (a.width, a.height),
+        (b.width, b.height),
+        "image sizes differ"
+    );
+    let mut close = 0usize;
+    let mut max_diff = 0u8;
+    for (pa, pb) in a.rgb8.chunks_exact(3).zip(b.rgb8.chunks_exact(3)) {
+        let d = pa
+            .iter()
+            .zip(pb)
+            .map(|(x, y)| x.abs_diff(*y))
+            .max()
+            .expect("three channels");
+        max_diff = max_diff.max(d);
+        if d <= 1 {
+            close += 1;
+        }
+    }
+    Agreement {
+        within_one: close as f64 / (a.rgb8.len() / 3) as f64,
+        max_diff,
+    }
+}
