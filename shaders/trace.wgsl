@@ -15,6 +15,7 @@ struct Entry {
 
 var<private> count_secondary: u32 = 0u;
 var<private> count_shadow: u32 = 0u;
+var<private> deepest: u32 = 0u;
 
 fn spawn_offset(p: vec3<f32>) -> f32 {
     let a = abs(p);
@@ -40,6 +41,7 @@ fn trace_ray(dir0: vec3<f32>) -> vec3<f32> {
             e = stack[sp];
         }
         have = false;
+        deepest = max(deepest, e.generation);
         let hit = nearest(e.origin, e.dir);
         let absorb = attenuation_of(e.medium);
         if hit.object == NONE {
@@ -168,11 +170,12 @@ fn trace_samples(@builtin(workgroup_id) group: vec3<u32>, @builtin(local_invocat
     let y = (1.0 - 2.0 * py / h) * params.half_height;
     let dir = normalize(params.forward.xyz + x * params.right.xyz + y * params.up.xyz);
     var c = trace_ray(dir);
-    // No NaN or Inf reaches a pixel.
-    // (A bit test, because `c != c` may be folded away under fast math.)
+    // No NaN or Inf reaches a pixel. (A bit test, because `c != c` may be
+    // folded away under fast math.)
     let bits = bitcast<vec3<u32>>(c) & vec3<u32>(0x7fffffffu);
-    c = select(c, vec3<f32>(0.0), bits > vec3<u32>(0x7f800000u));
-    sample_colors[index] = vec4<f32>(clamp(c, vec3<f32>(0.0), vec3<f32>(1.0)), 0.0);
+    c = select(c, vec3<f32>(0.0), bits >= vec3<u32>(0x7f800000u));
+    let rays = min(1u + count_secondary + count_shadow, 0xffffffu);
+    samples[index] = GpuSample(c, rays | (min(deepest, 255u) << 24u));
     count(COUNTER_PRIMARY, 1u);
     count(COUNTER_SECONDARY, count_secondary);
     count(COUNTER_SHADOW, count_shadow);
@@ -187,10 +190,21 @@ fn resolve(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let nn = params.samples * params.samples;
     var sum = vec3<f32>(0.0);
+    var raw = vec3<f32>(0.0);
+    var rays = 0u;
+    var deep = 0u;
     for (var s = 0u; s < nn; s++) {
-        sum += sample_colors[s * tile_pixels + pix].xyz;
+        let sample = samples[s * tile_pixels + pix];
+        // Each sample is clamped before the average (SPEC §5).
+        sum += clamp(sample.color, vec3<f32>(0.0), vec3<f32>(1.0));
+        raw += sample.color;
+        let r = sample.info & 0xffffffu;
+        rays = select(rays + r, 0xffffffffu, rays > 0xffffffffu - r);
+        deep = max(deep, sample.info >> 24u);
     }
-    let mean = sum * (1.0 / f32(nn));
+    let inv = 1.0 / f32(nn);
+    let mean = sum * inv;
     let q = vec3<u32>(clamp(floor(255.0 * mean + 0.5), vec3<f32>(0.0), vec3<f32>(255.0)));
-    pixels[pix] = q.x | (q.y << 8u) | (q.z << 16u) | (255u << 24u);
+    let rgba = q.x | (q.y << 8u) | (q.z << 16u) | (255u << 24u);
+    pixels[pix] = GpuPixel(raw * inv, rgba, rays, deep, 0u, 0u);
 }

@@ -23,4 +23,9 @@ pub enum Error {
     Gpu(String),
     #[error("invalid setting {key}: {message}")]
     Setting { key: String, message: String },
+    #[error("images differ in size: {0}")]
+    SizeMismatch(String),
+    /// A comparison went over a limit it was held to.
+    #[error("comparison failed: {0}")]
+    Threshold(String),
 }

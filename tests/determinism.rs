@@ -15,7 +15,7 @@ fn render_builtin(name: &str, size: u32, threads: usize) -> Render {
         &scene,
         &CpuOptions {
             threads: Some(threads),
-            progress: None,
+            ..Default::default()
         },
     )
     .unwrap()

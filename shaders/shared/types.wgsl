@@ -73,6 +73,20 @@ struct GpuTexture {
     color1: vec4<f32>,
 }
 
+struct GpuSample {
+    color: vec3<f32>,
+    info: u32,
+}
+
+struct GpuPixel {
+    hdr: vec3<f32>,
+    rgba: u32,
+    rays: u32,
+    deepest: u32,
+    _pad0: u32,
+    _pad1: u32,
+}
+
 struct GpuLight {
     position: vec4<f32>,
     intensity: vec4<f32>,
@@ -84,9 +98,8 @@ struct GpuLight {
 @group(0) @binding(3) var<storage, read> lights: array<GpuLight>;
 @group(0) @binding(4) var<storage, read> textures: array<GpuTexture>;
 @group(0) @binding(5) var<storage, read> texels: array<u32>;
-// One clamped colour per pixel sample of the tile, sample-major.
-@group(0) @binding(6) var<storage, read_write> sample_colors: array<vec4<f32>>;
-// One RGBA8 word per pixel of the tile.
-@group(0) @binding(7) var<storage, read_write> pixels: array<u32>;
+// One entry per pixel sample of the tile, sample-major.
+@group(0) @binding(6) var<storage, read_write> samples: array<GpuSample>;
+@group(0) @binding(7) var<storage, read_write> pixels: array<GpuPixel>;
 // Ray counts as (low, high) u32 pairs: primary, secondary, shadow.
 @group(0) @binding(8) var<storage, read_write> counters: array<atomic<u32>, COUNTER_SLOTS>;

@@ -1,7 +1,9 @@
 //! Argument parsing and the subcommands.
 
 mod bench;
+mod compare;
 mod render;
+mod zoom;
 
 use clap::{Parser, Subcommand};
 
@@ -23,14 +25,10 @@ struct Cli {
 enum Command {
     /// Render a scene file or a built-in scene to an image.
     Render(render::RenderArgs),
-    /// Compare two images of the same size: error figures and a diff image.
-    Compare {
-        a: std::path::PathBuf,
-        b: std::path::PathBuf,
-        /// Write a heat map of the absolute difference here.
-        #[arg(long)]
-        diff: Option<std::path::PathBuf>,
-    },
+    /// Compare two images of the same size: error figures, FLIP, a diff image, limits.
+    Compare(compare::CompareArgs),
+    /// Crop around a pixel and magnify it (nearest neighbour, 1-16x).
+    Zoom(zoom::ZoomArgs),
     /// Time the CPU reference, the GPU path and optionally POV-Ray side by side.
     Bench(bench::BenchArgs),
     /// List the GPU adapters.
@@ -49,23 +47,8 @@ pub fn run() -> Result<(), Error> {
     match cli.command {
         None => render::run(&render::RenderArgs::default()),
         Some(Command::Render(args)) => render::run(&args),
-        Some(Command::Compare { a, b, diff }) => {
-            let (ia, ib) = (vitrum::Image::load(&a)?, vitrum::Image::load(&b)?);
-            let d = vitrum::image::difference(&ia, &ib)?;
-            println!(
-                "rmse {:.6}  psnr {:.2} dB  max {}  >1/255 {:.4}%  >2/255 {:.4}%  >4/255 {:.4}%",
-                d.rmse,
-                d.psnr,
-                d.max_abs,
-                100.0 * d.share_over(1),
-                100.0 * d.share_over(2),
-                100.0 * d.share_over(4)
-            );
-            if let Some(path) = diff {
-                vitrum::image::heat_map(&ia, &ib, 32)?.save(path)?;
-            }
-            Ok(())
-        }
+        Some(Command::Compare(args)) => compare::run(&args),
+        Some(Command::Zoom(args)) => zoom::run(&args),
         Some(Command::Bench(args)) => bench::run(&args),
         Some(Command::Info) => {
             let list = vitrum::gpu::summaries();

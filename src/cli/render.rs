@@ -17,6 +17,12 @@ pub enum Backend {
     Cpu,
 }
 
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Heatmap {
+    Rays,
+    Depth,
+}
+
 #[derive(Args, Default)]
 pub struct RenderArgs {
     /// Scene file (TOML). Without it, the built-in scene named by --scene.
@@ -58,6 +64,10 @@ pub struct RenderArgs {
     /// GPU tile side in pixels (default 256; smaller with many samples).
     #[arg(long)]
     pub tile: Option<u32>,
+    /// Write a false-colour map instead of the image: rays traced per
+    /// pixel, or the deepest generation reached.
+    #[arg(long, value_enum)]
+    pub heatmap: Option<Heatmap>,
     /// No progress bar.
     #[arg(short, long)]
     pub quiet: bool,
@@ -163,7 +173,17 @@ pub fn run(a: &RenderArgs) -> Result<(), Error> {
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("{stem}.png")));
     // Refuse a bad extension before spending time on the render.
-    image::output_format(&out)?;
+    let hdr = image::is_exr(&out);
+    if hdr && a.heatmap.is_some() {
+        return Err(setting(
+            "--heatmap",
+            "a heat map is an 8-bit image: use .png, not .exr".into(),
+        ));
+    }
+    if !hdr {
+        image::output_format(&out)?;
+    }
+    let pixel_data = hdr || a.heatmap.is_some();
 
     let r = &scene.render;
     let bar = progress_bar(u64::from(r.height), a.quiet);
@@ -192,12 +212,14 @@ pub fn run(a: &RenderArgs) -> Result<(), Error> {
             tile: a.tile.unwrap_or(0),
             variant: None,
             progress: Some(&tick),
+            pixel_data,
         };
         gpu::render(&scene, &options)?
     } else {
         let options = cpu::CpuOptions {
             threads: a.threads,
             progress: Some(&tick),
+            pixel_data,
         };
         cpu::render(&scene, &options)?
     };
@@ -205,7 +227,7 @@ pub fn run(a: &RenderArgs) -> Result<(), Error> {
     if let Some(b) = &bar {
         b.finish_and_clear();
     }
-    render.image.save(&out)?;
+    write_output(&render, a.heatmap, &out, r.width, r.height, r.max_depth)?;
     let rays = render.rays;
     println!(
         "{}: {}x{} {backend}, depth {}, {} sample(s)/px, shadows {}: {:.3} s, {} rays ({} primary, {} secondary, {} shadow), {:.2} Mrays/s",
@@ -223,4 +245,30 @@ pub fn run(a: &RenderArgs) -> Result<(), Error> {
         render.mrays_per_second()
     );
     Ok(())
+}
+
+/// Writes the image, its HDR values (`.exr`) or a heat map.
+fn write_output(
+    render: &cpu::Render,
+    heatmap: Option<Heatmap>,
+    out: &std::path::Path,
+    w: u32,
+    h: u32,
+    max_depth: u32,
+) -> Result<(), Error> {
+    let data = || render.pixels.as_ref().expect("pixel data was requested");
+    match heatmap {
+        Some(Heatmap::Rays) => {
+            let values: Vec<f64> = data().rays.iter().map(|&r| f64::from(r)).collect();
+            // Full scale at the busiest pixel, so any scene uses the whole ramp.
+            let full = values.iter().copied().fold(1.0, f64::max);
+            image::false_color(w, h, &values, full).save(out)
+        }
+        Some(Heatmap::Depth) => {
+            let values: Vec<f64> = data().deepest.iter().map(|&d| f64::from(d)).collect();
+            image::false_color(w, h, &values, f64::from(max_depth.max(1))).save(out)
+        }
+        None if image::is_exr(out) => image::save_exr(out, w, h, &data().hdr),
+        None => render.image.save(out),
+    }
 }

@@ -23,6 +23,29 @@ pub struct CpuOptions<'a> {
     pub threads: Option<usize>,
     /// Called with the number of rows finished since the last call.
     pub progress: Option<&'a (dyn Fn(u64) + Sync)>,
+    /// Also keep [`PixelData`]: unclamped colour, rays and depth per pixel.
+    pub pixel_data: bool,
+}
+
+/// Per-pixel extras of a render, row-major like the image.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct PixelData {
+    /// Mean of the pixel's unclamped samples, linear RGB (for `.exr` output).
+    pub hdr: Vec<[f32; 3]>,
+    /// Rays traced for the pixel, of every kind.
+    pub rays: Vec<u32>,
+    /// The deepest generation any of the pixel's rays reached.
+    pub deepest: Vec<u8>,
+}
+
+impl PixelData {
+    fn with_len(n: usize) -> Self {
+        Self {
+            hdr: vec![[0.0; 3]; n],
+            rays: vec![0; n],
+            deepest: vec![0; n],
+        }
+    }
 }
 
 /// What a render produced and what it cost.
@@ -31,6 +54,8 @@ pub struct Render {
     pub image: Image,
     pub rays: RayCounts,
     pub seconds: f64,
+    /// Present when the options asked for it.
+    pub pixels: Option<PixelData>,
 }
 
 impl Render {
@@ -40,7 +65,7 @@ impl Render {
     }
 }
 
-/// Renders one pixel sample: the clamped intensity of a primary ray.
+/// Renders one pixel sample: the (unclamped) intensity of a primary ray.
 pub fn sample(tracer: &Tracer, px: f64, py: f64, counts: &mut RayCounts) -> DVec3 {
     let s = tracer.scene;
     let dir = s.camera.direction(s.render.width, s.render.height, px, py);
@@ -49,9 +74,7 @@ pub fn sample(tracer: &Tracer, px: f64, py: f64, counts: &mut RayCounts) -> DVec
         origin: s.camera.eye,
         dir,
     };
-    tracer
-        .trace(ray, s.camera.medium, 0, 1.0, counts)
-        .clamp(DVec3::ZERO, DVec3::ONE)
+    tracer.trace(ray, s.camera.medium, 0, 1.0, counts)
 }
 
 /// Quantises a clamped intensity to 8 bits, rounding half up (SPEC §8).
@@ -59,21 +82,39 @@ pub fn quantize(v: f64) -> u8 {
     (255.0 * v + 0.5).floor().clamp(0.0, 255.0) as u8
 }
 
-fn render_row(tracer: &Tracer, j: u32, row: &mut [u8]) -> RayCounts {
+/// One row of pixels, with its extras when `extra` is given (`hdr`, `rays`,
+/// `deepest` slices of the row).
+fn render_row(
+    tracer: &Tracer,
+    j: u32,
+    row: &mut [u8],
+    mut extra: Option<(&mut [[f32; 3]], &mut [u32], &mut [u8])>,
+) -> RayCounts {
     let n = tracer.scene.render.samples;
     let mut counts = RayCounts::default();
     let inv = 1.0 / f64::from(n * n);
     for (i, px) in row.chunks_exact_mut(3).enumerate() {
         let mut sum = DVec3::ZERO;
+        let mut raw = DVec3::ZERO;
+        let mut here = RayCounts::default();
         for b in 0..n {
             for a in 0..n {
                 let sx = (f64::from(a) + 0.5) / f64::from(n);
                 let sy = (f64::from(b) + 0.5) / f64::from(n);
-                sum += sample(tracer, i as f64 + sx, f64::from(j) + sy, &mut counts);
+                let v = sample(tracer, i as f64 + sx, f64::from(j) + sy, &mut here);
+                // Each sample is clamped before the average (SPEC §5).
+                sum += v.clamp(DVec3::ZERO, DVec3::ONE);
+                raw += v;
             }
         }
         let mean = sum * inv;
         px.copy_from_slice(&[quantize(mean.x), quantize(mean.y), quantize(mean.z)]);
+        if let Some((hdr, rays, deepest)) = extra.as_mut() {
+            hdr[i] = (raw * inv).as_vec3().to_array();
+            rays[i] = u32::try_from(here.total()).unwrap_or(u32::MAX);
+            deepest[i] = u8::try_from(here.deepest).unwrap_or(u8::MAX);
+        }
+        counts.add(&here);
     }
     counts
 }
@@ -96,12 +137,25 @@ pub fn render(scene: &Scene, options: &CpuOptions) -> Result<Render, Error> {
     })?;
     pixels.resize(len, 0u8);
     let tracer = Tracer::new(scene);
-    let work = |pixels: &mut Vec<u8>| {
+    let mut data = options.pixel_data.then(|| PixelData::with_len(len / 3));
+    let work = |pixels: &mut Vec<u8>, data: &mut Option<PixelData>| {
+        let row_len = w as usize;
+        let extras: Vec<Option<(&mut [[f32; 3]], &mut [u32], &mut [u8])>> = match data {
+            Some(d) => d
+                .hdr
+                .chunks_mut(row_len)
+                .zip(d.rays.chunks_mut(row_len))
+                .zip(d.deepest.chunks_mut(row_len))
+                .map(|((a, b), c)| Some((a, b, c)))
+                .collect(),
+            None => (0..h).map(|_| None).collect(),
+        };
         pixels
-            .par_chunks_mut(w as usize * 3)
+            .par_chunks_mut(row_len * 3)
+            .zip(extras)
             .enumerate()
-            .map(|(j, row)| {
-                let c = render_row(&tracer, j as u32, row);
+            .map(|(j, (row, extra))| {
+                let c = render_row(&tracer, j as u32, row, extra);
                 if let Some(p) = options.progress {
                     p(1);
                 }
@@ -117,12 +171,13 @@ pub fn render(scene: &Scene, options: &CpuOptions) -> Result<Render, Error> {
             .num_threads(t)
             .build()
             .map_err(|e| Error::Threads(e.to_string()))?
-            .install(|| work(&mut pixels)),
-        None => work(&mut pixels),
+            .install(|| work(&mut pixels, &mut data)),
+        None => work(&mut pixels, &mut data),
     };
     Ok(Render {
         image: Image::from_rgb8(w, h, pixels),
         rays,
         seconds: start.elapsed().as_secs_f64(),
+        pixels: data,
     })
 }

@@ -12,6 +12,8 @@ pub struct RayCounts {
     pub primary: u64,
     pub secondary: u64,
     pub shadow: u64,
+    /// The deepest generation any traced ray reached (0 = primary only).
+    pub deepest: u32,
 }
 
 impl RayCounts {
@@ -23,6 +25,7 @@ impl RayCounts {
         self.primary += o.primary;
         self.secondary += o.secondary;
         self.shadow += o.shadow;
+        self.deepest = self.deepest.max(o.deepest);
     }
 }
 
@@ -151,6 +154,7 @@ impl<'s> Tracer<'s> {
         counts: &mut RayCounts,
     ) -> DVec3 {
         let scene = self.scene;
+        counts.deepest = counts.deepest.max(generation);
         let absorb = scene.attenuation_of(medium);
         let Some(hit) = self.geometry.nearest(&ray) else {
             // Infinite distance inside an absorbing medium leaves nothing.

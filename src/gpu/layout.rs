@@ -178,6 +178,33 @@ pub struct GpuLight {
     pub intensity: [f32; 4],
 }
 
+/// One pixel sample of a tile, written by `trace_samples`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct GpuSample {
+    /// The unclamped intensity (non-finite values already replaced by 0).
+    pub color: [f32; 3],
+    /// Rays traced for the sample (low 24 bits, saturating) and the deepest
+    /// generation reached (high 8 bits).
+    pub info: u32,
+}
+
+/// One pixel of a tile, written by `resolve`.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct GpuPixel {
+    /// Mean of the unclamped samples.
+    pub hdr: [f32; 3],
+    /// The 8-bit colour: mean of the clamped samples, quantised, as RGBA8.
+    pub rgba: u32,
+    /// Rays traced for the pixel (saturating).
+    pub rays: u32,
+    /// The deepest generation any of its samples reached.
+    pub deepest: u32,
+    pub _pad0: u32,
+    pub _pad1: u32,
+}
+
 /// `(member, offset)` pairs of a struct, for the layout test.
 macro_rules! members {
     ($t:ty { $($f:ident),* $(,)? }) => {
@@ -294,7 +321,7 @@ pub const BINDINGS: &[(&str, u32)] = &[
     ("lights", BINDING_LIGHTS),
     ("textures", BINDING_TEXTURES),
     ("texels", BINDING_TEXELS),
-    ("sample_colors", BINDING_SAMPLES),
+    ("samples", BINDING_SAMPLES),
     ("pixels", BINDING_PIXELS),
     ("counters", BINDING_COUNTERS),
 ];

@@ -7,10 +7,10 @@ use wgpu::util::DeviceExt;
 
 use super::device::{Gpu, Needs, select_adapter};
 use super::encode::{Encoded, encode};
-use super::layout::{self, GpuParams};
+use super::layout::{self, GpuParams, GpuPixel, GpuSample};
 use super::shader::Variant;
 use crate::Error;
-use crate::cpu::{RayCounts, Render};
+use crate::cpu::{PixelData, RayCounts, Render};
 use crate::image::Image;
 use crate::scene::Scene;
 
@@ -32,6 +32,8 @@ pub struct GpuOptions<'a> {
     pub variant: Option<Variant>,
     /// Called with the number of image rows finished.
     pub progress: Option<&'a (dyn Fn(u64) + Sync)>,
+    /// Also keep the per-pixel extras (unclamped colour, rays, depth).
+    pub pixel_data: bool,
 }
 
 /// A scene uploaded with its pipelines, ready to render (and re-render).
@@ -94,7 +96,7 @@ impl GpuRenderer {
         let samples = scene.render.samples;
         let tile = tile_side(options.tile, samples);
         let tile_samples = tile * tile * samples * samples;
-        let sample_bytes = u64::from(tile_samples) * 16;
+        let sample_bytes = u64::from(tile_samples) * size_of::<GpuSample>() as u64;
         let largest = [
             byte_len::<layout::GpuObject>(encoded.objects.len()),
             byte_len::<layout::GpuMaterial>(encoded.materials.len()),
@@ -188,12 +190,12 @@ impl GpuRenderer {
         let textures = storage(device, "textures", &encoded.textures);
         let texels = storage(device, "texels", &encoded.texels);
         let sample_colors = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("sample_colors"),
+            label: Some("samples"),
             size: sample_bytes,
             usage: wgpu::BufferUsages::STORAGE,
             mapped_at_creation: false,
         });
-        let pixel_bytes = u64::from(tile * tile) * 4;
+        let pixel_bytes = u64::from(tile * tile) * size_of::<GpuPixel>() as u64;
         let pixels = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("pixels"),
             size: pixel_bytes,
@@ -296,8 +298,13 @@ impl GpuRenderer {
         Ok(bytes)
     }
 
-    /// Renders the whole image, tile by tile.
-    pub fn render(&self, progress: Option<&(dyn Fn(u64) + Sync)>) -> Result<Render, Error> {
+    /// Renders the whole image, tile by tile; `pixel_data` keeps the
+    /// per-pixel extras too.
+    pub fn render_with(
+        &self,
+        progress: Option<&(dyn Fn(u64) + Sync)>,
+        pixel_data: bool,
+    ) -> Result<Render, Error> {
         let start = Instant::now();
         let p = self.encoded.params;
         let (w, h) = (p.width, p.height);
@@ -314,6 +321,11 @@ impl GpuRenderer {
             height: h,
         })?;
         rgb8.resize(len, 0u8);
+        let mut data = pixel_data.then(|| PixelData {
+            hdr: vec![[0.0; 3]; len / 3],
+            rays: vec![0; len / 3],
+            deepest: vec![0; len / 3],
+        });
         let queue = &self.gpu.queue;
         let device = &self.gpu.device;
         let mut clear = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
@@ -348,16 +360,22 @@ impl GpuRenderer {
                     pass.set_pipeline(&self.resolve);
                     pass.dispatch_workgroups((tw * th).div_ceil(layout::WORKGROUP_SIZE), 1, 1);
                 }
-                let bytes = u64::from(tw * th) * 4;
+                let bytes = u64::from(tw * th) * size_of::<GpuPixel>() as u64;
                 encoder.copy_buffer_to_buffer(&self.pixels, 0, &self.readback, 0, bytes);
                 queue.submit([encoder.finish()]);
-                let words = self.read(&self.readback, bytes)?;
-                // The tile's rows are packed (tw words each): place them in the image.
+                let raw = self.read(&self.readback, bytes)?;
+                let tile_pixels: &[GpuPixel] = bytemuck::cast_slice(&raw);
+                // The tile's rows are packed (tw pixels each): place them in the image.
                 for row in 0..th as usize {
                     for col in 0..tw as usize {
-                        let src = (row * tw as usize + col) * 4;
-                        let dst = ((ty as usize + row) * w as usize + tx as usize + col) * 3;
-                        rgb8[dst..dst + 3].copy_from_slice(&words[src..src + 3]);
+                        let px = &tile_pixels[row * tw as usize + col];
+                        let at = (ty as usize + row) * w as usize + tx as usize + col;
+                        rgb8[at * 3..at * 3 + 3].copy_from_slice(&px.rgba.to_le_bytes()[..3]);
+                        if let Some(d) = data.as_mut() {
+                            d.hdr[at] = px.hdr;
+                            d.rays[at] = px.rays;
+                            d.deepest[at] = u8::try_from(px.deepest).unwrap_or(u8::MAX);
+                        }
                     }
                 }
             }
@@ -386,14 +404,23 @@ impl GpuRenderer {
                 primary: pair(layout::COUNTER_PRIMARY),
                 secondary: pair(layout::COUNTER_SECONDARY),
                 shadow: pair(layout::COUNTER_SHADOW),
+                deepest: data
+                    .as_ref()
+                    .map_or(0, |d| d.deepest.iter().copied().max().unwrap_or(0).into()),
             },
             seconds: start.elapsed().as_secs_f64(),
+            pixels: data,
         })
+    }
+
+    /// Renders the whole image, tile by tile.
+    pub fn render(&self, progress: Option<&(dyn Fn(u64) + Sync)>) -> Result<Render, Error> {
+        self.render_with(progress, false)
     }
 }
 
 /// Renders `scene` on the GPU: setup, then the tiled render.
 pub fn render(scene: &Scene, options: &GpuOptions) -> Result<Render, Error> {
     let renderer = GpuRenderer::new(scene, options)?;
-    renderer.render(options.progress)
+    renderer.render_with(options.progress, options.pixel_data)
 }

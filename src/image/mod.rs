@@ -2,12 +2,21 @@
 //! file extension names.
 
 mod compare;
+mod float;
+mod heat;
+mod zoom;
 
 use std::path::{Path, PathBuf};
 
 use image::{ExtendedColorType, ImageFormat};
 
-pub use compare::{Difference, difference, heat_map};
+pub use compare::{
+    BAD_LEVELS, Difference, Exceeded, Limit, NON_FINITE_COLOR, Thresholds, difference, flip_map,
+    heat_map,
+};
+pub use float::{AnyImage, FloatImage, Pixels};
+pub use heat::{false_color, ramp};
+pub use zoom::{MAX_SCALE, Window, window, zoom};
 
 use crate::Error;
 
@@ -110,6 +119,47 @@ impl Image {
             format,
         )
     }
+}
+
+/// Writes linear float RGB (`width * height` pixels) as OpenEXR, atomically
+/// like [`Image::save`]; the path must end in `.exr`.
+pub fn save_exr(
+    path: impl AsRef<Path>,
+    width: u32,
+    height: u32,
+    rgb: &[[f32; 3]],
+) -> Result<(), Error> {
+    let path = path.as_ref();
+    if ImageFormat::from_path(path).ok() != Some(ImageFormat::OpenExr) {
+        return Err(Error::Output {
+            path: path.to_path_buf(),
+            message: "HDR output must have the .exr extension".into(),
+        });
+    }
+    let tmp = temp_path(path);
+    let floats: &[f32] = bytemuck::cast_slice(rgb);
+    let result = image::save_buffer_with_format(
+        &tmp,
+        bytemuck::cast_slice(floats),
+        width,
+        height,
+        ExtendedColorType::Rgb32F,
+        ImageFormat::OpenExr,
+    )
+    .map_err(|e| e.to_string())
+    .and_then(|()| std::fs::rename(&tmp, path).map_err(|e| e.to_string()));
+    result.map_err(|message| {
+        let _ = std::fs::remove_file(&tmp);
+        Error::Output {
+            path: path.to_path_buf(),
+            message,
+        }
+    })
+}
+
+/// Whether a path asks for HDR (OpenEXR) output.
+pub fn is_exr(path: &Path) -> bool {
+    ImageFormat::from_path(path).ok() == Some(ImageFormat::OpenExr)
 }
 
 /// `dir/.name.tmp-PID.ext`: hidden, unique per process, same extension.

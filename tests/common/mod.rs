@@ -22,7 +22,7 @@ pub fn render(scene: &Scene) -> Render {
         scene,
         &CpuOptions {
             threads: Some(1),
-            progress: None,
+            ..Default::default()
         },
     )
     .expect("a tiny test image always fits in memory")

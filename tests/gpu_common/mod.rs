@@ -55,8 +55,7 @@ pub fn gpu_render(scene: &Scene, tile: u32) -> Render {
     let options = GpuOptions {
         adapter: None,
         tile,
-        variant: None,
-        progress: None,
+        ..Default::default()
     };
     gpu::render(scene, &options).unwrap_or_else(|e| panic!("GPU render failed: {e}"))
 }

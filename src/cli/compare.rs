@@ -1,0 +1,152 @@
+//! `vitrum compare`: every error figure between two images in one block, an
+//! optional diff image, and limits that fail the exit code for CI.
+
+use std::path::{Path, PathBuf};
+
+use clap::Args;
+
+use vitrum::Error;
+use vitrum::image::{
+    self, AnyImage, Difference, Pixels, Thresholds, difference, flip_map, heat_map,
+};
+
+/// Report column where values start: one space after the longest label.
+const LABEL: usize = "non-finite pixels: ".len();
+
+/// The heat map's white point, in levels: small errors stay visible.
+const HEAT_FULL_SCALE: u8 = 32;
+
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum DiffMap {
+    /// FLIP's per-pixel error through its magma colour map.
+    #[default]
+    Flip,
+    /// Largest absolute channel error: black, red, yellow, white at 32/255.
+    Heat,
+}
+
+#[derive(Args)]
+pub struct CompareArgs {
+    /// The reference image (png, bmp, ppm, tga, jpg or exr).
+    pub a: PathBuf,
+    /// The image to test against it, of the same size.
+    pub b: PathBuf,
+    /// Write a colour-mapped image of where they differ here (non-finite
+    /// pixels pure green).
+    #[arg(long, value_name = "DIFF.png")]
+    pub diff: Option<PathBuf>,
+    /// What --diff shows.
+    #[arg(long, value_enum, default_value_t = DiffMap::Flip)]
+    pub diff_map: DiffMap,
+    /// Fail when the mean FLIP error is above this (0 to 1).
+    #[arg(long, value_name = "X")]
+    pub max_flip: Option<f64>,
+    /// Fail when the 99th-percentile FLIP error is above this (0 to 1).
+    #[arg(long, value_name = "X")]
+    pub max_flip_p99: Option<f64>,
+    /// Fail when more than this percentage of pixels is off by more than
+    /// 1/255 in some channel.
+    #[arg(long, value_name = "PERCENT")]
+    pub max_bad: Option<f64>,
+    /// Do not fail on NaN or infinite pixels (they are still reported).
+    #[arg(long)]
+    pub allow_non_finite: bool,
+}
+
+fn limit(flag: &str, v: Option<f64>, max: f64) -> Result<Option<f64>, Error> {
+    match v {
+        Some(x) if !(0.0..=max).contains(&x) => Err(Error::Setting {
+            key: flag.into(),
+            message: format!("must be a number in 0..={max}, got {x}"),
+        }),
+        _ => Ok(v),
+    }
+}
+
+pub fn run(args: &CompareArgs) -> Result<(), Error> {
+    let thresholds = Thresholds {
+        max_flip_mean: limit("--max-flip", args.max_flip, 1.0)?,
+        max_flip_p99: limit("--max-flip-p99", args.max_flip_p99, 1.0)?,
+        max_bad_share: limit("--max-bad", args.max_bad, 100.0)?.map(|p| p / 100.0),
+        allow_non_finite: args.allow_non_finite,
+    };
+    if let Some(path) = &args.diff {
+        // A bad extension fails before the work, not after it.
+        image::output_format(path)?;
+    }
+    let (a, b) = (AnyImage::load(&args.a)?, AnyImage::load(&args.b)?);
+    if (a.width(), a.height()) != (b.width(), b.height()) {
+        return Err(Error::SizeMismatch(format!(
+            "{} is {}x{} but {} is {}x{}",
+            args.a.display(),
+            a.width(),
+            a.height(),
+            args.b.display(),
+            b.width(),
+            b.height()
+        )));
+    }
+    let d = difference(&a, &b)?;
+    print!("{}", report(&args.a, &args.b, &a, &d));
+    if let Some(path) = &args.diff {
+        let map = match args.diff_map {
+            DiffMap::Flip => flip_map(&a, &b)?,
+            DiffMap::Heat => heat_map(&a, &b, HEAT_FULL_SCALE)?,
+        };
+        map.save(path)?;
+        println!("{:<LABEL$}{}", "diff image:", path.display());
+    }
+    let failed = thresholds.check(&d);
+    if failed.is_empty() {
+        return Ok(());
+    }
+    let list: Vec<String> = failed.iter().map(ToString::to_string).collect();
+    Err(Error::Threshold(list.join("; ")))
+}
+
+/// One figure a line, labels aligned.
+fn report(pa: &Path, pb: &Path, a: &AnyImage, d: &Difference) -> String {
+    let share = |n: usize| {
+        format!(
+            "{:.4}% ({n} of {})",
+            100.0 * n as f64 / d.pixels.max(1) as f64,
+            d.pixels
+        )
+    };
+    let levels = 255.0 * d.max_error;
+    let max = if levels.fract() == 0.0 {
+        format!("{levels}/255")
+    } else {
+        format!("{levels:.3}/255")
+    };
+    let psnr = if d.psnr.is_finite() {
+        format!("{:.2} dB", d.psnr)
+    } else {
+        "inf (identical)".into()
+    };
+    let lines = [
+        (
+            "images",
+            format!(
+                "{} (reference) and {}, {}x{}",
+                pa.display(),
+                pb.display(),
+                a.width(),
+                a.height()
+            ),
+        ),
+        ("rmse", format!("{:.6}", d.rmse)),
+        ("psnr", psnr),
+        ("max abs error", format!("{max} ({:.6})", d.max_error)),
+        ("pixels > 1/255", share(d.over_1)),
+        ("pixels > 2/255", share(d.over_2)),
+        ("pixels > 4/255", share(d.over_4)),
+        ("flip mean", format!("{:.6}", d.flip_mean)),
+        ("flip p99", format!("{:.6}", d.flip_p99)),
+        ("non-finite pixels", d.non_finite.to_string()),
+    ];
+    lines
+        .iter()
+        .map(|(k, v)| format!("{:<LABEL$}{v}\n", format!("{k}:")))
+        .collect()
+}
