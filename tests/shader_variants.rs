@@ -15,9 +15,8 @@ const SHADOWS: [Option<ShadowMode>; 4] = [
 /// the largest (`MAX_DEPTH` 16 + 1).
 const STACK_SIZES: [u32; 3] = [1, 9, 17];
 
-/// The variant whose six feature flags are the bits of `bits`; any other
-/// field (a switch added later) comes from `base`.
-fn variant(base: Variant, bits: u32, shadows: Option<ShadowMode>, stack_size: u32) -> Variant {
+/// The variant whose six feature flags are the bits of `bits`.
+fn variant(bits: u32, shadows: Option<ShadowMode>, stack_size: u32) -> Variant {
     let bit = |k: u32| bits & (1 << k) != 0;
     Variant {
         triangles: bit(0),
@@ -28,14 +27,7 @@ fn variant(base: Variant, bits: u32, shadows: Option<ShadowMode>, stack_size: u3
         image_textures: bit(5),
         shadows,
         stack_size,
-        ..base
     }
-}
-
-/// Two settings of the fields `variant` does not enumerate: the generic
-/// variant's and those a small scene (the built-in glass) asks for.
-fn bases() -> [Variant; 2] {
-    [Variant::generic(), Variant::for_scene(&glass())]
 }
 
 fn glass() -> vitrum::Scene {
@@ -46,20 +38,18 @@ fn glass() -> vitrum::Scene {
 fn every_variant_validates() {
     let mut failures = Vec::new();
     let mut count = 0;
-    for base in bases() {
-        for bits in 0..(1 << 6) {
-            for shadows in SHADOWS {
-                for stack_size in STACK_SIZES {
-                    let v = variant(base, bits, shadows, stack_size);
-                    count += 1;
-                    if let Err(e) = shader::validate(&v.source()) {
-                        failures.push(format!("{v:?}:\n{e}"));
-                    }
+    for bits in 0..(1 << 6) {
+        for shadows in SHADOWS {
+            for stack_size in STACK_SIZES {
+                let v = variant(bits, shadows, stack_size);
+                count += 1;
+                if let Err(e) = shader::validate(&v.source()) {
+                    failures.push(format!("{v:?}:\n{e}"));
                 }
             }
         }
     }
-    assert_eq!(count, 2 * 64 * 4 * 3);
+    assert_eq!(count, 64 * 4 * 3);
     assert!(
         failures.is_empty(),
         "{} of {count} shader variants fail naga validation; the first:\n{}",

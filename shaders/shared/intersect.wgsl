@@ -103,29 +103,11 @@ fn quadric_roots(i: u32, o: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     return vec2<f32>(min(t0, t1), max(t0, t1));
 }
 
-// Reads object i, whose index differs from lane to lane. With SCALAR_FETCH
-// (scenes of few objects) it loops over all objects with an index the same
-// in every lane and keeps the one it wants: a software GPU (lavapipe) loads
-// a lane-uniform address once, but a per-lane one lane by lane, each with
-// its own bounds check, which measured slower than the loop.
-fn fetch_object(i: u32) -> GpuObject {
-    if !SCALAR_FETCH {
-        return objects[i];
-    }
-    var ob: GpuObject;
-    for (var j = 0u; j < params.num_objects; j++) {
-        if j == i {
-            ob = objects[j];
-        }
-    }
-    return ob;
-}
-
 // Everything shading needs about object i of `kind` at point p, read once
 // for the nearest crossing (not in the loops: a SIMD lane mask would run it
 // for every crossing any lane accepts).
 fn surface_at(i: u32, kind: u32, t: f32, p: vec3<f32>, bary: vec2<f32>, shade: bool) -> Hit {
-    let ob = fetch_object(i);
+    let ob = objects[i];
     var n = vec3<f32>(0.0, 0.0, 1.0);
     if kind == KIND_TRIANGLE {
         n = ob.normal.xyz;

@@ -29,36 +29,8 @@ fn fract_unit(x: f32) -> f32 {
     return select(f, 0.0, f >= 1.0);
 }
 
-// Reads texture i; see fetch_object.
-fn fetch_texture(i: u32) -> GpuTexture {
-    if !SCALAR_FETCH {
-        return textures[i];
-    }
-    var tex: GpuTexture;
-    for (var j = 0u; j < params.num_textures; j++) {
-        if j == i {
-            tex = textures[j];
-        }
-    }
-    return tex;
-}
-
-// Reads material i; see fetch_object.
-fn fetch_material(i: u32) -> GpuMaterial {
-    if !SCALAR_FETCH {
-        return materials[i];
-    }
-    var m: GpuMaterial;
-    for (var j = 0u; j < params.num_materials; j++) {
-        if j == i {
-            m = materials[j];
-        }
-    }
-    return m;
-}
-
 fn texture_color(index: u32, uv: vec2<f32>) -> vec3<f32> {
-    let tex = fetch_texture(index);
+    let tex = textures[index];
     let repeat = tex.repeat;
     if HAS_CHECKER && tex.kind == TEXTURE_CHECKER {
         let cell = floor(uv.x * repeat.x) + floor(uv.y * repeat.y);
@@ -82,14 +54,14 @@ fn attenuation_of(medium: u32) -> f32 {
     if medium == NONE {
         return 0.0;
     }
-    return fetch_material(medium).attenuation;
+    return materials[medium].attenuation;
 }
 
 fn ior_of(medium: u32) -> f32 {
     if medium == NONE {
         return 1.0;
     }
-    return fetch_material(medium).ior;
+    return materials[medium].ior;
 }
 
 fn shadow_mode() -> u32 {

@@ -1,12 +1,13 @@
 //! `vitrum bench`: the same scene on the CPU reference, the GPU path and
-//! (optionally) POV-Ray, side by side in one run, medians of k runs.
+//! (optionally) POV-Ray, side by side in one run, medians of k runs; or,
+//! with `--sweep`, a study over a grid of settings (see `sweep`).
 
 use std::path::PathBuf;
-use std::process::Command;
 
 use clap::Args;
 
 use super::render::{RenderArgs, apply_overrides, load_scene};
+use super::sweep::{self, Backend, Sweep, measure, povray};
 use vitrum::{Error, cpu, gpu};
 
 #[derive(Args)]
@@ -39,19 +40,33 @@ pub struct BenchArgs {
     /// Also time the generic (everything enabled) shader against the specialised one.
     #[arg(long)]
     pub generic: bool,
-    /// POV-Ray peer runner (benches/peers/povray/run.sh): timed in the same run.
+    /// POV-Ray peer runner (benches/peers/povray/run.sh, which renders its
+    /// own glass scene): timed in the same run; with --sweep depth, a row per depth.
     #[arg(long)]
     pub povray: Option<PathBuf>,
+    /// Run a study instead: depth (0..=--max-depth x shadows none/solid/
+    /// realistic x cutoff 0 and the scene's), lights (1..=8 around the scene)
+    /// or quality (samples 1..=4 x cutoff 0, 1e-4, 1e-3, 1e-2). Each point's
+    /// error is against a CPU render at depth 16, cutoff 0.
+    #[arg(long, value_enum)]
+    pub sweep: Option<Sweep>,
+    /// Folder for the sweep's <sweep>.csv, .json, .md and .svg.
+    #[arg(long, default_value = ".", requires = "sweep")]
+    pub out: PathBuf,
+    /// Backends a sweep times, comma-separated.
+    #[arg(long, value_enum, value_delimiter = ',', default_value = "cpu,gpu")]
+    pub backends: Vec<Backend>,
+    /// Deepest depth of the depth sweep.
+    #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(0..=16))]
+    pub max_depth: u32,
+    /// No progress bar.
+    #[arg(short, long)]
+    pub quiet: bool,
     #[arg(long)]
     pub adapter: Option<String>,
     /// GPU tile side in pixels (default 256).
     #[arg(long)]
     pub tile: Option<u32>,
-}
-
-fn median(mut v: Vec<f64>) -> f64 {
-    v.sort_by(f64::total_cmp);
-    v[v.len() / 2]
 }
 
 struct Row {
@@ -60,65 +75,16 @@ struct Row {
     rays: u64,
 }
 
-fn time_runs(runs: usize, mut f: impl FnMut() -> Result<cpu::Render, Error>) -> Result<Row, Error> {
-    let warm = f()?;
-    let mut times = Vec::new();
-    for _ in 0..runs.max(1) {
-        times.push(f()?.seconds);
+fn row(name: String, r: &cpu::Render) -> Row {
+    Row {
+        name,
+        seconds: r.seconds,
+        rays: r.rays.total(),
     }
-    Ok(Row {
-        name: String::new(),
-        seconds: median(times),
-        rays: warm.rays.total(),
-    })
-}
-
-fn povray(script: &PathBuf, w: u32, h: u32, depth: u32, runs: usize) -> Result<Row, Error> {
-    let mut times = Vec::new();
-    let mut rays = 0;
-    for i in 0..=runs.max(1) {
-        let out = Command::new(script)
-            .args([
-                w.to_string(),
-                h.to_string(),
-                (depth + 1).to_string(),
-                "0".into(),
-            ])
-            .output()
-            .map_err(|e| Error::Input {
-                path: script.clone(),
-                message: e.to_string(),
-            })?;
-        let text = String::from_utf8_lossy(&out.stdout);
-        let field = |k: &str| {
-            text.split_whitespace()
-                .find_map(|f| f.strip_prefix(k))
-                .and_then(|v| v.parse::<f64>().ok())
-        };
-        let (Some(t), Some(r)) = (field("trace_s="), field("rays=")) else {
-            return Err(Error::Input {
-                path: script.clone(),
-                message: format!(
-                    "no trace_s/rays in its output: {} {}",
-                    text,
-                    String::from_utf8_lossy(&out.stderr)
-                ),
-            });
-        };
-        if i > 0 {
-            times.push(t);
-        }
-        rays = r as u64;
-    }
-    Ok(Row {
-        name: "povray 3.7 (2 threads, trace time)".into(),
-        seconds: median(times),
-        rays,
-    })
 }
 
 pub fn run(a: &BenchArgs) -> Result<(), Error> {
-    let (mut scene, _) = load_scene(&a.file, &a.scene)?;
+    let (mut scene, name) = load_scene(&a.file, &a.scene)?;
     let overrides = RenderArgs {
         width: Some(a.width),
         height: Some(a.height),
@@ -129,6 +95,9 @@ pub fn run(a: &BenchArgs) -> Result<(), Error> {
         ..Default::default()
     };
     apply_overrides(&mut scene, &overrides)?;
+    if let Some(kind) = a.sweep {
+        return run_sweep(a, kind, &scene, name);
+    }
     let r = &scene.render;
     println!(
         "scene {}x{}, depth {}, {} sample(s)/px, shadows {}, cutoff {}; median of {} runs after a warm-up",
@@ -160,21 +129,29 @@ pub fn run(a: &BenchArgs) -> Result<(), Error> {
                 ..Default::default()
             };
             let renderer = gpu::GpuRenderer::new(&scene, &options)?;
-            let mut row = time_runs(a.runs, || renderer.render(None))?;
-            row.name = format!("gpu {label} ({})", renderer.adapter_name());
-            rows.push(row);
+            let r = measure(a.runs, || renderer.render(None))?;
+            rows.push(row(
+                format!("gpu {label} ({})", renderer.adapter_name()),
+                &r,
+            ));
         }
     }
     if !a.no_cpu {
-        let mut row = time_runs(a.runs, || cpu::render(&scene, &cpu::CpuOptions::default()))?;
-        row.name = format!(
+        let r = measure(a.runs, || cpu::render(&scene, &cpu::CpuOptions::default()))?;
+        let name = format!(
             "cpu reference (f64, {} threads)",
             rayon::current_num_threads()
         );
-        rows.push(row);
+        rows.push(row(name, &r));
     }
     if let Some(script) = &a.povray {
-        rows.push(povray(script, r.width, r.height, r.max_depth, a.runs)?);
+        // The peer's AA 0: one ray per pixel, as the side-by-side always ran it.
+        let p = povray::run(script, (r.width, r.height), r.max_depth, 1, a.runs)?;
+        rows.push(Row {
+            name: "povray 3.7 (2 threads, trace time)".into(),
+            seconds: p.seconds,
+            rays: p.rays,
+        });
     }
     let base = rows.first().map(|r| r.seconds).unwrap_or(1.0);
     println!("| backend | seconds | rays | Mrays/s | speed vs first row |");
@@ -188,6 +165,26 @@ pub fn run(a: &BenchArgs) -> Result<(), Error> {
             row.rays as f64 / row.seconds / 1e6,
             base / row.seconds
         );
+    }
+    Ok(())
+}
+
+fn run_sweep(a: &BenchArgs, kind: Sweep, scene: &vitrum::Scene, name: String) -> Result<(), Error> {
+    let plan = sweep::Plan {
+        sweep: kind,
+        scene,
+        scene_name: name,
+        backends: sweep::distinct(a.backends.iter().copied()),
+        runs: a.runs.max(1),
+        max_depth: a.max_depth,
+        povray: a.povray.clone(),
+        adapter: a.adapter.as_deref(),
+        tile: a.tile.unwrap_or(0),
+        quiet: a.quiet,
+    };
+    let report = sweep::run(&plan)?;
+    for path in sweep::write_all(&a.out, kind, &report)? {
+        println!("wrote {path}");
     }
     Ok(())
 }

@@ -8,7 +8,7 @@ use clap::Args;
 
 use super::render::{RenderArgs, apply_overrides, load_scene, progress_bar};
 use vitrum::cpu::{self, Render};
-use vitrum::image::{Difference, Image, difference, heat_map};
+use vitrum::image::{Difference, Image, Thresholds, difference, heat_map};
 use vitrum::{Error, gpu};
 
 #[derive(Args)]
@@ -22,13 +22,16 @@ pub struct CheckArgs {
     pub width: Option<u32>,
     #[arg(long)]
     pub height: Option<u32>,
+    /// Secondary-ray generations (render.max_depth).
     #[arg(long)]
     pub depth: Option<u32>,
+    /// n for an n x n supersampling grid per pixel.
     #[arg(long)]
     pub samples: Option<u32>,
     /// none, solid or realistic.
     #[arg(long)]
     pub shadows: Option<String>,
+    /// Skip secondary rays whose path weight is below this.
     #[arg(long)]
     pub cutoff: Option<f64>,
     /// Folder for cpu.png, gpu.png and diff.png.
@@ -40,9 +43,12 @@ pub struct CheckArgs {
     /// Largest per-channel difference allowed, in 8-bit levels.
     #[arg(long)]
     pub max_abs: Option<u8>,
-    /// Largest FLIP mean allowed.
+    /// Largest mean FLIP error allowed (0 to 1).
     #[arg(long)]
     pub max_flip: Option<f64>,
+    /// Largest 99th-percentile FLIP error allowed (0 to 1).
+    #[arg(long)]
+    pub max_flip_p99: Option<f64>,
     /// GPU adapter: an index from `vitrum info` or part of its name.
     #[arg(long)]
     pub adapter: Option<String>,
@@ -52,8 +58,9 @@ pub struct CheckArgs {
     /// No progress bar.
     #[arg(short, long)]
     pub quiet: bool,
-    /// For testing the comparator: move a block of the GPU image by 8 levels.
-    #[arg(long, hide = true)]
+    /// For testing the comparator only: move the GPU image's top-left
+    /// quarter-by-quarter block by 8 levels, so the check must fail.
+    #[arg(long, hide_short_help = true)]
     pub perturb_gpu: bool,
 }
 
@@ -72,9 +79,17 @@ fn perturb(image: &mut Image) {
     }
 }
 
-/// The thresholds the difference breaks, one phrase each.
+/// The thresholds the difference breaks, one phrase each. The share is of
+/// pixels off by more than 2/255, not `compare`'s 1/255: f32 against f64
+/// moves smooth shading by a level, so only more than that is a real
+/// difference between the two tracers.
 fn failures(a: &CheckArgs, d: &Difference) -> Vec<String> {
-    let mut out = Vec::new();
+    let flip = Thresholds {
+        max_flip_mean: a.max_flip,
+        max_flip_p99: a.max_flip_p99,
+        ..Default::default()
+    };
+    let mut out: Vec<String> = flip.check(d).iter().map(ToString::to_string).collect();
     if d.share_over(2) > a.max_bad {
         out.push(format!(
             "{:.3}% of pixels off by more than 2/255 (--max-bad {:.3}%)",
@@ -85,15 +100,12 @@ fn failures(a: &CheckArgs, d: &Difference) -> Vec<String> {
     if let Some(max) = a.max_abs.filter(|&m| d.max_abs > m) {
         out.push(format!("max abs error {} (--max-abs {max})", d.max_abs));
     }
-    // TODO(flip): compare d.flip_mean against --max-flip once Difference has it.
-    if let Some(max) = a.max_flip {
-        let _ = max;
-    }
     out
 }
 
-fn print_side_by_side(cpu_name: &str, gpu_name: &str, cpu: &Render, gpu: &Render) {
-    let rows: [(&str, String, String); 3] = [
+fn print_side_by_side(cpu_name: &str, gpu_name: &str, cpu: &Render, gpu: &Render, setup: f64) {
+    let rows: [(&str, String, String); 4] = [
+        ("setup s", "-".into(), format!("{setup:.3}")),
         (
             "seconds",
             format!("{:.3}", cpu.seconds),
@@ -117,16 +129,47 @@ fn print_side_by_side(cpu_name: &str, gpu_name: &str, cpu: &Render, gpu: &Render
     }
 }
 
-fn print_errors(d: &Difference) {
-    println!(
-        "rmse {:.6}  psnr {:.2} dB  max abs {}  >1/255 {:.4}%  >2/255 {:.4}%  >4/255 {:.4}%",
-        d.rmse,
-        d.psnr,
-        d.max_abs,
-        100.0 * d.share_over(1),
-        100.0 * d.share_over(2),
-        100.0 * d.share_over(4)
-    );
+/// Every error figure a line, with the limit it is held to where there is one.
+fn print_errors(a: &CheckArgs, d: &Difference) {
+    let pct = |v: f64| format!("{:.4}%", 100.0 * v);
+    let psnr = if d.psnr.is_finite() {
+        format!("{:.2} dB", d.psnr)
+    } else {
+        "inf (identical)".into()
+    };
+    let lines = [
+        ("rmse", format!("{:.6}", d.rmse), None),
+        ("psnr", psnr, None),
+        (
+            "max abs error",
+            format!("{}/255", d.max_abs),
+            a.max_abs.map(|m| format!("{m}/255")),
+        ),
+        ("pixels > 1/255", pct(d.share_over(1)), None),
+        ("pixels > 2/255", pct(d.share_over(2)), Some(pct(a.max_bad))),
+        ("pixels > 4/255", pct(d.share_over(4)), None),
+        (
+            "flip mean",
+            format!("{:.6}", d.flip_mean),
+            a.max_flip.map(|m| m.to_string()),
+        ),
+        (
+            "flip p99",
+            format!("{:.6}", d.flip_p99),
+            a.max_flip_p99.map(|m| m.to_string()),
+        ),
+        (
+            "non-finite pixels",
+            d.non_finite.to_string(),
+            Some("0".into()),
+        ),
+    ];
+    for (k, v, limit) in lines {
+        match limit {
+            Some(l) => println!("{k:<18} {v:<16} (limit {l})"),
+            None => println!("{k:<18} {v}"),
+        }
+    }
 }
 
 pub fn run(a: &CheckArgs) -> Result<(), Error> {
@@ -142,11 +185,17 @@ pub fn run(a: &CheckArgs) -> Result<(), Error> {
         ..Default::default()
     };
     apply_overrides(&mut scene, &overrides)?;
-    if !(0.0..=1.0).contains(&a.max_bad) {
-        return Err(Error::Setting {
-            key: "--max-bad".into(),
-            message: format!("must be a share in 0..=1, got {}", a.max_bad),
-        });
+    for (flag, v) in [
+        ("--max-bad", Some(a.max_bad)),
+        ("--max-flip", a.max_flip),
+        ("--max-flip-p99", a.max_flip_p99),
+    ] {
+        if let Some(x) = v.filter(|x| !(0.0..=1.0).contains(x)) {
+            return Err(Error::Setting {
+                key: flag.into(),
+                message: format!("must be a number in 0..=1, got {x}"),
+            });
+        }
     }
     std::fs::create_dir_all(&a.out_dir).map_err(|e| Error::Output {
         path: a.out_dir.clone(),
@@ -180,6 +229,9 @@ pub fn run(a: &CheckArgs) -> Result<(), Error> {
         ..Default::default()
     };
     let renderer = gpu::GpuRenderer::new(&scene, &options)?;
+    // Timed after a warm-up render: drivers such as lavapipe compile the
+    // pipeline on its first dispatch, which is setup, not tracing.
+    renderer.render(None)?;
     let mut gpu = renderer.render(Some(&tick))?;
     if a.perturb_gpu {
         perturb(&mut gpu.image);
@@ -199,8 +251,8 @@ pub fn run(a: &CheckArgs) -> Result<(), Error> {
     let d = difference(&cpu.image, &gpu.image)?;
     let cpu_name = format!("cpu (f64, {} threads)", rayon::current_num_threads());
     let gpu_name = format!("gpu ({})", renderer.adapter_name());
-    print_side_by_side(&cpu_name, &gpu_name, &cpu, &gpu);
-    print_errors(&d);
+    print_side_by_side(&cpu_name, &gpu_name, &cpu, &gpu, renderer.setup_seconds);
+    print_errors(a, &d);
 
     let paths = ["cpu.png", "gpu.png", "diff.png"].map(|f| a.out_dir.join(f));
     cpu.image.save(&paths[0])?;
@@ -218,8 +270,8 @@ pub fn run(a: &CheckArgs) -> Result<(), Error> {
         println!("ok: the GPU matches the CPU reference within the thresholds");
         return Ok(());
     }
-    Err(Error::Gpu(format!(
-        "check failed: the GPU differs from the CPU reference: {}",
+    Err(Error::Threshold(format!(
+        "the GPU differs from the CPU reference: {}",
         broken.join("; ")
     )))
 }

@@ -1,8 +1,10 @@
 //! Argument parsing and the subcommands.
 
 mod bench;
+mod check;
 mod compare;
 mod render;
+mod sweep;
 mod zoom;
 
 use clap::{Parser, Subcommand};
@@ -29,7 +31,9 @@ enum Command {
     Compare(compare::CompareArgs),
     /// Crop around a pixel and magnify it (nearest neighbour, 1-16x).
     Zoom(zoom::ZoomArgs),
-    /// Time the CPU reference, the GPU path and optionally POV-Ray side by side.
+    /// Render on the CPU reference and the GPU, compare, write cpu/gpu/diff.png; fail past limits.
+    Check(check::CheckArgs),
+    /// Time the CPU reference, the GPU path and optionally POV-Ray side by side, or run a sweep.
     Bench(bench::BenchArgs),
     /// List the GPU adapters.
     Info,
@@ -49,6 +53,7 @@ pub fn run() -> Result<(), Error> {
         Some(Command::Render(args)) => render::run(&args),
         Some(Command::Compare(args)) => compare::run(&args),
         Some(Command::Zoom(args)) => zoom::run(&args),
+        Some(Command::Check(args)) => check::run(&args),
         Some(Command::Bench(args)) => bench::run(&args),
         Some(Command::Info) => {
             let list = vitrum::gpu::summaries();

@@ -82,14 +82,11 @@ pub fn quantize(v: f64) -> u8 {
     (255.0 * v + 0.5).floor().clamp(0.0, 255.0) as u8
 }
 
-/// One row of pixels, with its extras when `extra` is given (`hdr`, `rays`,
-/// `deepest` slices of the row).
-fn render_row(
-    tracer: &Tracer,
-    j: u32,
-    row: &mut [u8],
-    mut extra: Option<(&mut [[f32; 3]], &mut [u32], &mut [u8])>,
-) -> RayCounts {
+/// A row's slices of the [`PixelData`] vectors: `hdr`, `rays`, `deepest`.
+type RowExtra<'a> = (&'a mut [[f32; 3]], &'a mut [u32], &'a mut [u8]);
+
+/// One row of pixels, with its extras when `extra` is given.
+fn render_row(tracer: &Tracer, j: u32, row: &mut [u8], mut extra: Option<RowExtra>) -> RayCounts {
     let n = tracer.scene.render.samples;
     let mut counts = RayCounts::default();
     let inv = 1.0 / f64::from(n * n);
@@ -140,7 +137,7 @@ pub fn render(scene: &Scene, options: &CpuOptions) -> Result<Render, Error> {
     let mut data = options.pixel_data.then(|| PixelData::with_len(len / 3));
     let work = |pixels: &mut Vec<u8>, data: &mut Option<PixelData>| {
         let row_len = w as usize;
-        let extras: Vec<Option<(&mut [[f32; 3]], &mut [u32], &mut [u8])>> = match data {
+        let extras: Vec<Option<RowExtra>> = match data {
             Some(d) => d
                 .hdr
                 .chunks_mut(row_len)

@@ -38,13 +38,7 @@ pub struct Variant {
     pub shadows: Option<ShadowMode>,
     /// Ray-stack entries: `max_depth + 1` suffices for a depth-first walk.
     pub stack_size: u32,
-    /// Read per-lane objects, materials and textures by a loop over all of
-    /// them (see `fetch_object` in intersect.wgsl): faster for few objects.
-    pub scalar_fetch: bool,
 }
-
-/// Scenes with at most this many objects (and materials) use `scalar_fetch`.
-pub const SCALAR_FETCH_MAX: usize = 32;
 
 impl Variant {
     /// Exactly what `scene` needs.
@@ -65,8 +59,6 @@ impl Variant {
             image_textures: tex(|t| matches!(t, Texture::Image { .. })),
             shadows: Some(scene.render.shadows),
             stack_size: scene.render.max_depth + 1,
-            scalar_fetch: scene.objects.len() <= SCALAR_FETCH_MAX
-                && scene.materials.len() <= SCALAR_FETCH_MAX,
         }
     }
 
@@ -81,7 +73,6 @@ impl Variant {
             image_textures: true,
             shadows: None,
             stack_size: crate::scene::MAX_DEPTH + 1,
-            scalar_fetch: false,
         }
     }
 
@@ -99,7 +90,6 @@ impl Variant {
             ("HAS_DISKS", self.disks),
             ("HAS_CHECKER", self.checker),
             ("HAS_IMAGE_TEXTURES", self.image_textures),
-            ("SCALAR_FETCH", self.scalar_fetch),
         ];
         let mut s = String::from("// Generated for this scene's variant.\n");
         for (name, on) in flags {

@@ -114,7 +114,8 @@ pub fn settings(sweep: Sweep, base: &Scene, max_depth: u32) -> Vec<Setting> {
             .map(|n| Setting {
                 lights: Some(n),
                 ..here
-            }).collect(),
+            })
+            .collect(),
         Sweep::Quality => {
             let mut out = Vec::new();
             for samples in 1..=4 {
@@ -137,10 +138,10 @@ pub fn settings(sweep: Sweep, base: &Scene, max_depth: u32) -> Vec<Setting> {
 /// brightness and only the cost changes.
 pub fn lights_around(scene: &Scene, n: usize) -> Vec<Light> {
     let centre = scene.camera.look_at;
-    let first = scene.lights.first().map_or(
-        centre + glam::DVec3::new(4.0, -4.0, 6.0),
-        |l| l.position,
-    );
+    let first = scene
+        .lights
+        .first()
+        .map_or(centre + glam::DVec3::new(4.0, -4.0, 6.0), |l| l.position);
     let total = scene
         .lights
         .iter()
@@ -176,7 +177,7 @@ pub fn scene_at(base: &Scene, s: &Setting) -> Scene {
 }
 
 /// One measured point, as the CSV and JSON carry it.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
 pub struct Row {
     /// cpu, gpu or povray.
     pub backend: String,

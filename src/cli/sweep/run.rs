@@ -37,10 +37,7 @@ pub fn median(mut v: Vec<f64>) -> f64 {
 /// Renders once to warm up and `runs` times timed: the warm-up's render
 /// (image and ray counts; both tracers are deterministic) with the median
 /// seconds of the timed runs.
-pub fn measure(
-    runs: usize,
-    mut f: impl FnMut() -> Result<Render, Error>,
-) -> Result<Render, Error> {
+pub fn measure(runs: usize, mut f: impl FnMut() -> Result<Render, Error>) -> Result<Render, Error> {
     let mut warm = f()?;
     let mut times = Vec::new();
     for _ in 0..runs.max(1) {
