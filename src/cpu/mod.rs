@@ -39,7 +39,8 @@ pub struct PixelData {
 }
 
 impl PixelData {
-    fn with_len(n: usize) -> Self {
+    /// Zeroed extras for `n` pixels.
+    pub(crate) fn with_len(n: usize) -> Self {
         Self {
             hdr: vec![[0.0; 3]; n],
             rays: vec![0; n],
@@ -120,19 +121,8 @@ fn render_row(tracer: &Tracer, j: u32, row: &mut [u8], mut extra: Option<RowExtr
 pub fn render(scene: &Scene, options: &CpuOptions) -> Result<Render, Error> {
     let start = Instant::now();
     let (w, h) = (scene.render.width, scene.render.height);
-    let len = (w as usize)
-        .checked_mul(h as usize)
-        .and_then(|n| n.checked_mul(3))
-        .ok_or(Error::TooLarge {
-            width: w,
-            height: h,
-        })?;
-    let mut pixels = Vec::new();
-    pixels.try_reserve_exact(len).map_err(|_| Error::TooLarge {
-        width: w,
-        height: h,
-    })?;
-    pixels.resize(len, 0u8);
+    let mut pixels = crate::image::blank_rgb8(w, h)?;
+    let len = pixels.len();
     let tracer = Tracer::new(scene);
     let mut data = options.pixel_data.then(|| PixelData::with_len(len / 3));
     let work = |pixels: &mut Vec<u8>, data: &mut Option<PixelData>| {

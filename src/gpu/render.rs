@@ -308,24 +308,8 @@ impl GpuRenderer {
         let start = Instant::now();
         let p = self.encoded.params;
         let (w, h) = (p.width, p.height);
-        let len = (w as usize)
-            .checked_mul(h as usize)
-            .and_then(|n| n.checked_mul(3))
-            .ok_or(Error::TooLarge {
-                width: w,
-                height: h,
-            })?;
-        let mut rgb8 = Vec::new();
-        rgb8.try_reserve_exact(len).map_err(|_| Error::TooLarge {
-            width: w,
-            height: h,
-        })?;
-        rgb8.resize(len, 0u8);
-        let mut data = pixel_data.then(|| PixelData {
-            hdr: vec![[0.0; 3]; len / 3],
-            rays: vec![0; len / 3],
-            deepest: vec![0; len / 3],
-        });
+        let mut rgb8 = crate::image::blank_rgb8(w, h)?;
+        let mut data = pixel_data.then(|| PixelData::with_len(rgb8.len() / 3));
         let queue = &self.gpu.queue;
         let device = &self.gpu.device;
         let mut clear = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {

@@ -121,6 +121,20 @@ impl Image {
     }
 }
 
+/// A black RGB8 buffer for a `width x height` image, or a clear error when
+/// it cannot be allocated (refused up front, not a crash).
+pub fn blank_rgb8(width: u32, height: u32) -> Result<Vec<u8>, Error> {
+    let too_large = || Error::TooLarge { width, height };
+    let len = (width as usize)
+        .checked_mul(height as usize)
+        .and_then(|n| n.checked_mul(3))
+        .ok_or_else(too_large)?;
+    let mut pixels = Vec::new();
+    pixels.try_reserve_exact(len).map_err(|_| too_large())?;
+    pixels.resize(len, 0u8);
+    Ok(pixels)
+}
+
 /// Writes linear float RGB (`width * height` pixels) as OpenEXR, atomically
 /// like [`Image::save`]; the path must end in `.exr`.
 pub fn save_exr(
