@@ -17,11 +17,6 @@ var<private> count_secondary: u32 = 0u;
 var<private> count_shadow: u32 = 0u;
 var<private> deepest: u32 = 0u;
 
-fn spawn_offset(p: vec3<f32>) -> f32 {
-    let a = abs(p);
-    return OFFSET_REL * (params.scene_scale + max(max(a.x, a.y), a.z));
-}
-
 // Depth first: a hit with two children goes on with the refracted ray and
 // pushes the reflected one, so the stack holds one pending ray per
 // generation at most (max_depth + 1 entries bound it) and half the rays
@@ -66,11 +61,12 @@ fn trace_ray(dir0: vec3<f32>) -> vec3<f32> {
         let material = hit.material;
         let outside_medium = hit.outside;
         let c = hit.color;
-        let p = e.origin + hit.t * e.dir;
+        let p = hit.p;
         let entering = dot(e.dir, hit.n_out) < 0.0;
         let n = select(-hit.n_out, hit.n_out, entering);
-        let eps = spawn_offset(p);
-        let above = p + eps * n;
+        // Reflected and shadow rays leave on the incoming side, refracted
+        // rays on the other, each off the surface by the hit's error bound.
+        let above = p + hit.offset * n;
 
         let reflected = e.dir - 2.0 * dot(e.dir, n) * n;
         var local = params.ambient.xyz * kd * c;
@@ -123,7 +119,7 @@ fn trace_ray(dir0: vec3<f32>) -> vec3<f32> {
                 }
                 count_secondary += 1u;
                 let into = select(outside_medium, material, entering);
-                e = Entry(p - eps * n, w_t, f.t, mult * share * (1.0 - f.r), e.generation + 1u, into);
+                e = Entry(p - hit.offset * n, w_t, f.t, mult * share * (1.0 - f.r), e.generation + 1u, into);
                 have = true;
             } else if reflect {
                 count_secondary += 1u;

@@ -377,6 +377,29 @@ fn shadows_realistic() {
     check("shadows_realistic", &shadow_scene("realistic"), 200);
 }
 
+#[test]
+fn shadows_through_many_crossings() {
+    // Five stacked glass slabs: a shadow ray to the light crosses ten
+    // surfaces, more than the shader's one-pass list holds (8), so the GPU
+    // falls back to its walk of one search per crossing. Max: slab edges
+    // and silhouettes, as above.
+    let mut rest = floor(4.0, "floor", "");
+    for k in 0..5 {
+        let z = 0.5 + 0.3 * f64::from(k);
+        rest += &cuboid(
+            DVec3::new(-0.2, 0.1, z),
+            DVec3::new(0.9, 0.7, 0.05),
+            10.0 * f64::from(k),
+            "tinted",
+        );
+    }
+    check(
+        "shadows_through_many_crossings",
+        &scene(&toml("shadows = \"realistic\"", &rest)),
+        200,
+    );
+}
+
 // ---- textures and supersampling
 
 #[test]

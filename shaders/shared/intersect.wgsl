@@ -16,6 +16,11 @@ struct Hit {
     // C: the material colour or its texture's colour at the hit (only when
     // the search was asked to shade).
     color: vec3<f32>,
+    // Only when shaded (see refine_hit): the hit point, refined per kind,
+    // and how far a spawned ray's origin moves off the surface along
+    // +-n_out, beyond the point's floating-point error.
+    p: vec3<f32>,
+    offset: f32,
 }
 
 // 1/d with zero components replaced by a huge finite value, so the slab
@@ -42,28 +47,119 @@ fn comes_after(t: f32, i: u32, after_t: f32, after_i: u32) -> bool {
     return t > after_t || (t == after_t && i > after_i && after_i != NONE);
 }
 
-// Möller-Trumbore, inclusive on the edges: (t, b, c), t < 0 for a miss.
-// Only the fields a test needs are loaded, not the whole object.
-fn triangle_hit(i: u32, o: vec3<f32>, d: vec3<f32>) -> vec3<f32> {
-    let e1 = objects[i].axis_u.xyz;
-    let e2 = objects[i].axis_v.xyz;
-    let p = cross(d, e2);
-    let det = dot(e1, p);
+// Higham's bound on the relative error of n rounded f32 operations,
+// n u / (1 - n u) (pbrt's gamma); constant arguments fold at compile time.
+fn gamma(n: f32) -> f32 {
+    let nu = n * F32_ROUNDOFF;
+    return nu / (1.0 - nu);
+}
+
+// A ray in the coordinates of the watertight triangle test (Woop, Benthin,
+// Wald, JCGT 2013): axes permuted so that z is the direction's largest
+// component, and the shear that maps the direction onto +z.
+struct Sheared {
+    // Which axis became z; x and y follow it cyclically.
+    kz: u32,
+    // (-d.x / d.z, -d.y / d.z, 1 / d.z) in permuted coordinates.
+    s: vec3<f32>,
+}
+
+fn permute(v: vec3<f32>, kz: u32) -> vec3<f32> {
+    return select(select(v, v.zxy, kz == 1u), v.yzx, kz == 0u);
+}
+
+fn shear_ray(d: vec3<f32>) -> Sheared {
+    // The first largest component, as the CPU's max_position picks it.
+    let a = abs(d);
+    var kz = 0u;
+    var m = a.x;
+    if a.y > m {
+        m = a.y;
+        kz = 1u;
+    }
+    if a.z > m {
+        kz = 2u;
+    }
+    let p = permute(d, kz);
+    return Sheared(kz, vec3<f32>(-p.x / p.z, -p.y / p.z, 1.0 / p.z));
+}
+
+// A vertex relative to the ray origin, permuted and sheared in x, y (z is
+// only permuted: it is scaled once the hit is known).
+fn sheared_vertex(v: vec3<f32>, o: vec3<f32>, sh: Sheared) -> vec3<f32> {
+    let r = permute(v - o, sh.kz);
+    return vec3<f32>(r.xy + sh.s.xy * r.z, r.z);
+}
+
+// The 2D edge function a.x b.y - a.y b.x of two sheared vertices, taken as 0
+// (on the edge) within its rounding bound of 0. f32 has no wider type to
+// fall back to, and a driver may fuse a product into the subtraction, which
+// would break the exact antisymmetry the CPU relies on; with the snap, two
+// triangles that share an edge either both see 0 there (both accept) or at
+// least one has a value beyond its rounding, whose sign is then right.
+fn edge(a: vec3<f32>, b: vec3<f32>) -> f32 {
+    let l = a.x * b.y;
+    let r = a.y * b.x;
+    let e = l - r;
+    return select(e, 0.0, abs(e) <= gamma(2.0) * (abs(l) + abs(r)));
+}
+
+// The watertight ray/triangle test, inclusive on the edges: (t, b0, b1, b2)
+// with t < t_max and the vertices' barycentric weights; t < 0 for a miss.
+// The vertices are stored as such (not as edges), so a shared vertex is the
+// same f32 in both triangles. Only the fields a test needs are loaded.
+fn triangle_hit_sheared(i: u32, o: vec3<f32>, sh: Sheared, t_max: f32) -> vec4<f32> {
+    let no = vec4<f32>(-1.0);
+    let q0 = sheared_vertex(objects[i].origin.xyz, o, sh);
+    let q1 = sheared_vertex(objects[i].axis_u.xyz, o, sh);
+    let q2 = sheared_vertex(objects[i].axis_v.xyz, o, sh);
+    let e = vec3<f32>(edge(q1, q2), edge(q2, q0), edge(q0, q1));
+    if any(e < vec3<f32>(0.0)) && any(e > vec3<f32>(0.0)) {
+        return no;
+    }
+    let det = e.x + e.y + e.z;
     if det == 0.0 {
-        return vec3<f32>(-1.0);
+        // The ray lies in the triangle's plane.
+        return no;
     }
-    let inv = 1.0 / det;
-    let s = o - objects[i].origin.xyz;
-    let u = dot(s, p) * inv;
-    if u < 0.0 || u > 1.0 {
-        return vec3<f32>(-1.0);
+    let z = vec3<f32>(q0.z, q1.z, q2.z) * sh.s.z;
+    let t_scaled = dot(e, z);
+    if (det < 0.0 && t_scaled >= 0.0) || (det > 0.0 && t_scaled <= 0.0) {
+        return no;
     }
-    let q = cross(s, e1);
-    let v = dot(d, q) * inv;
-    if v < 0.0 || u + v > 1.0 {
-        return vec3<f32>(-1.0);
+    let inv_det = 1.0 / det;
+    let t = t_scaled * inv_det;
+    if !(t < t_max) {
+        return no;
     }
-    return vec3<f32>(dot(e2, q) * inv, u, v);
+    // Ensure t is conservatively > 0 (pbrt-v4's bound on the error of t), so
+    // a ray spawned just off this triangle does not find it again at t ~ 0.
+    // WGSL allows 2.5 ulp for a division (1/det, 1/d.z), where pbrt counts
+    // 0.5: the bound is doubled.
+    let ax = abs(vec3<f32>(q0.x, q1.x, q2.x));
+    let ay = abs(vec3<f32>(q0.y, q1.y, q2.y));
+    let az = abs(z);
+    let ae = abs(e);
+    let max_x = max(max(ax.x, ax.y), ax.z);
+    let max_y = max(max(ay.x, ay.y), ay.z);
+    let max_z = max(max(az.x, az.y), az.z);
+    let max_e = max(max(ae.x, ae.y), ae.z);
+    let delta_z = gamma(3.0) * max_z;
+    let delta_x = gamma(5.0) * (max_x + max_z);
+    let delta_y = gamma(5.0) * (max_y + max_z);
+    let delta_e = 2.0 * (gamma(2.0) * max_x * max_y + delta_y * max_x + delta_x * max_y);
+    let delta_t = 6.0 * (gamma(3.0) * max_e * max_z + delta_e * max_z + delta_z * max_e) * abs(inv_det);
+    if t <= delta_t {
+        return no;
+    }
+    return vec4<f32>(t, e * inv_det);
+}
+
+// The same test for one ray and one triangle: (t, b, c), with the weights of
+// vertices b and c; t < 0 for a miss. A loop over many triangles should
+// shear the ray once (shear_ray) and call triangle_hit_sheared.
+fn triangle_hit(i: u32, o: vec3<f32>, d: vec3<f32>) -> vec3<f32> {
+    return triangle_hit_sheared(i, o, shear_ray(d), 3.4028234e38).xzw;
 }
 
 // Roots of a quadric (ellipsoid or hyperboloid) along the ray, ascending,
@@ -115,7 +211,7 @@ fn surface_at(i: u32, kind: u32, t: f32, p: vec3<f32>, bary: vec2<f32>, shade: b
         let inv = ob.axis_u.xyz;
         n = normalize((p - ob.origin.xyz) * inv * inv * ob.normal.xyz);
     }
-    var hit = Hit(t, i, n * ob.flip, ob.material, ob.outside, ob.surface, vec3<f32>(0.0));
+    var hit = Hit(t, i, n * ob.flip, ob.material, ob.outside, ob.surface, vec3<f32>(0.0), p, 0.0);
     if shade {
         if (HAS_CHECKER || HAS_IMAGE_TEXTURES) && ob.texture != NONE {
             hit.color = texture_color(ob.texture, surface_uv(ob, kind, p, bary));
@@ -126,8 +222,69 @@ fn surface_at(i: u32, kind: u32, t: f32, p: vec3<f32>, bary: vec2<f32>, shade: b
     return hit;
 }
 
+// Prepares a shaded hit for spawning rays, as the CPU's Prepared::hit does:
+// the point from the barycentrics on a triangle, reprojected onto the surface
+// on a quadric (with the normal there), in the plane on a disk; and the spawn
+// offset SPAWN_SAFETY (dot(|n|, err + u |p|) + extra) from that point's
+// componentwise error bound err. The rounding counts allow for WGSL's
+// accuracy: 2.5 ulp for a division and about 4.5 for sqrt (1 / inverseSqrt),
+// where IEEE f64 on the CPU has 0.5.
+fn refine_hit(hit: ptr<function, Hit>, kind: u32, o: vec3<f32>, d: vec3<f32>, bary: vec3<f32>) {
+    let i = (*hit).object;
+    let center = objects[i].origin.xyz;
+    let t = (*hit).t;
+    var p = o + t * d;
+    var n = (*hit).n_out;
+    var err = vec3<f32>(0.0);
+    var extra = 0.0;
+    if kind == KIND_TRIANGLE {
+        // pbrt-v4's gamma(7) sum |b_i p_i|, with 1/det good to 2.5 ulp
+        // rather than 0.5: eleven roundings, one more for margin.
+        let w0 = bary.x * center;
+        let w1 = bary.y * objects[i].axis_u.xyz;
+        let w2 = bary.z * objects[i].axis_v.xyz;
+        p = w0 + w1 + w2;
+        err = gamma(12.0) * (abs(w0) + abs(w1) + abs(w2));
+    } else if kind == KIND_DISK {
+        // In the plane exactly: no error along the normal.
+        p.z = center.z;
+    } else {
+        // Radially in unit-sphere coordinates on an ellipsoid, horizontally
+        // on a hyperboloid (see the CPU's reproject for the bounds).
+        let inv = objects[i].axis_u.xyz;
+        let sgn = objects[i].normal.xyz;
+        var l = (o - center) + t * d;
+        let u = l * inv;
+        var refined = l / length(u);
+        if sgn.z < 0.0 {
+            let s = sqrt((1.0 + u.z * u.z) / (u.x * u.x + u.y * u.y));
+            refined = vec3<f32>(l.xy * s, l.z);
+        }
+        // Keeps l where the refinement is not finite (a point on the axis).
+        if all(abs(refined) <= vec3<f32>(3.4028234e38)) {
+            l = refined;
+        }
+        let g = l * inv * inv * sgn;
+        let g_len = length(g);
+        if g_len > 0.0 {
+            n = objects[i].flip * g / g_len;
+        }
+        let ul = l * inv;
+        let grad = 2.0 * length(ul * inv);
+        // The CPU's eight roundings, with WGSL's sqrt and division: twenty.
+        err = gamma(20.0) * abs(l);
+        if grad > 0.0 {
+            extra = gamma(6.0) * (dot(ul, ul) + 1.0) / grad;
+        }
+        p = center + l;
+    }
+    (*hit).p = p;
+    (*hit).n_out = n;
+    (*hit).offset = SPAWN_SAFETY * (dot(abs(n), err + gamma(1.0) * abs(p)) + extra);
+}
+
 fn miss(t_max: f32) -> Hit {
-    return Hit(t_max, NONE, vec3<f32>(0.0), NONE, NONE, vec4<f32>(0.0), vec3<f32>(0.0));
+    return Hit(t_max, NONE, vec3<f32>(0.0), NONE, NONE, vec4<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0), 0.0);
 }
 
 // The nearest crossing with 0 < t < t_max that comes after (after_t, after_i);
@@ -136,15 +293,16 @@ fn nearest_after(o: vec3<f32>, d: vec3<f32>, t_max: f32, after_t: f32, after_i: 
     var best_t = t_max;
     var best_i = NONE;
     var best_kind = KIND_TRIANGLE;
-    var best_bary = vec2<f32>(0.0);
+    var best_bary = vec3<f32>(0.0);
     let inv = safe_inverse(d);
     if HAS_TRIANGLES {
+        let sh = shear_ray(d);
         for (var i = 0u; i < params.first_ellipsoid; i++) {
-            let h = triangle_hit(i, o, d);
+            let h = triangle_hit_sheared(i, o, sh, best_t);
             if h.x > 0.0 && h.x < best_t && comes_after(h.x, i, after_t, after_i) {
                 best_t = h.x;
                 best_i = i;
-                best_bary = h.yz;
+                best_bary = h.yzw;
             }
         }
     }
@@ -196,7 +354,11 @@ fn nearest_after(o: vec3<f32>, d: vec3<f32>, t_max: f32, after_t: f32, after_i: 
     if best_i == NONE {
         return miss(t_max);
     }
-    return surface_at(best_i, best_kind, best_t, o + best_t * d, best_bary, shade);
+    var hit = surface_at(best_i, best_kind, best_t, o + best_t * d, best_bary.yz, shade);
+    if shade {
+        refine_hit(&hit, best_kind, o, d, best_bary);
+    }
+    return hit;
 }
 
 // The nearest hit of a traced ray, shaded.

@@ -1,4 +1,4 @@
-// Local shading (SPEC §5): textures, shadows (§6), Fresnel.
+// Local shading (SPEC §5): textures, media, Fresnel.
 
 const TAU: f32 = 6.283185307179586;
 
@@ -62,48 +62,6 @@ fn ior_of(medium: u32) -> f32 {
         return 1.0;
     }
     return materials[medium].ior;
-}
-
-fn shadow_mode() -> u32 {
-    if SHADOW_MODE == SHADOW_RUNTIME {
-        return params.shadows;
-    }
-    return SHADOW_MODE;
-}
-
-// Visibility of a light at distance dist along unit l from origin.
-fn visibility(origin: vec3<f32>, l: vec3<f32>, dist: f32) -> f32 {
-    let mode = shadow_mode();
-    if mode == SHADOW_NONE {
-        return 1.0;
-    }
-    if mode == SHADOW_SOLID {
-        return select(1.0, 0.0, nearest_after(origin, l, dist, 0.0, NONE, false).object != NONE);
-    }
-    // Realistic: walk the crossings in order of distance.
-    var vis = 1.0;
-    var prev_t = 0.0;
-    var prev_i = NONE;
-    for (var k = 0u; k < MAX_SHADOW_CROSSINGS; k++) {
-        let h = nearest_after(origin, l, dist, prev_t, prev_i, false);
-        if h.object == NONE {
-            break;
-        }
-        if h.surface.w <= 0.0 {
-            return 0.0;
-        }
-        let exiting = dot(l, h.n_out) >= 0.0;
-        let left_d = attenuation_of(select(h.outside, h.material, exiting));
-        if left_d > 0.0 {
-            vis *= max(0.0, 1.0 - (h.t - prev_t) / left_d);
-            if vis <= 0.0 {
-                return 0.0;
-            }
-        }
-        prev_t = h.t;
-        prev_i = h.object;
-    }
-    return vis;
 }
 
 struct Fresnel {

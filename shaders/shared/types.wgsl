@@ -25,12 +25,12 @@ struct GpuParams {
     cutoff: f32,
     half_height: f32,
     aspect: f32,
-    scene_scale: f32,
     num_materials: u32,
     num_textures: u32,
     _pad0: u32,
     _pad1: u32,
     _pad2: u32,
+    _pad3: u32,
 }
 
 struct GpuObject {

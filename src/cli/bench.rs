@@ -56,6 +56,10 @@ pub struct BenchArgs {
     /// Backends a sweep times, comma-separated.
     #[arg(long, value_enum, value_delimiter = ',', default_value = "cpu,gpu")]
     pub backends: Vec<Backend>,
+    /// Rewrite a sweep's files from the JSON an earlier run wrote, without
+    /// rendering (e.g. after changing the plots).
+    #[arg(long, value_name = "SWEEP.json", requires = "sweep")]
+    pub from_json: Option<PathBuf>,
     /// Deepest depth of the depth sweep.
     #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(0..=16))]
     pub max_depth: u32,
@@ -182,9 +186,29 @@ fn run_sweep(a: &BenchArgs, kind: Sweep, scene: &vitrum::Scene, name: String) ->
         tile: a.tile.unwrap_or(0),
         quiet: a.quiet,
     };
-    let report = sweep::run(&plan)?;
+    let report = match &a.from_json {
+        Some(path) => read_report(path, kind)?,
+        None => sweep::run(&plan)?,
+    };
     for path in sweep::write_all(&a.out, kind, &report)? {
         println!("wrote {path}");
     }
     Ok(())
+}
+
+fn read_report(path: &PathBuf, kind: Sweep) -> Result<sweep::Report, Error> {
+    let fail = |message: String| Error::Input {
+        path: path.clone(),
+        message,
+    };
+    let text = std::fs::read_to_string(path).map_err(|e| fail(e.to_string()))?;
+    let report: sweep::Report = serde_json::from_str(&text).map_err(|e| fail(e.to_string()))?;
+    if report.sweep != kind.name() {
+        return Err(fail(format!(
+            "it holds a {} sweep, not {}",
+            report.sweep,
+            kind.name()
+        )));
+    }
+    Ok(report)
 }

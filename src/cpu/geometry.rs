@@ -1,5 +1,6 @@
-//! Ray–surface intersection in f64 (SPEC §3): triangles, z-clipped quadrics
-//! with the far-root rule, and disks, each behind a bounding box.
+//! Ray–surface intersection in f64 (SPEC §3): watertight triangles, z-clipped
+//! quadrics with the far-root rule, and disks, each behind a bounding box; and
+//! where a ray spawned from a hit starts, from the hit point's error bound.
 
 use glam::{DVec2, DVec3};
 
@@ -27,14 +28,68 @@ pub struct Hit {
     pub n_out: DVec3,
     /// Barycentric (b, c) weights on a triangle; unused elsewhere.
     pub bary: DVec2,
+    /// The hit point, refined per kind: from the barycentrics on a triangle,
+    /// reprojected onto the surface on a quadric, in the plane on a disk.
+    pub p: DVec3,
+    /// How far a spawned ray's origin moves off the surface along `±n_out`:
+    /// beyond the floating-point error of `p` (see [`Hit::spawn_point`]).
+    pub offset: f64,
+}
+
+impl Hit {
+    /// The origin of a ray that leaves the surface towards the side `towards`
+    /// points to (`towards . n_out = 0` counts as the outward side): `p` moved
+    /// along the geometric normal by `offset`.
+    pub fn spawn_point(&self, towards: DVec3) -> DVec3 {
+        let side = if towards.dot(self.n_out) < 0.0 {
+            -1.0
+        } else {
+            1.0
+        };
+        self.p + (side * self.offset) * self.n_out
+    }
+
+    /// A ray from the hit in direction `dir`, starting on `dir`'s side.
+    pub fn spawn_ray(&self, dir: DVec3) -> Ray {
+        Ray {
+            origin: self.spawn_point(dir),
+            dir,
+        }
+    }
+}
+
+/// Unit roundoff of f64: half an ulp of 1.
+const ROUNDOFF: f64 = f64::EPSILON / 2.0;
+
+/// Higham's bound on the relative error of `n` rounded f64 operations,
+/// `n u / (1 - n u)` (pbrt's `gamma`).
+const fn gamma(n: u32) -> f64 {
+    let nu = n as f64 * ROUNDOFF;
+    nu / (1.0 - nu)
+}
+
+/// Safety factor on the spawn offset. The bounds below are first-order (they
+/// drop O(u^2) terms and the surface's curvature across the error box) and
+/// the offset is itself computed in floating point; a factor 2 covers that.
+/// Measured (tests/robust_geometry.rs, 1e5 random primitives of sizes
+/// 1e-4..1e4): no self-hit down to a factor 1/4, so 2 leaves a margin of 8.
+pub const SPAWN_SAFETY: f64 = 2.0;
+
+/// The spawn offset for a hit at `p` with componentwise error bound `err`
+/// (after any refinement) and unit normal `n`: `dot(|n|, err)`, plus the
+/// rounding of `p + offset n` itself (`u |p|` per component), plus `extra`,
+/// a distance along `n` the next intersection test needs (its own rounding).
+fn spawn_offset(n: DVec3, p: DVec3, err: DVec3, extra: f64) -> f64 {
+    SPAWN_SAFETY * (n.abs().dot(err + gamma(1) * p.abs()) + extra)
 }
 
 #[derive(Clone, Copy, Debug)]
 enum Prim {
+    /// Vertices as given, not edges: a vertex shared by two triangles is then
+    /// the same number in both, which watertightness needs.
     Triangle {
-        a: DVec3,
-        e1: DVec3,
-        e2: DVec3,
+        p: [DVec3; 3],
+        n: DVec3,
     },
     /// `sign` is `(1, 1, 1)` for an ellipsoid, `(1, 1, -1)` for a hyperboloid.
     Quadric {
@@ -65,13 +120,7 @@ struct Prepared {
 #[derive(Clone, Debug)]
 pub struct Geometry {
     objects: Vec<Prepared>,
-    /// A length that scales with the scene, for self-intersection offsets.
-    pub scale: f64,
 }
-
-/// Relative size of the spawn offset: far above f64 rounding of a hit point
-/// (about 1e-15 of its magnitude), far below any feature a scene can have.
-pub const OFFSET_REL: f64 = 1e-9;
 
 fn bounds(shape: &Shape) -> (DVec3, DVec3) {
     match *shape {
@@ -111,11 +160,11 @@ fn bounds(shape: &Shape) -> (DVec3, DVec3) {
 }
 
 fn prepare(o: &Object) -> Prepared {
+    let flip = if o.flip_normal { -1.0 } else { 1.0 };
     let prim = match o.shape {
         Shape::Triangle { vertices: v, .. } => Prim::Triangle {
-            a: v[0],
-            e1: v[1] - v[0],
-            e2: v[2] - v[0],
+            p: v,
+            n: flip * (v[1] - v[0]).cross(v[2] - v[0]).normalize(),
         },
         Shape::Ellipsoid {
             center,
@@ -159,7 +208,7 @@ fn prepare(o: &Object) -> Prepared {
         lo: lo - pad,
         hi: hi + pad,
         boxed: !matches!(o.shape, Shape::Triangle { .. }) && lo.is_finite() && hi.is_finite(),
-        flip: if o.flip_normal { -1.0 } else { 1.0 },
+        flip,
     }
 }
 
@@ -173,6 +222,105 @@ fn hits_box(lo: DVec3, hi: DVec3, ray: &Ray, inv: DVec3, t_max: f64) -> bool {
     let t_near = near.x.max(near.y).max(near.z).max(0.0);
     let t_far = far.x.min(far.y).min(far.z).min(t_max);
     t_near <= t_far
+}
+
+/// A ray in the coordinates of the watertight triangle test (Woop, Benthin,
+/// Wald, JCGT 2013): axes permuted so that `z` is the direction's largest
+/// component, and the shear that maps the direction onto `+z`.
+#[derive(Clone, Copy, Debug)]
+struct Sheared {
+    /// Source axes of the permuted x, y, z.
+    k: [usize; 3],
+    /// `(-d_x / d_z, -d_y / d_z, 1 / d_z)` in permuted coordinates.
+    s: DVec3,
+}
+
+impl Sheared {
+    fn new(dir: DVec3) -> Self {
+        let kz = dir.abs().max_position();
+        let kx = (kz + 1) % 3;
+        let ky = (kx + 1) % 3;
+        let d = DVec3::new(dir[kx], dir[ky], dir[kz]);
+        Self {
+            k: [kx, ky, kz],
+            s: DVec3::new(-d.x / d.z, -d.y / d.z, 1.0 / d.z),
+        }
+    }
+
+    /// A vertex relative to the ray origin, permuted and sheared in x, y
+    /// (z is only permuted: it is scaled once the hit is known).
+    fn vertex(&self, v: DVec3, origin: DVec3) -> DVec3 {
+        let r = v - origin;
+        let (x, y, z) = (r[self.k[0]], r[self.k[1]], r[self.k[2]]);
+        DVec3::new(x + self.s.x * z, y + self.s.y * z, z)
+    }
+}
+
+/// The 2D edge function `a.x b.y - a.y b.x` of two sheared vertices.
+fn edge(a: DVec3, b: DVec3) -> f64 {
+    a.x * b.y - a.y * b.x
+}
+
+/// `edge` with its sign exact: Kahan's difference of products with a fused
+/// multiply-add has a relative error below 2u (Jeannerod, Louvet, Muller
+/// 2013), so it is 0 only when the products are equal and otherwise has
+/// their difference's sign. The paper's fallback evaluates in double what
+/// its main path does in float; here the main path already is double.
+fn edge_exact(a: DVec3, b: DVec3) -> f64 {
+    let w = a.y * b.x;
+    let err = (-a.y).mul_add(b.x, w);
+    a.x.mul_add(b.y, -w) + err
+}
+
+/// The watertight ray/triangle test, inclusive on the edges: `(t, (b0, b1,
+/// b2))` with `0 < t < t_max` and the barycentric weights of the vertices.
+/// Two triangles sharing an edge compute that edge's function from the same
+/// sheared vertices with the arguments swapped, which negates it exactly, so
+/// a ray through the edge is inside one, the other or (at 0) both.
+fn triangle_hit(p: &[DVec3; 3], ray: &Ray, sh: &Sheared, t_max: f64) -> Option<(f64, DVec3)> {
+    let q = p.map(|v| sh.vertex(v, ray.origin));
+    let mut e = DVec3::new(edge(q[1], q[2]), edge(q[2], q[0]), edge(q[0], q[1]));
+    if e.cmpeq(DVec3::ZERO).any() {
+        e = DVec3::new(
+            edge_exact(q[1], q[2]),
+            edge_exact(q[2], q[0]),
+            edge_exact(q[0], q[1]),
+        );
+    }
+    if e.cmplt(DVec3::ZERO).any() && e.cmpgt(DVec3::ZERO).any() {
+        return None;
+    }
+    let det = e.element_sum();
+    if det == 0.0 {
+        // The ray lies in the triangle's plane.
+        return None;
+    }
+    let z = DVec3::new(q[0].z, q[1].z, q[2].z) * sh.s.z;
+    let t_scaled = e.dot(z);
+    if (det < 0.0 && t_scaled >= 0.0) || (det > 0.0 && t_scaled <= 0.0) {
+        return None;
+    }
+    let inv_det = 1.0 / det;
+    let t = t_scaled * inv_det;
+    if t >= t_max {
+        return None;
+    }
+    // Ensure t is conservatively > 0 (pbrt-v4's bound on the error of t):
+    // a ray spawned just off this triangle must not find it again at t ~ 0.
+    let max_x = DVec3::new(q[0].x, q[1].x, q[2].x).abs().max_element();
+    let max_y = DVec3::new(q[0].y, q[1].y, q[2].y).abs().max_element();
+    let max_z = z.abs().max_element();
+    let delta_z = gamma(3) * max_z;
+    let delta_x = gamma(5) * (max_x + max_z);
+    let delta_y = gamma(5) * (max_y + max_z);
+    let delta_e = 2.0 * (gamma(2) * max_x * max_y + delta_y * max_x + delta_x * max_y);
+    let max_e = e.abs().max_element();
+    let delta_t =
+        3.0 * (gamma(3) * max_e * max_z + delta_e * max_z + delta_z * max_e) * inv_det.abs();
+    if t <= delta_t {
+        return None;
+    }
+    Some((t, e * inv_det))
 }
 
 /// The up-to-two roots of a quadric along the ray, in increasing order,
@@ -204,32 +352,21 @@ fn quadric_roots(center: DVec3, inv_axes: DVec3, sign: DVec3, ray: &Ray) -> Opti
 }
 
 impl Prepared {
-    /// Calls `f(t, n_out, bary)` for every crossing with `0 < t < t_max`, nearest first.
+    /// Calls `f(t, n_out, bary)` for every crossing with `0 < t < t_max`,
+    /// nearest first; `bary` holds a triangle's three barycentric weights.
     /// `f` returns `false` to stop.
     #[inline]
-    fn crossings(&self, ray: &Ray, t_max: f64, f: &mut impl FnMut(f64, DVec3, DVec2) -> bool) {
+    fn crossings(
+        &self,
+        ray: &Ray,
+        sh: &Sheared,
+        t_max: f64,
+        f: &mut impl FnMut(f64, DVec3, DVec3) -> bool,
+    ) {
         match self.prim {
-            Prim::Triangle { a, e1, e2 } => {
-                // Möller–Trumbore, inclusive on the edges.
-                let p = ray.dir.cross(e2);
-                let det = e1.dot(p);
-                if det == 0.0 {
-                    return;
-                }
-                let inv = 1.0 / det;
-                let s = ray.origin - a;
-                let u = s.dot(p) * inv;
-                if !(0.0..=1.0).contains(&u) {
-                    return;
-                }
-                let q = s.cross(e1);
-                let v = ray.dir.dot(q) * inv;
-                if v < 0.0 || u + v > 1.0 {
-                    return;
-                }
-                let t = e2.dot(q) * inv;
-                if t > 0.0 && t < t_max {
-                    f(t, self.flip * e1.cross(e2).normalize(), DVec2::new(u, v));
+            Prim::Triangle { p, n } => {
+                if let Some((t, b)) = triangle_hit(&p, ray, sh, t_max) {
+                    f(t, n, b);
                 }
             }
             Prim::Quadric {
@@ -253,7 +390,7 @@ impl Prepared {
                         continue;
                     }
                     let n = (p - center) * inv_axes * inv_axes * sign;
-                    if !f(t, self.flip * n.normalize(), DVec2::ZERO) {
+                    if !f(t, self.flip * n.normalize(), DVec3::ZERO) {
                         return;
                     }
                 }
@@ -269,34 +406,94 @@ impl Prepared {
                 let p = ray.at(t);
                 let rho2 = (p.x - center.x).powi(2) + (p.y - center.y).powi(2);
                 if rho2 <= r2 && rho2 >= inner2 {
-                    f(t, DVec3::new(0.0, 0.0, self.flip), DVec2::ZERO);
+                    f(t, DVec3::new(0.0, 0.0, self.flip), DVec3::ZERO);
                 }
             }
         }
     }
+
+    /// The hit of `ray` at `t` found by `crossings` (normal `n`, weights `b`),
+    /// with its point refined and that point's spawn offset.
+    fn hit(&self, object: usize, ray: &Ray, t: f64, n: DVec3, b: DVec3) -> Hit {
+        let (p, n, offset) = match self.prim {
+            Prim::Triangle { p: v, .. } => {
+                // pbrt-v4 (6.8.5): the point from the barycentrics lies within
+                // gamma(7) sum |b_i p_i| of the plane, whatever the ray's
+                // length, where o + t d would carry t's error as well.
+                let terms = [b.x * v[0], b.y * v[1], b.z * v[2]];
+                let p = terms[0] + terms[1] + terms[2];
+                let err = gamma(7) * (terms[0].abs() + terms[1].abs() + terms[2].abs());
+                (p, n, spawn_offset(n, p, err, 0.0))
+            }
+            Prim::Quadric {
+                center,
+                inv_axes,
+                sign,
+                ..
+            } => {
+                let (l, err, extra) = reproject(ray.origin - center + t * ray.dir, inv_axes, sign);
+                let grad = l * inv_axes * inv_axes * sign;
+                let n = match grad.try_normalize() {
+                    Some(g) => self.flip * g,
+                    None => n,
+                };
+                let p = center + l;
+                (p, n, spawn_offset(n, p, err, extra))
+            }
+            Prim::Disk { center, .. } => {
+                // In the plane exactly: no error along the normal.
+                let mut p = ray.at(t);
+                p.z = center.z;
+                (p, n, spawn_offset(n, p, DVec3::ZERO, 0.0))
+            }
+        };
+        Hit {
+            t,
+            object,
+            n_out: n,
+            bary: DVec2::new(b.y, b.z),
+            p,
+            offset,
+        }
+    }
+}
+
+/// Moves a quadric hit `l` (relative to the centre) onto the surface, the
+/// way pbrt-v4 refines a sphere hit: radially in the unit-sphere coordinates
+/// `l * inv_axes` of an ellipsoid, horizontally on a hyperboloid (its xy
+/// radius in those coordinates is `sqrt(1 + z^2)`). The point is then a
+/// surface point up to the rounding of this step, however ill-conditioned the
+/// root was (a grazing ray's t is only good to about sqrt(u)).
+///
+/// Returns the point, its componentwise error bound and `extra`: the distance
+/// along the normal that the next ray's `c = sum s_i u_i^2 - 1` (with
+/// `u = (o - center) * inv_axes`, five roundings) needs to have the right
+/// sign, `gamma(6) (|u|^2 + 1) / |grad F|` — the normal-distance equivalent
+/// of the error bound of the root near t = 0. Without it a ray leaving the
+/// surface could find the surface again there.
+fn reproject(l: DVec3, inv_axes: DVec3, sign: DVec3) -> (DVec3, DVec3, f64) {
+    let u = l * inv_axes;
+    let refined = if sign.z > 0.0 {
+        l / u.length()
+    } else {
+        let s = ((1.0 + u.z * u.z) / (u.x * u.x + u.y * u.y)).sqrt();
+        DVec3::new(l.x * s, l.y * s, l.z)
+    };
+    let l = if refined.is_finite() { refined } else { l };
+    let u = l * inv_axes;
+    let grad = 2.0 * (u * inv_axes).length();
+    // Seven roundings in the refinement (products, sums, sqrt, division, the
+    // final product), and one more for margin.
+    let err = gamma(8) * l.abs();
+    let extra = gamma(6) * (u.length_squared() + 1.0) / grad;
+    (l, err, if extra.is_finite() { extra } else { 0.0 })
 }
 
 impl Geometry {
     pub fn new(scene: &Scene) -> Self {
-        let objects: Vec<Prepared> = scene.objects.iter().map(prepare).collect();
-        let mut lo = DVec3::splat(f64::INFINITY);
-        let mut hi = DVec3::splat(f64::NEG_INFINITY);
-        for o in &scene.objects {
-            let (a, b) = bounds(&o.shape);
-            // Unbounded quadrics (no z_range) contribute their finite axes only.
-            let a = DVec3::select(a.is_finite_mask(), a, DVec3::ZERO);
-            let b = DVec3::select(b.is_finite_mask(), b, DVec3::ZERO);
-            lo = lo.min(a);
-            hi = hi.max(b);
+        Self {
+            objects: scene.objects.iter().map(prepare).collect(),
         }
-        let extent = if lo.is_finite() && hi.is_finite() {
-            (hi - lo).length()
-        } else {
-            0.0
-        };
-        let view = (scene.camera.eye - scene.camera.look_at).length();
-        let scale = if extent > 0.0 { extent } else { view };
-        Self { objects, scale }
     }
 
     /// The padded bounding box of object `i`, if it has a finite one worth testing.
@@ -305,32 +502,23 @@ impl Geometry {
         o.boxed.then_some((o.lo, o.hi))
     }
 
-    /// Distance to move a spawned ray's origin off a surface at `p`.
-    pub fn offset_at(&self, p: DVec3) -> f64 {
-        OFFSET_REL * (self.scale + p.abs().max_element())
-    }
-
     /// The nearest hit with `t > 0`.
     pub fn nearest(&self, ray: &Ray) -> Option<Hit> {
         let inv = ray.dir.recip();
-        let mut best: Option<Hit> = None;
+        let sh = Sheared::new(ray.dir);
+        let mut best: Option<(usize, f64, DVec3, DVec3)> = None;
         let mut t_max = f64::INFINITY;
         for (i, o) in self.objects.iter().enumerate() {
             if o.boxed && !hits_box(o.lo, o.hi, ray, inv, t_max) {
                 continue;
             }
-            o.crossings(ray, t_max, &mut |t, n, bary| {
+            o.crossings(ray, &sh, t_max, &mut |t, n, b| {
                 t_max = t;
-                best = Some(Hit {
-                    t,
-                    object: i,
-                    n_out: n,
-                    bary,
-                });
+                best = Some((i, t, n, b));
                 false
             });
         }
-        best
+        best.map(|(i, t, n, b)| self.objects[i].hit(i, ray, t, n, b))
     }
 
     /// Calls `f(t, object, n_out)` for every crossing in `(0, t_max)`, in no
@@ -342,12 +530,13 @@ impl Geometry {
         mut f: impl FnMut(f64, usize, DVec3) -> bool,
     ) {
         let inv = ray.dir.recip();
+        let sh = Sheared::new(ray.dir);
         let mut go = true;
         for (i, o) in self.objects.iter().enumerate() {
             if o.boxed && !hits_box(o.lo, o.hi, ray, inv, t_max) {
                 continue;
             }
-            o.crossings(ray, t_max, &mut |t, n, _| {
+            o.crossings(ray, &sh, t_max, &mut |t, n, _| {
                 go = f(t, i, n);
                 go
             });

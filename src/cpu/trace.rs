@@ -170,11 +170,12 @@ impl<'s> Tracer<'s> {
         }
         let object = &scene.objects[hit.object];
         let mat = &scene.materials[object.material];
-        let p = ray.at(hit.t);
+        let p = hit.p;
         let entering = ray.dir.dot(hit.n_out) < 0.0;
         let n = if entering { hit.n_out } else { -hit.n_out };
-        let eps = self.geometry.offset_at(p);
-        let above = p + eps * n;
+        // Reflected and shadow rays leave on the incoming side, refracted
+        // rays on the other, each off the surface by the hit's error bound.
+        let above = hit.spawn_point(n);
 
         let c = match &mat.texture {
             Some(tex) => tex.color_at(self.uv(&hit, p)),
@@ -235,7 +236,7 @@ impl<'s> Tracer<'s> {
                     object.outside
                 };
                 let child = Ray {
-                    origin: p - eps * n,
+                    origin: hit.spawn_point(-n),
                     dir: t_dir,
                 };
                 color += share * (1.0 - r) * self.trace(child, into, generation + 1, w_t, counts);

@@ -47,8 +47,8 @@ fn object(shape: &Shape, eye: DVec3) -> GpuObject {
         Shape::Triangle { vertices: v, uv } => {
             let n = (v[1] - v[0]).cross(v[2] - v[0]).normalize();
             g.origin = v4(v[0] - eye, 0.0);
-            g.axis_u = v4(v[1] - v[0], 0.0);
-            g.axis_v = v4(v[2] - v[0], 0.0);
+            g.axis_u = v4(v[1] - eye, 0.0);
+            g.axis_v = v4(v[2] - eye, 0.0);
             g.normal = v4(n, 0.0);
             let uv = uv.map(|t| t.as_vec2());
             g.uv_ab = [uv[0].x, uv[0].y, uv[1].x, uv[1].y];
@@ -210,7 +210,6 @@ pub fn encode(scene: &Scene) -> Encoded {
         cutoff: r.cutoff as f32,
         half_height: (cam.fov.to_radians() / 2.0).tan() as f32,
         aspect: (f64::from(r.width) / f64::from(r.height)) as f32,
-        scene_scale: geometry.scale as f32,
         num_materials: materials.len() as u32,
         num_textures: textures.len() as u32,
         ..Default::default()

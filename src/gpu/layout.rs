@@ -40,13 +40,17 @@ pub const WORKGROUP_SIZE: u32 = BLOCK * BLOCK;
 /// pathological scenes running a dispatch into the watchdog).
 pub const MAX_SHADOW_CROSSINGS: u32 = 4096;
 
-/// Relative size of the spawn offset in f32: far above f32 rounding of a
-/// camera-relative hit point, far below any feature of a sensible scene.
-/// Measured on the built-in scenes (tests/gpu_accuracy.rs): 3e-8 shows
-/// self-intersection acne, 1e-7 is clean; 2e-5 moved spawned rays far
-/// enough (4e-4 in `glass`) to change what the glass shows, e.g. a refracted
-/// ray pushed through the table where the glass's bottom touches it.
-pub const OFFSET_REL_F32: f32 = 1e-6;
+/// Unit roundoff of f32 (half an ulp of 1), the `u` of the shader's
+/// `gamma(n) = n u / (1 - n u)` error bounds.
+pub const F32_ROUNDOFF: f32 = f32::EPSILON / 2.0;
+
+/// Safety factor on the f32 spawn offset, which is the hit point's error
+/// bound along the normal (`refine_hit` in intersect.wgsl; the CPU's is
+/// `cpu::SPAWN_SAFETY`). The bounds assume WGSL's worst-case accuracy; the
+/// factor covers their first-order terms and a driver that reassociates.
+/// Measured (400x400 `glass` and `spheres` on lavapipe, secondary rays
+/// against the CPU): see the value's history in docs/gpu.md.
+pub const SPAWN_SAFETY_F32: f32 = 2.0;
 
 /// Bindings of group 0.
 pub const BINDING_PARAMS: u32 = 0;
@@ -90,13 +94,12 @@ pub struct GpuParams {
     pub half_height: f32,
     /// `width / height`.
     pub aspect: f32,
-    /// A length that scales with the scene, for spawn offsets.
-    pub scene_scale: f32,
     pub num_materials: u32,
     pub num_textures: u32,
     pub _pad0: u32,
     pub _pad1: u32,
     pub _pad2: u32,
+    pub _pad3: u32,
 }
 
 /// One surface. Its material's shading terms are copied in (`color`,
@@ -109,13 +112,15 @@ pub struct GpuParams {
 /// | field    | triangle        | ellipsoid / hyperboloid        | disk                  |
 /// |----------|-----------------|--------------------------------|-----------------------|
 /// | `origin` | vertex a        | centre                         | centre                |
-/// | `axis_u` | b - a           | 1 / semi-axes                  | (R², r², R, 0)        |
-/// | `axis_v` | c - a           | (zmin, zmax, C, 0)             | —                     |
+/// | `axis_u` | vertex b        | 1 / semi-axes                  | (R², r², R, 0)        |
+/// | `axis_v` | vertex c        | (zmin, zmax, C, 0)             | —                     |
 /// | `normal` | unit normal     | (1, 1, ±1, 0): the sign vector | —                     |
 /// | `uv_ab`  | uv of a and b   | —                              | —                     |
 /// | `uv_c`   | uv of c         | —                              | —                     |
 ///
 /// `lo`/`hi` bound the object; `lo.w` is 1 when the box is worth testing.
+/// Triangles keep their vertices, not edges: the watertight test needs a
+/// vertex shared by two triangles to be the same f32 in both.
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
 pub struct GpuObject {
@@ -245,12 +250,12 @@ pub fn struct_layouts() -> Vec<StructLayout> {
                 cutoff,
                 half_height,
                 aspect,
-                scene_scale,
                 num_materials,
                 num_textures,
                 _pad0,
                 _pad1,
-                _pad2
+                _pad2,
+                _pad3
             }),
         ),
         (
@@ -352,6 +357,7 @@ pub fn wgsl_constants() -> String {
     for (name, v) in u {
         s += &format!("const {name}: u32 = {v}u;\n");
     }
-    s += &format!("const OFFSET_REL: f32 = {OFFSET_REL_F32:e};\n");
+    s += &format!("const F32_ROUNDOFF: f32 = {F32_ROUNDOFF:e};\n");
+    s += &format!("const SPAWN_SAFETY: f32 = {SPAWN_SAFETY_F32:?};\n");
     s
 }

@@ -16,6 +16,10 @@ pub const SOURCES: &[(&str, &str)] = &[
         include_str!("../../shaders/shared/intersect.wgsl"),
     ),
     (
+        "shaders/shared/shadow.wgsl",
+        include_str!("../../shaders/shared/shadow.wgsl"),
+    ),
+    (
         "shaders/shared/shade.wgsl",
         include_str!("../../shaders/shared/shade.wgsl"),
     ),

@@ -239,8 +239,8 @@ where
     Ok(())
 }
 
-/// Time (log) and error against depth, one column per cutoff, shared axes
-/// so the columns read against each other.
+/// Time and rays (log) and error against depth, one column per cutoff,
+/// shared axes so the columns read against each other.
 fn depth(root: &Area, report: &Report) -> Result<(), String> {
     let sweep = Sweep::Depth;
     let groups = distinct(report.rows.iter().map(|r| group(sweep, r)));
@@ -254,43 +254,52 @@ fn depth(root: &Area, report: &Report) -> Result<(), String> {
                 .collect()
         })
         .collect();
-    let time: Vec<Vec<Line>> = per
-        .iter()
-        .map(|rows| lines(sweep, rows, |r| Some((f64::from(r.depth), r.seconds))))
-        .collect();
-    let error: Vec<Vec<Line>> = per
-        .iter()
-        .map(|rows| lines(sweep, rows, |r| r.rmse.map(|e| (f64::from(r.depth), e))))
-        .collect();
-    let all_t: Vec<&[Line]> = time.iter().map(Vec::as_slice).collect();
+    let at = |r: &Row| f64::from(r.depth);
+    let lines_of = |f: &dyn Fn(&Row) -> Option<f64>| -> Vec<Vec<Line>> {
+        per.iter()
+            .map(|rows| lines(sweep, rows, |r| f(r).map(|v| (at(r), v))))
+            .collect()
+    };
+    let time = lines_of(&|r| Some(r.seconds));
+    let rays = lines_of(&|r| Some(r.rays as f64 / 1e6));
+    // A log axis shows the error's long tail; an exact match (0) has no place on it.
+    let error = lines_of(&|r| r.rmse.filter(|&e| e > 0.0));
+    let slices = |ls: &[Vec<Line>]| -> Vec<Range<f64>> {
+        let all: Vec<&[Line]> = ls.iter().map(Vec::as_slice).collect();
+        vec![span(&all, |p| p.0, false), span(&all, |p| p.1, true)]
+    };
+    let xr = 0.0..slices(&time)[0].end.max(1.0);
+    let (tr, rr) = (slices(&time)[1].clone(), slices(&rays)[1].clone());
     let all_e: Vec<&[Line]> = error.iter().map(Vec::as_slice).collect();
-    let xr = span(&all_t, |p| p.0, false);
-    let xr = 0.0..xr.end.max(1.0);
-    let (tr, er) = (span(&all_t, |p| p.1, true), span(&all_e, |p| p.1, false));
-    let areas = root.split_evenly((2, groups.len()));
+    let er = span(&all_e, |p| p.1, true);
+    let n = groups.len();
+    let areas = root.split_evenly((3, n));
+    let axes = |caption: String, y_desc, legend| Axes {
+        caption,
+        x_desc: "depth",
+        y_desc,
+        x_whole: true,
+        legend,
+    };
     for (i, g) in groups.iter().enumerate() {
-        let t = Axes {
-            caption: format!("time, {g}"),
-            x_desc: "depth",
-            y_desc: "seconds (log)",
-            x_whole: true,
-            legend: SeriesLabelPosition::UpperLeft,
-        };
+        let up = SeriesLabelPosition::UpperLeft;
+        let t = axes(format!("time, {g}"), "seconds (log)", up.clone());
         panel(&areas[i], &t, xr.clone(), tr.clone().log_scale(), &time[i])?;
-        let e = Axes {
-            caption: format!("RMSE against the reference, {g}"),
-            x_desc: "depth",
-            y_desc: "RMSE",
-            x_whole: true,
-            legend: SeriesLabelPosition::UpperRight,
-        };
+        let r = axes(format!("rays traced, {g}"), "million rays (log)", up);
         panel(
-            &areas[groups.len() + i],
-            &e,
+            &areas[n + i],
+            &r,
             xr.clone(),
-            er.clone(),
-            &error[i],
+            rr.clone().log_scale(),
+            &rays[i],
         )?;
+        let e = axes(
+            format!("RMSE against the reference, {g}"),
+            "RMSE (log)",
+            SeriesLabelPosition::UpperRight,
+        );
+        let er = er.clone().log_scale();
+        panel(&areas[2 * n + i], &e, xr.clone(), er, &error[i])?;
     }
     Ok(())
 }
@@ -372,7 +381,7 @@ fn quality(root: &Area, report: &Report) -> Result<(), String> {
 /// The sweep's plot as SVG text.
 pub fn svg(sweep: Sweep, report: &Report) -> Result<String, Error> {
     let size = match sweep {
-        Sweep::Depth => (1400, 1000),
+        Sweep::Depth => (1400, 1500),
         Sweep::Lights | Sweep::Quality => (1400, 560),
     };
     let mut text = String::new();

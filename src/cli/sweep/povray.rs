@@ -1,7 +1,7 @@
 //! The POV-Ray 3.7 peer (benches/peers/povray/run.sh): runs it, reads the
 //! trace time and ray count it prints, and keeps the image for comparison.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 use std::process::Command;
 
 use super::run::median;
@@ -47,7 +47,7 @@ fn once(script: &Path, args: &[String], out: &Path) -> Result<(f64, u64), Error>
 /// primary ray as trace level 1, so our depth D is its max_trace_level D+1;
 /// `samples` n > 1 asks for its n x n antialiasing grid (AA 0 is none).
 pub fn run(
-    script: &PathBuf,
+    script: &Path,
     (w, h): (u32, u32),
     depth: u32,
     samples: u32,
