@@ -23,11 +23,29 @@ pub const MAX_SIZE: u32 = 16384;
 pub const MAX_LIGHTS: usize = 4096;
 /// Most objects a scene may have.
 pub const MAX_OBJECTS: usize = 1 << 20;
+/// Largest scene file read, checked before reading (parsing holds the whole
+/// document in memory, several times its size).
+pub const MAX_SCENE_BYTES: u64 = 64 << 20;
 
 impl Scene {
     /// Loads and validates a scene file; textures load relative to its folder.
     pub fn load(path: impl AsRef<Path>) -> Result<Scene, SceneError> {
         let path = path.as_ref();
+        let whole = |message: String| SceneError {
+            path: String::new(),
+            line: None,
+            message,
+            file: None,
+        };
+        let size = std::fs::metadata(path)
+            .map_err(|e| whole(format!("cannot read scene file {}: {e}", path.display())))?
+            .len();
+        if size > MAX_SCENE_BYTES {
+            return Err(whole(format!(
+                "scene file {} is {size} bytes: at most {MAX_SCENE_BYTES} are read",
+                path.display()
+            )));
+        }
         let text = std::fs::read_to_string(path).map_err(|e| SceneError {
             path: String::new(),
             line: None,
@@ -255,7 +273,11 @@ fn read_camera(
         let offset = DVec3::new(el.cos() * azimuth.cos(), el.cos() * azimuth.sin(), el.sin());
         let eye = look_at + radius * offset;
         Camera::look_at(eye, look_at, DVec3::Z, fov)
-            .ok_or_else(|| radius_node.error("radius is too small for a distinct eye point"))?
+            .ok_or_else(|| {
+                radius_node.error(
+                    "radius puts the eye where no camera frame can be built (too far from or too close to look_at)",
+                )
+            })?
     };
     camera.medium = opt(t, "medium", |n| medium(n))?;
     t.finish()?;

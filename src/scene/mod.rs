@@ -12,7 +12,7 @@ use std::path::PathBuf;
 use glam::{DVec2, DVec3};
 
 pub use builtin::{BUILTIN_SCENES, BuiltinScene, builtin};
-pub use load::{MAX_DEPTH, MAX_LIGHTS, MAX_OBJECTS, MAX_SAMPLES, MAX_SIZE};
+pub use load::{MAX_DEPTH, MAX_LIGHTS, MAX_OBJECTS, MAX_SAMPLES, MAX_SCENE_BYTES, MAX_SIZE};
 pub use texture::{Texture, TextureImage};
 
 /// An error in a scene: the key path it concerns, the line, and what is wrong.
