@@ -72,8 +72,9 @@ impl Axis {
         if x.faces_eye { -1.0 } else { 1.0 }
     }
 
-    /// Visibility of `light` from surface `k`, whose side facing the
-    /// incoming ray is towards `towards` (SPEC §6, realistic).
+    /// Visibility of `light` from surface `k` (SPEC §6 and §8, realistic:
+    /// each crossing attenuates the stretch before it by the medium it
+    /// leaves; the stretch after the last one is free).
     fn visibility(&self, k: usize, light: &Light) -> f64 {
         if !self.realistic {
             return 1.0;

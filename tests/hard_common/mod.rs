@@ -173,6 +173,11 @@ pub fn pixel_diff(a: [u8; 3], b: [u8; 3]) -> u8 {
         .expect("three channels")
 }
 
+/// The mean of two pixels, per channel, rounded half up.
+pub fn mean_pixel(a: [u8; 3], b: [u8; 3]) -> [u8; 3] {
+    [0, 1, 2].map(|c| (u16::from(a[c]) + u16::from(b[c])).div_ceil(2) as u8)
+}
+
 /// The middle pixel of an odd-sized image: its ray is exactly the camera's
 /// forward vector (SPEC §2 gives x = y = 0 there without rounding).
 pub fn middle(scene: &Scene) -> (u32, u32) {
