@@ -132,23 +132,25 @@ fn triangle_hit_sheared(i: u32, o: vec3<f32>, sh: Sheared, t_max: f32) -> vec4<f
     if !(t < t_max) {
         return no;
     }
-    // Ensure t is conservatively > 0 (pbrt-v4's bound on the error of t), so
-    // a ray spawned just off this triangle does not find it again at t ~ 0.
-    // WGSL allows 2.5 ulp for a division (1/det, 1/d.z), where pbrt counts
-    // 0.5: the bound is doubled.
+    // Ensure t is conservatively > 0, so that a ray spawned just off this
+    // triangle does not find it again at t ~ 0: the CPU's bound (pbrt-v4's
+    // error terms, the z_i's spread about t for the weights' error). WGSL's
+    // 2.5-ulp divisions need no more: the shear factors' error is the same
+    // for every vertex (an equivalent ray from the same origin), and 1/det's
+    // is relative, which cannot change the sign of t.
     let ax = abs(vec3<f32>(q0.x, q1.x, q2.x));
     let ay = abs(vec3<f32>(q0.y, q1.y, q2.y));
     let az = abs(z);
-    let ae = abs(e);
     let max_x = max(max(ax.x, ax.y), ax.z);
     let max_y = max(max(ay.x, ay.y), ay.z);
     let max_z = max(max(az.x, az.y), az.z);
-    let max_e = max(max(ae.x, ae.y), ae.z);
     let delta_z = gamma(3.0) * max_z;
     let delta_x = gamma(5.0) * (max_x + max_z);
     let delta_y = gamma(5.0) * (max_y + max_z);
     let delta_e = 2.0 * (gamma(2.0) * max_x * max_y + delta_y * max_x + delta_x * max_y);
-    let delta_t = 6.0 * (gamma(3.0) * max_e * max_z + delta_e * max_z + delta_z * max_e) * abs(inv_det);
+    let spread = dot(abs(z - vec3<f32>(t)), vec3<f32>(1.0));
+    let sum_e = dot(abs(e), vec3<f32>(1.0));
+    let delta_t = (delta_e * spread + (delta_z + gamma(3.0) * max_z) * sum_e) * abs(inv_det);
     if t <= delta_t {
         return no;
     }
@@ -229,6 +231,8 @@ fn surface_at(i: u32, kind: u32, t: f32, p: vec3<f32>, bary: vec2<f32>, shade: b
 // componentwise error bound err. The rounding counts allow for WGSL's
 // accuracy: 2.5 ulp for a division and about 4.5 for sqrt (1 / inverseSqrt),
 // where IEEE f64 on the CPU has 0.5.
+// `bary` holds a triangle's three barycentric weights; for a quadric, its x
+// is which root was hit (0 the smaller, 1 the larger).
 fn refine_hit(hit: ptr<function, Hit>, kind: u32, o: vec3<f32>, d: vec3<f32>, bary: vec3<f32>) {
     let i = (*hit).object;
     let center = objects[i].origin.xyz;
@@ -254,6 +258,33 @@ fn refine_hit(hit: ptr<function, Hit>, kind: u32, o: vec3<f32>, d: vec3<f32>, ba
         let inv = objects[i].axis_u.xyz;
         let sgn = objects[i].normal.xyz;
         var l = (o - center) + t * d;
+        // (o - c) + t d cancels two long vectors when the ray starts far
+        // away: t ~ |o - c| carries u |o - c| of rounding, all of it along
+        // the ray, which for a small body seen from afar is its whole depth.
+        // In unit coordinates, split the hit instead into the ray's midpoint
+        // between the roots, oc - (b/a) dc = (S dc) x (oc x dc) / a (the
+        // vector form of the Lagrange identity the discriminant uses), and
+        // the root's step from it, sqrt(disc) / |a|. The cross product's
+        // rounding moves the point sideways, as a slightly different ray
+        // would, consistently with the discriminant that decided the hit.
+        // Near a hyperboloid's asymptotic cone (a ~ 0) both parts grow long
+        // and cancel in turn: the split is used only where its parts are
+        // no longer than those of (o - c) + t d.
+        let oc = (o - center) * inv;
+        let dc = d * inv;
+        let a = dot(sgn * dc, dc);
+        if a != 0.0 {
+            let cr = cross(oc, dc);
+            let disc = max(a - dot(sgn.yzx * sgn.zxy, cr * cr), 0.0);
+            let step = select(-1.0, 1.0, bary.x > 0.5) * sqrt(disc) / abs(a);
+            let mid = cross(sgn * dc, cr) / a;
+            let along = step * dc;
+            let by_t = abs(oc) + abs(t * dc);
+            let by_mid = abs(mid) + abs(along);
+            if max(max(by_mid.x, by_mid.y), by_mid.z) <= max(max(by_t.x, by_t.y), by_t.z) {
+                l = (mid + along) / inv;
+            }
+        }
         let u = l * inv;
         var refined = l / length(u);
         if sgn.z < 0.0 {
@@ -276,7 +307,9 @@ fn refine_hit(hit: ptr<function, Hit>, kind: u32, o: vec3<f32>, d: vec3<f32>, ba
         if grad > 0.0 {
             extra = gamma(6.0) * (dot(ul, ul) + 1.0) / grad;
         }
+        // Adding the centre back rounds once more, at |p|'s scale.
         p = center + l;
+        err += gamma(1.0) * abs(p);
     }
     (*hit).p = p;
     (*hit).n_out = n;
@@ -327,6 +360,8 @@ fn nearest_after(o: vec3<f32>, d: vec3<f32>, t_max: f32, after_t: f32, after_i: 
                 best_t = t;
                 best_i = i;
                 best_kind = select(KIND_HYPERBOLOID, KIND_ELLIPSOID, i < params.first_hyperboloid);
+                // Which root: refine_hit steps from the roots' midpoint.
+                best_bary = vec3<f32>(f32(k), 0.0, 0.0);
                 break;
             }
         }

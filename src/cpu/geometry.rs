@@ -2,7 +2,7 @@
 //! quadrics with the far-root rule, and disks, each behind a bounding box; and
 //! where a ray spawned from a hit starts, from the hit point's error bound.
 
-use glam::{DVec2, DVec3};
+use glam::{DVec2, DVec3, Vec3Swizzles};
 
 use crate::scene::{Object, Scene, Shape};
 
@@ -71,8 +71,11 @@ const fn gamma(n: u32) -> f64 {
 /// Safety factor on the spawn offset. The bounds below are first-order (they
 /// drop O(u^2) terms and the surface's curvature across the error box) and
 /// the offset is itself computed in floating point; a factor 2 covers that.
-/// Measured (tests/robust_geometry.rs, 1e5 random primitives of sizes
-/// 1e-4..1e4): no self-hit down to a factor 1/4, so 2 leaves a margin of 8.
+/// Measured with tests/robust_geometry.rs (12,000 random primitives of sizes
+/// 1e-4..1e4, 480,000 spawned rays): at factor 1, the bare bound, no ray
+/// finds its own surface again; at 1/2, 432 of 98,000 rays from ellipsoids
+/// do; at 1/4, rays from triangles too. The bounds are tight to within a
+/// factor 2, and 2 leaves a factor 4 over the first failure.
 pub const SPAWN_SAFETY: f64 = 2.0;
 
 /// The spawn offset for a hit at `p` with componentwise error bound `err`
@@ -229,8 +232,8 @@ fn hits_box(lo: DVec3, hi: DVec3, ray: &Ray, inv: DVec3, t_max: f64) -> bool {
 /// component, and the shear that maps the direction onto `+z`.
 #[derive(Clone, Copy, Debug)]
 struct Sheared {
-    /// Source axes of the permuted x, y, z.
-    k: [usize; 3],
+    /// Which axis became z; x and y follow it cyclically.
+    kz: usize,
     /// `(-d_x / d_z, -d_y / d_z, 1 / d_z)` in permuted coordinates.
     s: DVec3,
 }
@@ -238,25 +241,34 @@ struct Sheared {
 impl Sheared {
     fn new(dir: DVec3) -> Self {
         let kz = dir.abs().max_position();
-        let kx = (kz + 1) % 3;
-        let ky = (kx + 1) % 3;
-        let d = DVec3::new(dir[kx], dir[ky], dir[kz]);
+        let d = Self::permute(kz, dir);
         Self {
-            k: [kx, ky, kz],
+            kz,
             s: DVec3::new(-d.x / d.z, -d.y / d.z, 1.0 / d.z),
+        }
+    }
+
+    /// `v` with axis `kz` last and the others following it cyclically.
+    #[inline]
+    fn permute(kz: usize, v: DVec3) -> DVec3 {
+        match kz {
+            0 => v.yzx(),
+            1 => v.zxy(),
+            _ => v,
         }
     }
 
     /// A vertex relative to the ray origin, permuted and sheared in x, y
     /// (z is only permuted: it is scaled once the hit is known).
+    #[inline]
     fn vertex(&self, v: DVec3, origin: DVec3) -> DVec3 {
-        let r = v - origin;
-        let (x, y, z) = (r[self.k[0]], r[self.k[1]], r[self.k[2]]);
-        DVec3::new(x + self.s.x * z, y + self.s.y * z, z)
+        let r = Self::permute(self.kz, v - origin);
+        DVec3::new(r.x + self.s.x * r.z, r.y + self.s.y * r.z, r.z)
     }
 }
 
 /// The 2D edge function `a.x b.y - a.y b.x` of two sheared vertices.
+#[inline]
 fn edge(a: DVec3, b: DVec3) -> f64 {
     a.x * b.y - a.y * b.x
 }
@@ -277,6 +289,7 @@ fn edge_exact(a: DVec3, b: DVec3) -> f64 {
 /// Two triangles sharing an edge compute that edge's function from the same
 /// sheared vertices with the arguments swapped, which negates it exactly, so
 /// a ray through the edge is inside one, the other or (at 0) both.
+#[inline]
 fn triangle_hit(p: &[DVec3; 3], ray: &Ray, sh: &Sheared, t_max: f64) -> Option<(f64, DVec3)> {
     let q = p.map(|v| sh.vertex(v, ray.origin));
     let mut e = DVec3::new(edge(q[1], q[2]), edge(q[2], q[0]), edge(q[0], q[1]));
@@ -305,8 +318,16 @@ fn triangle_hit(p: &[DVec3; 3], ray: &Ray, sh: &Sheared, t_max: f64) -> Option<(
     if t >= t_max {
         return None;
     }
-    // Ensure t is conservatively > 0 (pbrt-v4's bound on the error of t):
-    // a ray spawned just off this triangle must not find it again at t ~ 0.
+    // Ensure t is conservatively > 0, so that a ray spawned just off this
+    // triangle does not find it again at t ~ 0. pbrt-v4's error terms for
+    // the sheared coordinates (delta_x, delta_y, delta_z) and the edge
+    // functions (delta_e), but a tighter bound on t: t = sum e_i z_i / sum e_i
+    // is a mean of the z_i weighted by e_i (all of one sign here), so errors
+    // in the weights move it by at most delta_e sum |z_i - t| / |det|, the
+    // z_i's spread about t rather than pbrt's 3 max |z_i|; add the z_i's own
+    // error and the rounding of the weighted sum. (With max |z_i| a small
+    // triangle far along the ray had every hit rejected in f32; terms
+    // proportional to |t|, like 1/det's rounding, cannot change its sign.)
     let max_x = DVec3::new(q[0].x, q[1].x, q[2].x).abs().max_element();
     let max_y = DVec3::new(q[0].y, q[1].y, q[2].y).abs().max_element();
     let max_z = z.abs().max_element();
@@ -314,9 +335,9 @@ fn triangle_hit(p: &[DVec3; 3], ray: &Ray, sh: &Sheared, t_max: f64) -> Option<(
     let delta_x = gamma(5) * (max_x + max_z);
     let delta_y = gamma(5) * (max_y + max_z);
     let delta_e = 2.0 * (gamma(2) * max_x * max_y + delta_y * max_x + delta_x * max_y);
-    let max_e = e.abs().max_element();
-    let delta_t =
-        3.0 * (gamma(3) * max_e * max_z + delta_e * max_z + delta_z * max_e) * inv_det.abs();
+    let spread = (z - DVec3::splat(t)).abs().element_sum();
+    let delta_t = delta_e * spread * inv_det.abs()
+        + (delta_z + gamma(3) * max_z) * e.abs().element_sum() * inv_det.abs();
     if t <= delta_t {
         return None;
     }
@@ -437,8 +458,9 @@ impl Prepared {
                     Some(g) => self.flip * g,
                     None => n,
                 };
+                // Adding the centre back rounds once more, at |p|'s scale.
                 let p = center + l;
-                (p, n, spawn_offset(n, p, err, extra))
+                (p, n, spawn_offset(n, p, err + gamma(1) * p.abs(), extra))
             }
             Prim::Disk { center, .. } => {
                 // In the plane exactly: no error along the normal.

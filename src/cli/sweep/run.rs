@@ -171,10 +171,7 @@ pub fn run(plan: &Plan) -> Result<Report, Error> {
         }
     }
     for (s, image) in &mut references {
-        step(format!(
-            "reference: {}",
-            label("cpu", s).trim_start_matches("cpu ")
-        ));
+        step(label("reference", s));
         *image = cpu::render(&scene_at(plan.scene, s), &cpu::CpuOptions::default())?.image;
         done();
     }
