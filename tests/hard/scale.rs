@@ -304,7 +304,7 @@ const TINY: Bound = Bound {
 };
 
 #[test]
-#[ignore = "GPU bug (see docs/accuracy.md): the f32 triangle test's conservative t bound culls the 4e-3 card 1e4 away, and hit points relative to the ball's centre lose the along-ray component (error ~6e-4 of a 1e-3 radius), so shading and refraction are wrong"]
+#[ignore = "GPU limit (see docs/accuracy.md): at 1e4 from the camera an f32 ulp is ~1e-3, the balls' radius, so camera-relative hit points cannot resolve them"]
 fn tiny_ellipsoid_from_far_away_gpu_matches_cpu() {
     let case = "tiny_ellipsoid_from_far_away_gpu";
     let scene = tiny_balls();
