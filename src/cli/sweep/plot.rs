@@ -101,8 +101,20 @@ fn pareto_front(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
     front
 }
 
+/// How an axis spans its values.
+#[derive(Clone, Copy, PartialEq)]
+enum Scale {
+    /// Logarithmic: positive values only.
+    Log,
+    /// Linear from 0, so proportions read true (time against lights).
+    FromZero,
+    /// Linear around the values (errors that differ in the third digit).
+    Tight,
+}
+
 /// The range over every point of `lines` on one axis, padded.
-fn span(all: &[&[Line]], axis: impl Fn(&(f64, f64)) -> f64, log: bool) -> Range<f64> {
+fn span(all: &[&[Line]], axis: impl Fn(&(f64, f64)) -> f64, scale: Scale) -> Range<f64> {
+    let log = scale == Scale::Log;
     let values = all
         .iter()
         .flat_map(|ls| ls.iter())
@@ -114,11 +126,11 @@ fn span(all: &[&[Line]], axis: impl Fn(&(f64, f64)) -> f64, log: bool) -> Range<
     if !lo.is_finite() {
         return if log { 1e-3..1.0 } else { 0.0..1.0 };
     }
-    if log {
-        lo / 1.5..hi * 1.5
-    } else {
-        let pad = ((hi - lo) * 0.05).max(hi.abs() * 0.05).max(1e-9);
-        (lo - pad).min(0.0)..hi + pad
+    let pad = ((hi - lo) * 0.05).max(hi.abs() * 0.02).max(1e-9);
+    match scale {
+        Scale::Log => lo / 1.5..hi * 1.5,
+        Scale::FromZero => (lo - pad).min(0.0)..hi + pad,
+        Scale::Tight => lo - pad..hi + pad,
     }
 }
 
@@ -173,7 +185,10 @@ where
         }
     };
     let mut mesh = chart.configure_mesh();
-    mesh.x_desc(axes.x_desc).y_desc(axes.y_desc);
+    // Few light lines: they would make most of the file.
+    mesh.x_desc(axes.x_desc)
+        .y_desc(axes.y_desc)
+        .max_light_lines(2);
     if axes.x_whole {
         mesh.x_label_formatter(&whole);
     }
@@ -223,9 +238,12 @@ where
             Marker::Cross => chart.draw_series(pts.map(|p| Cross::new(p, 4, c.stroke_width(2)))),
         }
         .map_err(e)?;
+        // Tags above circles and below the other markers, so two backends'
+        // points at similar times do not write over each other.
+        let dy = if matches!(l.marker, Marker::Circle) { -13 } else { 4 };
         chart
             .draw_series(l.points.iter().zip(&l.tags).map(|(&p, t)| {
-                EmptyElement::at(p) + Text::new(t.clone(), (4, -12), ("sans-serif", 10).into_font())
+                EmptyElement::at(p) + Text::new(t.clone(), (4, dy), ("sans-serif", 10).into_font())
             }))
             .map_err(e)?;
     }
@@ -266,12 +284,15 @@ fn depth(root: &Area, report: &Report) -> Result<(), String> {
     let error = lines_of(&|r| r.rmse.filter(|&e| e > 0.0));
     let slices = |ls: &[Vec<Line>]| -> Vec<Range<f64>> {
         let all: Vec<&[Line]> = ls.iter().map(Vec::as_slice).collect();
-        vec![span(&all, |p| p.0, false), span(&all, |p| p.1, true)]
+        vec![
+            span(&all, |p| p.0, Scale::FromZero),
+            span(&all, |p| p.1, Scale::Log),
+        ]
     };
     let xr = 0.0..slices(&time)[0].end.max(1.0);
     let (tr, rr) = (slices(&time)[1].clone(), slices(&rays)[1].clone());
     let all_e: Vec<&[Line]> = error.iter().map(Vec::as_slice).collect();
-    let er = span(&all_e, |p| p.1, true);
+    let er = span(&all_e, |p| p.1, Scale::Log);
     let n = groups.len();
     let areas = root.split_evenly((3, n));
     let axes = |caption: String, y_desc, legend| Axes {
@@ -311,7 +332,7 @@ fn lights(root: &Area, report: &Report) -> Result<(), String> {
     let rays = lines(sweep, &rows, |r| {
         Some((r.lights as f64, r.rays as f64 / 1e6))
     });
-    let x = 0.0..span(&[&time], |p| p.0, false).end;
+    let x = 0.0..span(&[&time], |p| p.0, Scale::FromZero).end;
     let areas = root.split_evenly((1, 2));
     let t = Axes {
         caption: "time against lights".into(),
@@ -324,7 +345,7 @@ fn lights(root: &Area, report: &Report) -> Result<(), String> {
         &areas[0],
         &t,
         x.clone(),
-        span(&[&time], |p| p.1, false),
+        span(&[&time], |p| p.1, Scale::FromZero),
         &time,
     )?;
     let r = Axes {
@@ -334,7 +355,8 @@ fn lights(root: &Area, report: &Report) -> Result<(), String> {
         x_whole: true,
         legend: SeriesLabelPosition::UpperLeft,
     };
-    panel(&areas[1], &r, x, span(&[&rays], |p| p.1, false), &rays)
+    let y = span(&[&rays], |p| p.1, Scale::FromZero);
+    panel(&areas[1], &r, x, y, &rays)
 }
 
 /// Error against time (log), every point tagged, each backend's Pareto
@@ -346,7 +368,7 @@ fn quality(root: &Area, report: &Report) -> Result<(), String> {
     let over = lines(sweep, &rows, |r| {
         r.share_over_2.map(|e| (r.seconds, 100.0 * e))
     });
-    let x = span(&[&rmse], |p| p.0, true);
+    let x = span(&[&rmse], |p| p.0, Scale::Log);
     let areas = root.split_evenly((1, 2));
     let a = Axes {
         caption: "RMSE against time (Pareto front joined)".into(),
@@ -359,7 +381,7 @@ fn quality(root: &Area, report: &Report) -> Result<(), String> {
         &areas[0],
         &a,
         x.clone().log_scale(),
-        span(&[&rmse], |p| p.1, false),
+        span(&[&rmse], |p| p.1, Scale::Tight),
         &rmse,
     )?;
     let b = Axes {
@@ -373,7 +395,7 @@ fn quality(root: &Area, report: &Report) -> Result<(), String> {
         &areas[1],
         &b,
         x.log_scale(),
-        span(&[&over], |p| p.1, false),
+        span(&[&over], |p| p.1, Scale::Tight),
         &over,
     )
 }
@@ -388,13 +410,18 @@ pub fn svg(sweep: Sweep, report: &Report) -> Result<String, Error> {
     {
         let root = SVGBackend::with_string(&mut text, size).into_drawing_area();
         root.fill(&WHITE).map_err(|e| fail(sweep)(e.to_string()))?;
+        let gpu = report
+            .gpu_adapter
+            .as_ref()
+            .map_or(String::new(), |a| format!(", gpu {a}"));
         let title = format!(
-            "vitrum bench --sweep {}: {} at {}x{}, median of {} runs",
+            "vitrum bench --sweep {}: {} at {}x{}, median of {} runs; cpu {} threads{gpu}",
             sweep.name(),
             report.scene,
             report.width,
             report.height,
-            report.runs
+            report.runs,
+            report.cpu_threads
         );
         let root = root
             .titled(&title, ("sans-serif", 22))

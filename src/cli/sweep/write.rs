@@ -56,6 +56,7 @@ pub fn json(report: &Report) -> String {
 #[derive(Clone, Copy)]
 enum Metric {
     Seconds,
+    Rays,
     Mrays,
     Rmse,
     Over2,
@@ -65,6 +66,7 @@ impl Metric {
     fn title(self) -> &'static str {
         match self {
             Metric::Seconds => "s",
+            Metric::Rays => "rays (M)",
             Metric::Mrays => "Mrays/s",
             Metric::Rmse => "RMSE",
             Metric::Over2 => ">2/255",
@@ -74,6 +76,7 @@ impl Metric {
     fn cell(self, r: &Row) -> String {
         match self {
             Metric::Seconds => significant(r.seconds),
+            Metric::Rays => format!("{:.3}", r.rays as f64 / 1e6),
             Metric::Mrays => format!("{:.2}", r.mrays_per_s),
             Metric::Rmse => r.rmse.map_or("–".into(), |v| format!("{v:.5}")),
             Metric::Over2 => r
@@ -129,7 +132,13 @@ pub fn markdown(sweep: Sweep, report: &Report) -> String {
         "`{}` at {}x{}, median of {} runs; error against the reference ({}).\n",
         report.scene, report.width, report.height, report.runs, report.reference
     );
-    let all = [Metric::Seconds, Metric::Mrays, Metric::Rmse, Metric::Over2];
+    let all = [
+        Metric::Seconds,
+        Metric::Rays,
+        Metric::Mrays,
+        Metric::Rmse,
+        Metric::Over2,
+    ];
     let first = match sweep {
         Sweep::Depth => "depth",
         Sweep::Lights => "lights",
