@@ -240,7 +240,11 @@ where
         .map_err(e)?;
         // Tags above circles and below the other markers, so two backends'
         // points at similar times do not write over each other.
-        let dy = if matches!(l.marker, Marker::Circle) { -13 } else { 4 };
+        let dy = if matches!(l.marker, Marker::Circle) {
+            -13
+        } else {
+            4
+        };
         chart
             .draw_series(l.points.iter().zip(&l.tags).map(|(&p, t)| {
                 EmptyElement::at(p) + Text::new(t.clone(), (4, dy), ("sans-serif", 10).into_font())
