@@ -44,10 +44,10 @@ pub struct BenchArgs {
     /// own glass scene): timed in the same run; with --sweep depth, a row per depth.
     #[arg(long)]
     pub povray: Option<PathBuf>,
-    /// Run a study instead: depth (0..=--max-depth x shadows none/solid/
-    /// realistic x cutoff 0 and the scene's), lights (1..=8 around the scene)
-    /// or quality (samples 1..=4 x cutoff 0, 1e-4, 1e-3, 1e-2). Each point's
-    /// error is against a CPU render at depth 16, cutoff 0.
+    /// Run a study instead: depth (0..=--max-depth x shadows none, solid,
+    /// realistic x cutoff 0 and the scene's), lights (1..=8 around the
+    /// scene) or quality (samples 1..=4 x cutoff 0, 1e-4, 1e-3, 1e-2). Each
+    /// point's error is against a CPU render at depth 16, cutoff 0.
     #[arg(long, value_enum)]
     pub sweep: Option<Sweep>,
     /// Folder for the sweep's <sweep>.csv, .json, .md and .svg.
