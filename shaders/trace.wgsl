@@ -146,6 +146,7 @@ fn count(slot: u32, n: u32) {
 // index, so neighbouring lanes follow neighbouring rays.
 @compute @workgroup_size(WORKGROUP_SIZE)
 fn trace_samples(@builtin(workgroup_id) group: vec3<u32>, @builtin(local_invocation_index) lane: u32) {
+    params = params_in;
     let n = params.samples;
     let blocks_x = (params.tile_w + BLOCK - 1u) / BLOCK;
     let blocks_y = (params.tile_h + BLOCK - 1u) / BLOCK;
@@ -179,6 +180,7 @@ fn trace_samples(@builtin(workgroup_id) group: vec3<u32>, @builtin(local_invocat
 
 @compute @workgroup_size(WORKGROUP_SIZE)
 fn resolve(@builtin(global_invocation_id) gid: vec3<u32>) {
+    params = params_in;
     let tile_pixels = params.tile_w * params.tile_h;
     let pix = gid.x;
     if pix >= tile_pixels {

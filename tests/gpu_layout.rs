@@ -2,11 +2,23 @@
 //! struct's member offsets and size, and every binding, must match Rust's.
 
 use naga::{AddressSpace, TypeInner};
-use vitrum::gpu::{Variant, layout, shader};
+use vitrum::gpu::lists::SceneLists;
+use vitrum::gpu::{self, Variant, layout, shader};
 
 fn module() -> naga::Module {
     shader::validate(&Variant::generic().source()).unwrap_or_else(|e| panic!("{e}"))
 }
+
+/// The glass scene's specialised source with its unrolled lists.
+fn lists_module() -> naga::Module {
+    let scene = vitrum::scene::builtin("glass").unwrap().load().unwrap();
+    let lists = SceneLists::new(&gpu::encode(&scene)).expect("glass is small enough to unroll");
+    let source = Variant::for_scene(&scene).source_with(Some(&lists));
+    shader::validate(&source).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// The scene records a variant with unrolled lists reads as uniforms.
+const RECORDS: [&str; 4] = ["objects", "materials", "lights", "textures"];
 
 #[test]
 fn struct_members_and_sizes_match_rust() {
@@ -45,7 +57,18 @@ fn struct_members_and_sizes_match_rust() {
 
 #[test]
 fn bindings_match_rust() {
-    let module = module();
+    check_bindings(&module(), false);
+}
+
+#[test]
+fn bindings_with_lists_match_rust() {
+    check_bindings(&lists_module(), true);
+}
+
+/// Every binding in group 0 at Rust's index; only the scene records of a
+/// variant with lists are uniform (the render settings are a storage
+/// buffer, see types.wgsl).
+fn check_bindings(module: &naga::Module, lists: bool) {
     for (name, binding) in layout::BINDINGS {
         let (_, var) = module
             .global_variables
@@ -58,6 +81,10 @@ fn bindings_match_rust() {
             .unwrap_or_else(|| panic!("{name} has no binding"));
         assert_eq!((b.group, b.binding), (0, *binding), "binding of {name}");
         let uniform = matches!(var.space, AddressSpace::Uniform);
-        assert_eq!(uniform, *name == "params", "address space of {name}");
+        assert_eq!(
+            uniform,
+            lists && RECORDS.contains(name),
+            "address space of {name} (lists: {lists})"
+        );
     }
 }

@@ -320,83 +320,135 @@ fn miss(t_max: f32) -> Hit {
     return Hit(t_max, NONE, vec3<f32>(0.0), NONE, NONE, vec4<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0), 0.0);
 }
 
-// The nearest crossing with 0 < t < t_max that comes after (after_t, after_i);
-// `shade` also fills in the colour.
-fn nearest_after(o: vec3<f32>, d: vec3<f32>, t_max: f32, after_t: f32, after_i: u32, shade: bool) -> Hit {
-    var best_t = t_max;
-    var best_i = NONE;
-    var best_kind = KIND_TRIANGLE;
-    var best_bary = vec3<f32>(0.0);
+// The nearest crossing found so far: distance, object, kind and what
+// refine_hit needs (a triangle's barycentrics, which root of a quadric).
+struct Found {
+    t: f32,
+    object: u32,
+    kind: u32,
+    bary: vec3<f32>,
+}
+
+fn nothing_found(t_max: f32) -> Found {
+    return Found(t_max, NONE, KIND_TRIANGLE, vec3<f32>(0.0));
+}
+
+// One object's candidate for the nearest crossing after (after_t, after_i),
+// per kind. The loops below and the scene's generated lists (scene.wgsl,
+// where `i` is a constant) call these.
+fn try_triangle(f: ptr<function, Found>, i: u32, o: vec3<f32>, sh: Sheared, after_t: f32, after_i: u32) {
+    let h = triangle_hit_sheared(i, o, sh, (*f).t);
+    if h.x > 0.0 && h.x < (*f).t && comes_after(h.x, i, after_t, after_i) {
+        *f = Found(h.x, i, KIND_TRIANGLE, h.yzw);
+    }
+}
+
+// `boxed`: test the object's bounding box first (the loops do where the
+// object has one; the unrolled lists do not, see src/gpu/lists.rs).
+fn try_quadric(f: ptr<function, Found>, i: u32, kind: u32, o: vec3<f32>, d: vec3<f32>, inv: vec3<f32>, boxed: bool, after_t: f32, after_i: u32) {
+    if boxed && !hits_box(objects[i].lo.xyz, objects[i].hi.xyz, o, inv, (*f).t) {
+        return;
+    }
+    let r = quadric_roots(i, o, d);
+    let clip = objects[i].axis_v.xy;
+    for (var k = 0u; k < 2u; k++) {
+        let t = select(r.y, r.x, k == 0u);
+        if (k == 1u && r.y == r.x) || !(t > 0.0 && t < (*f).t) {
+            continue;
+        }
+        let z = o.z + t * d.z;
+        if z < clip.x || z > clip.y || !comes_after(t, i, after_t, after_i) {
+            continue;
+        }
+        // Which root: refine_hit steps from the roots' midpoint.
+        *f = Found(t, i, kind, vec3<f32>(f32(k), 0.0, 0.0));
+        break;
+    }
+}
+
+// A disk's crossing distance, or -1.
+fn disk_crossing(i: u32, o: vec3<f32>, d: vec3<f32>, t_max: f32) -> f32 {
+    if d.z == 0.0 {
+        return -1.0;
+    }
+    let center = objects[i].origin.xyz;
+    let t = (center.z - o.z) / d.z;
+    let q = o + t * d - center;
+    let rho2 = q.x * q.x + q.y * q.y;
+    let radii = objects[i].axis_u.xy;
+    if t > 0.0 && t < t_max && rho2 <= radii.x && rho2 >= radii.y {
+        return t;
+    }
+    return -1.0;
+}
+
+fn try_disk(f: ptr<function, Found>, i: u32, o: vec3<f32>, d: vec3<f32>, after_t: f32, after_i: u32) {
+    let t = disk_crossing(i, o, d, (*f).t);
+    if t > 0.0 && comes_after(t, i, after_t, after_i) {
+        *f = Found(t, i, KIND_DISK, vec3<f32>(0.0));
+    }
+}
+
+fn kind_of(i: u32) -> u32 {
+    if i < params.first_ellipsoid {
+        return KIND_TRIANGLE;
+    }
+    if i < params.first_hyperboloid {
+        return KIND_ELLIPSOID;
+    }
+    return select(KIND_DISK, KIND_HYPERBOLOID, i < params.first_disk);
+}
+
+// The nearest crossing with 0 < t < t_max that comes after (after_t, after_i),
+// by one loop per kind over the object buffer.
+fn search_after(o: vec3<f32>, d: vec3<f32>, t_max: f32, after_t: f32, after_i: u32) -> Found {
+    var f = nothing_found(t_max);
     let inv = safe_inverse(d);
     if HAS_TRIANGLES {
         let sh = shear_ray(d);
         for (var i = 0u; i < params.first_ellipsoid; i++) {
-            let h = triangle_hit_sheared(i, o, sh, best_t);
-            if h.x > 0.0 && h.x < best_t && comes_after(h.x, i, after_t, after_i) {
-                best_t = h.x;
-                best_i = i;
-                best_bary = h.yzw;
-            }
+            try_triangle(&f, i, o, sh, after_t, after_i);
         }
     }
     if HAS_ELLIPSOIDS || HAS_HYPERBOLOIDS {
         let first = select(params.first_hyperboloid, params.first_ellipsoid, HAS_ELLIPSOIDS);
         let last = select(params.first_hyperboloid, params.first_disk, HAS_HYPERBOLOIDS);
         for (var i = first; i < last; i++) {
-            if objects[i].lo.w != 0.0 && !hits_box(objects[i].lo.xyz, objects[i].hi.xyz, o, inv, best_t) {
-                continue;
-            }
-            let r = quadric_roots(i, o, d);
-            let clip = objects[i].axis_v.xy;
-            for (var k = 0u; k < 2u; k++) {
-                let t = select(r.y, r.x, k == 0u);
-                if (k == 1u && r.y == r.x) || !(t > 0.0 && t < best_t) {
-                    continue;
-                }
-                let z = o.z + t * d.z;
-                if z < clip.x || z > clip.y || !comes_after(t, i, after_t, after_i) {
-                    continue;
-                }
-                best_t = t;
-                best_i = i;
-                best_kind = select(KIND_HYPERBOLOID, KIND_ELLIPSOID, i < params.first_hyperboloid);
-                // Which root: refine_hit steps from the roots' midpoint.
-                best_bary = vec3<f32>(f32(k), 0.0, 0.0);
-                break;
-            }
+            let kind = select(KIND_HYPERBOLOID, KIND_ELLIPSOID, i < params.first_hyperboloid);
+            try_quadric(&f, i, kind, o, d, inv, objects[i].lo.w != 0.0, after_t, after_i);
         }
     }
     if HAS_DISKS {
         for (var i = params.first_disk; i < params.num_objects; i++) {
-            if d.z == 0.0 {
-                continue;
-            }
-            let center = objects[i].origin.xyz;
-            let t = (center.z - o.z) / d.z;
-            if !(t > 0.0 && t < best_t) || !comes_after(t, i, after_t, after_i) {
-                continue;
-            }
-            let q = o + t * d - center;
-            let rho2 = q.x * q.x + q.y * q.y;
-            let radii = objects[i].axis_u.xy;
-            if rho2 <= radii.x && rho2 >= radii.y {
-                best_t = t;
-                best_i = i;
-                best_kind = KIND_DISK;
-            }
+            try_disk(&f, i, o, d, after_t, after_i);
         }
     }
-    if best_i == NONE {
+    return f;
+}
+
+// The surface record of a search's result; `shade` also fills in the
+// colour and prepares the hit for spawning rays.
+fn hit_of(f: Found, o: vec3<f32>, d: vec3<f32>, t_max: f32, shade: bool) -> Hit {
+    if f.object == NONE {
         return miss(t_max);
     }
-    var hit = surface_at(best_i, best_kind, best_t, o + best_t * d, best_bary.yz, shade);
+    var hit = surface_at(f.object, f.kind, f.t, o + f.t * d, f.bary.yz, shade);
     if shade {
-        refine_hit(&hit, best_kind, o, d, best_bary);
+        refine_hit(&hit, f.kind, o, d, f.bary);
     }
     return hit;
 }
 
-// The nearest hit of a traced ray, shaded.
+fn nearest_after(o: vec3<f32>, d: vec3<f32>, t_max: f32, after_t: f32, after_i: u32, shade: bool) -> Hit {
+    return hit_of(search_after(o, d, t_max, after_t, after_i), o, d, t_max, shade);
+}
+
+// The nearest hit of a traced ray, shaded: by the scene's own unrolled list
+// when it has one (SCENE_LISTS), else by the loops.
 fn nearest(o: vec3<f32>, d: vec3<f32>) -> Hit {
-    return nearest_after(o, d, 3.4028234e38, 0.0, NONE, true);
+    let t_max = 3.4028234e38;
+    if SCENE_LISTS {
+        return hit_of(scene_nearest(o, d), o, d, t_max, true);
+    }
+    return nearest_after(o, d, t_max, 0.0, NONE, true);
 }

@@ -7,14 +7,42 @@ fn shadow_mode() -> u32 {
     return SHADOW_MODE;
 }
 
+// Per-object any-hit tests in (0, t_max): no normal, no material.
+fn blocks_triangle(i: u32, o: vec3<f32>, sh: Sheared, t_max: f32) -> bool {
+    let t = triangle_hit_sheared(i, o, sh, t_max).x;
+    return t > 0.0 && t < t_max;
+}
+
+// A quadric's crossings in (0, t_max) within its clip range, ascending;
+// -1 where there is none (a double root counts once).
+fn quadric_crossings(i: u32, o: vec3<f32>, d: vec3<f32>, t_max: f32) -> vec2<f32> {
+    let r = quadric_roots(i, o, d);
+    let clip = objects[i].axis_v.xy;
+    let z = vec2<f32>(o.z) + r * d.z;
+    let inside = (r > vec2<f32>(0.0)) & (r < vec2<f32>(t_max)) & (z >= vec2<f32>(clip.x)) & (z <= vec2<f32>(clip.y));
+    let single = vec2<bool>(true, r.y != r.x);
+    return select(vec2<f32>(-1.0), r, inside & single);
+}
+
+fn blocks_quadric(i: u32, o: vec3<f32>, d: vec3<f32>, t_max: f32) -> bool {
+    let c = quadric_crossings(i, o, d, t_max);
+    return c.x > 0.0 || c.y > 0.0;
+}
+
+fn blocks_disk(i: u32, o: vec3<f32>, d: vec3<f32>, t_max: f32) -> bool {
+    return disk_crossing(i, o, d, t_max) > 0.0;
+}
+
 // Whether anything at all lies in (0, t_max) along the ray (solid shadows).
-// Returns at the first crossing: no normal, no material.
 fn blocked(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> bool {
+    if SCENE_LISTS {
+        return scene_blocked(o, d, t_max);
+    }
     let inv = safe_inverse(d);
     if HAS_TRIANGLES {
+        let sh = shear_ray(d);
         for (var i = 0u; i < params.first_ellipsoid; i++) {
-            let h = triangle_hit(i, o, d);
-            if h.x > 0.0 && h.x < t_max {
+            if blocks_triangle(i, o, sh, t_max) {
                 return true;
             }
         }
@@ -26,33 +54,58 @@ fn blocked(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> bool {
             if objects[i].lo.w != 0.0 && !hits_box(objects[i].lo.xyz, objects[i].hi.xyz, o, inv, t_max) {
                 continue;
             }
-            let r = quadric_roots(i, o, d);
-            let clip = objects[i].axis_v.xy;
-            for (var k = 0u; k < 2u; k++) {
-                let t = select(r.y, r.x, k == 0u);
-                let z = o.z + t * d.z;
-                if t > 0.0 && t < t_max && z >= clip.x && z <= clip.y {
-                    return true;
-                }
+            if blocks_quadric(i, o, d, t_max) {
+                return true;
             }
         }
     }
     if HAS_DISKS {
         for (var i = params.first_disk; i < params.num_objects; i++) {
-            if d.z == 0.0 {
-                continue;
-            }
-            let center = objects[i].origin.xyz;
-            let t = (center.z - o.z) / d.z;
-            let q = o + t * d - center;
-            let rho2 = q.x * q.x + q.y * q.y;
-            let radii = objects[i].axis_u.xy;
-            if t > 0.0 && t < t_max && rho2 <= radii.x && rho2 >= radii.y {
+            if blocks_disk(i, o, d, t_max) {
                 return true;
             }
         }
     }
     return false;
+}
+
+// The attenuation distance of the medium a shadow ray leaves where it
+// crosses object i (of `kind`) at distance t: the object's material's when
+// the ray goes out through the outward normal, its outside medium's
+// otherwise.
+fn left_attenuation(i: u32, kind: u32, t: f32, o: vec3<f32>, l: vec3<f32>, inside: f32, outside: f32) -> f32 {
+    var n = vec3<f32>(0.0, 0.0, 1.0);
+    if kind == KIND_TRIANGLE {
+        n = objects[i].normal.xyz;
+    } else if kind != KIND_DISK {
+        let inv = objects[i].axis_u.xyz;
+        n = normalize((o + t * l - objects[i].origin.xyz) * inv * inv * objects[i].normal.xyz);
+    }
+    let exiting = dot(l, n * objects[i].flip) >= 0.0;
+    return select(outside, inside, exiting);
+}
+
+// How much of the light is left after the segment before a crossing c =
+// (t, attenuation distance of the medium left there), with prev the
+// previous crossing's t; c.x <= 0 is no crossing.
+fn pass_crossing(vis: ptr<function, f32>, prev: ptr<function, f32>, c: vec2<f32>) {
+    if c.x > 0.0 {
+        if c.y > 0.0 {
+            *vis *= max(0.0, 1.0 - (c.x - *prev) / c.y);
+        }
+        *prev = c.x;
+    }
+}
+
+// One compare-exchange of an odd-even transposition sort by t: stable (only
+// a strictly nearer crossing moves up), and a crossing of -1 (none) sorts
+// last.
+fn order_crossings(a: ptr<function, vec2<f32>>, b: ptr<function, vec2<f32>>) {
+    let x = *a;
+    let y = *b;
+    let swap = y.x > 0.0 && (x.x <= 0.0 || y.x < x.x);
+    *a = select(x, y, swap);
+    *b = select(y, x, swap);
 }
 
 // Crossings a realistic shadow ray collects in one pass, nearest first.
@@ -95,10 +148,11 @@ fn collect_crossings(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> Crossings {
     var c: Crossings;
     let inv = safe_inverse(d);
     if HAS_TRIANGLES {
+        let sh = shear_ray(d);
         for (var i = 0u; i < params.first_ellipsoid; i++) {
-            let h = triangle_hit(i, o, d);
-            if h.x > 0.0 && h.x < t_max {
-                add_crossing(&c, h.x, i);
+            let t = triangle_hit_sheared(i, o, sh, t_max).x;
+            if t > 0.0 && t < t_max {
+                add_crossing(&c, t, i);
             }
         }
     }
@@ -109,43 +163,24 @@ fn collect_crossings(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> Crossings {
             if objects[i].lo.w != 0.0 && !hits_box(objects[i].lo.xyz, objects[i].hi.xyz, o, inv, t_max) {
                 continue;
             }
-            let r = quadric_roots(i, o, d);
-            let clip = objects[i].axis_v.xy;
-            for (var k = 0u; k < 2u; k++) {
-                let t = select(r.y, r.x, k == 0u);
-                let z = o.z + t * d.z;
-                if (k == 0u || r.y != r.x) && t > 0.0 && t < t_max && z >= clip.x && z <= clip.y {
-                    add_crossing(&c, t, i);
-                }
+            let r = quadric_crossings(i, o, d, t_max);
+            if r.x > 0.0 {
+                add_crossing(&c, r.x, i);
+            }
+            if r.y > 0.0 {
+                add_crossing(&c, r.y, i);
             }
         }
     }
     if HAS_DISKS {
         for (var i = params.first_disk; i < params.num_objects; i++) {
-            if d.z == 0.0 {
-                continue;
-            }
-            let center = objects[i].origin.xyz;
-            let t = (center.z - o.z) / d.z;
-            let q = o + t * d - center;
-            let rho2 = q.x * q.x + q.y * q.y;
-            let radii = objects[i].axis_u.xy;
-            if t > 0.0 && t < t_max && rho2 <= radii.x && rho2 >= radii.y {
+            let t = disk_crossing(i, o, d, t_max);
+            if t > 0.0 {
                 add_crossing(&c, t, i);
             }
         }
     }
     return c;
-}
-
-fn kind_of(i: u32) -> u32 {
-    if i < params.first_ellipsoid {
-        return KIND_TRIANGLE;
-    }
-    if i < params.first_hyperboloid {
-        return KIND_ELLIPSOID;
-    }
-    return select(KIND_DISK, KIND_HYPERBOLOID, i < params.first_disk);
 }
 
 // Visibility of a light at distance dist along unit l from origin.
@@ -159,6 +194,9 @@ fn visibility(origin: vec3<f32>, l: vec3<f32>, dist: f32) -> f32 {
     }
     // Realistic: the medium left at each crossing dims the light by the
     // distance since the previous one.
+    if SCENE_CROSSINGS {
+        return scene_realistic(origin, l, dist);
+    }
     let c = collect_crossings(origin, l, dist);
     if c.opaque {
         return 0.0;
@@ -210,4 +248,3 @@ fn walk_crossings(origin: vec3<f32>, l: vec3<f32>, dist: f32) -> f32 {
     }
     return vis;
 }
-

@@ -37,7 +37,8 @@ pub struct BenchArgs {
     /// Skip the GPU path.
     #[arg(long)]
     pub no_gpu: bool,
-    /// Also time the generic (everything enabled) shader against the specialised one.
+    /// Also time the specialised shader without the scene's unrolled lists
+    /// (loops over storage buffers) and the generic (everything enabled) one.
     #[arg(long)]
     pub generic: bool,
     /// POV-Ray peer runner (benches/peers/povray/run.sh, which renders its
@@ -117,19 +118,21 @@ pub fn run(a: &BenchArgs) -> Result<(), Error> {
     // The GPU goes first: after a rayon render, lavapipe's threads were
     // measured up to 1.7x slower in the same process.
     if !a.no_gpu {
-        let variants: Vec<(&str, Option<gpu::Variant>)> = if a.generic {
+        let variants: Vec<(&str, Option<gpu::Variant>, bool)> = if a.generic {
             vec![
-                ("specialised", None),
-                ("generic", Some(gpu::Variant::generic())),
+                ("specialised", None, false),
+                ("specialised, loops", None, true),
+                ("generic", Some(gpu::Variant::generic()), false),
             ]
         } else {
-            vec![("specialised", None)]
+            vec![("specialised", None, false)]
         };
-        for (label, variant) in variants {
+        for (label, variant, loops) in variants {
             let options = gpu::GpuOptions {
                 adapter: a.adapter.as_deref(),
                 tile: a.tile.unwrap_or(0),
                 variant,
+                loops,
                 ..Default::default()
             };
             let renderer = gpu::GpuRenderer::new(&scene, &options)?;

@@ -211,6 +211,7 @@ pub fn run(a: &RenderArgs) -> Result<(), Error> {
             adapter: a.adapter.as_deref(),
             tile: a.tile.unwrap_or(0),
             variant: None,
+            loops: false,
             progress: Some(&tick),
             pixel_data,
         };

@@ -324,7 +324,7 @@ pub fn struct_layouts() -> Vec<StructLayout> {
 
 /// Bindings as `(global variable name, binding)`, for the layout test.
 pub const BINDINGS: &[(&str, u32)] = &[
-    ("params", BINDING_PARAMS),
+    ("params_in", BINDING_PARAMS),
     ("objects", BINDING_OBJECTS),
     ("materials", BINDING_MATERIALS),
     ("lights", BINDING_LIGHTS),

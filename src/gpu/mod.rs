@@ -4,6 +4,7 @@
 mod device;
 mod encode;
 pub mod layout;
+pub mod lists;
 mod render;
 pub mod shader;
 

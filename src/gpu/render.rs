@@ -8,6 +8,7 @@ use wgpu::util::DeviceExt;
 use super::device::{Gpu, Needs, select_adapter};
 use super::encode::{Encoded, encode};
 use super::layout::{self, GpuParams, GpuPixel, GpuSample};
+use super::lists::SceneLists;
 use super::shader::Variant;
 use crate::Error;
 use crate::cpu::{PixelData, RayCounts, Render};
@@ -28,8 +29,12 @@ pub struct GpuOptions<'a> {
     pub adapter: Option<&'a str>,
     /// Tile side in pixels; 0 means [`DEFAULT_TILE`].
     pub tile: u32,
-    /// Shader variant; `None` specialises it for the scene.
+    /// Shader variant; `None` specialises it for the scene (and unrolls a
+    /// small scene's object lists, see `lists`).
     pub variant: Option<Variant>,
+    /// Keep the loops over the storage buffers even where the scene's lists
+    /// could be unrolled (the benchmark's comparison).
+    pub loops: bool,
     /// Called with the number of image rows finished.
     pub progress: Option<&'a (dyn Fn(u64) + Sync)>,
     /// Also keep the per-pixel extras (unclamped colour, rays, depth).
@@ -65,6 +70,26 @@ fn storage<T: bytemuck::Pod + Default>(
         label: Some(label),
         contents: bytemuck::cast_slice(items),
         usage: wgpu::BufferUsages::STORAGE,
+    })
+}
+
+/// A scene record buffer: storage, or a uniform copy for unrolled lists
+/// (whose WGSL arrays have exactly the records' count, at least 1).
+fn records<T: bytemuck::Pod + Default>(
+    device: &wgpu::Device,
+    label: &str,
+    items: &[T],
+    uniform: bool,
+) -> wgpu::Buffer {
+    if !uniform {
+        return storage(device, label, items);
+    }
+    let one = [T::default()];
+    let items = if items.is_empty() { &one[..] } else { items };
+    device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some(label),
+        contents: bytemuck::cast_slice(items),
+        usage: wgpu::BufferUsages::UNIFORM,
     })
 }
 
@@ -108,22 +133,44 @@ impl GpuRenderer {
         .into_iter()
         .max()
         .expect("non-empty list");
+        let lists = if options.variant.is_none() && !options.loops {
+            SceneLists::new(&encoded)
+        } else {
+            None
+        };
         let needs = Needs {
             largest_buffer: largest,
             workgroups: trace_groups(tile, tile, samples),
             workgroup_size: layout::WORKGROUP_SIZE,
-            storage_buffers: 8,
+            // Params, texels, samples, pixels, counters, and the four
+            // scene record buffers unless they are uniform copies.
+            storage_buffers: if lists.is_some() { 5 } else { 9 },
         };
         let gpu = Gpu::open(select_adapter(options.adapter)?, &needs)?;
         let device = &gpu.device;
 
         let variant = options.variant.unwrap_or_else(|| Variant::for_scene(scene));
-        let source = variant.source();
+        let source = variant.source_with(lists.as_ref());
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("trace.wgsl"),
             source: wgpu::ShaderSource::Wgsl(source.into()),
         });
+        // The scene's records: uniform copies with unrolled lists.
+        let record_entry = |binding: u32| wgpu::BindGroupLayoutEntry {
+            binding,
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer {
+                ty: if lists.is_some() {
+                    wgpu::BufferBindingType::Uniform
+                } else {
+                    wgpu::BufferBindingType::Storage { read_only: true }
+                },
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        };
         let storage_entry = |binding: u32, read_only: bool| wgpu::BindGroupLayoutEntry {
             binding,
             visibility: wgpu::ShaderStages::COMPUTE,
@@ -137,20 +184,11 @@ impl GpuRenderer {
         let bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("trace bind group layout"),
             entries: &[
-                wgpu::BindGroupLayoutEntry {
-                    binding: layout::BINDING_PARAMS,
-                    visibility: wgpu::ShaderStages::COMPUTE,
-                    ty: wgpu::BindingType::Buffer {
-                        ty: wgpu::BufferBindingType::Uniform,
-                        has_dynamic_offset: false,
-                        min_binding_size: None,
-                    },
-                    count: None,
-                },
-                storage_entry(layout::BINDING_OBJECTS, true),
-                storage_entry(layout::BINDING_MATERIALS, true),
-                storage_entry(layout::BINDING_LIGHTS, true),
-                storage_entry(layout::BINDING_TEXTURES, true),
+                storage_entry(layout::BINDING_PARAMS, true),
+                record_entry(layout::BINDING_OBJECTS),
+                record_entry(layout::BINDING_MATERIALS),
+                record_entry(layout::BINDING_LIGHTS),
+                record_entry(layout::BINDING_TEXTURES),
                 storage_entry(layout::BINDING_TEXELS, true),
                 storage_entry(layout::BINDING_SAMPLES, false),
                 storage_entry(layout::BINDING_PIXELS, false),
@@ -181,13 +219,14 @@ impl GpuRenderer {
         let params = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("params"),
             size: size_of::<GpuParams>() as u64,
-            usage: wgpu::BufferUsages::UNIFORM | wgpu::BufferUsages::COPY_DST,
+            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let objects = storage(device, "objects", &encoded.objects);
-        let materials = storage(device, "materials", &encoded.materials);
-        let lights = storage(device, "lights", &encoded.lights);
-        let textures = storage(device, "textures", &encoded.textures);
+        let uniform = lists.is_some();
+        let objects = records(device, "objects", &encoded.objects, uniform);
+        let materials = records(device, "materials", &encoded.materials, uniform);
+        let lights = records(device, "lights", &encoded.lights, uniform);
+        let textures = records(device, "textures", &encoded.textures, uniform);
         let texels = storage(device, "texels", &encoded.texels);
         let sample_colors = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("samples"),

@@ -3,6 +3,7 @@
 //! textures and shadow modes a scene lacks compile away.
 
 use super::layout;
+use super::lists::{self, SceneLists};
 use crate::scene::{Scene, ShadowMode, Shape, Texture};
 
 /// The shader files, in the order they are concatenated.
@@ -104,16 +105,53 @@ impl Variant {
         s
     }
 
-    /// The complete WGSL source of this variant.
+    /// The complete WGSL source of this variant, reading the scene from
+    /// storage buffers with loops over the objects.
     pub fn source(&self) -> String {
+        self.source_with(None)
+    }
+
+    /// The source with a scene's unrolled lists (and uniform copies of its
+    /// records), or, for `None`, as [`Variant::source`].
+    pub fn source_with(&self, lists: Option<&SceneLists>) -> String {
         let mut s = layout::wgsl_constants();
         s += &self.constants();
+        s += &bindings(lists.map(|l| l.counts));
         for (path, text) in SOURCES {
             s += &format!("\n// ---- {path}\n");
             s += text;
         }
+        s += "\n// ---- scene lists\n";
+        match lists {
+            Some(l) => s += &l.code,
+            None => s += &lists::stubs(),
+        }
         s
     }
+}
+
+/// The scene's record bindings: runtime-sized storage arrays, or uniform
+/// arrays of the given lengths (objects, materials, lights, textures).
+fn bindings(uniform: Option<[usize; 4]>) -> String {
+    let records = [
+        ("objects", "GpuObject", layout::BINDING_OBJECTS),
+        ("materials", "GpuMaterial", layout::BINDING_MATERIALS),
+        ("lights", "GpuLight", layout::BINDING_LIGHTS),
+        ("textures", "GpuTexture", layout::BINDING_TEXTURES),
+    ];
+    let mut s = String::from("// Generated: the scene's records.\n");
+    for (k, (name, ty, binding)) in records.into_iter().enumerate() {
+        s += &match uniform {
+            Some(n) => format!(
+                "@group(0) @binding({binding}) var<uniform> {name}: array<{ty}, {}>;\n",
+                n[k]
+            ),
+            None => {
+                format!("@group(0) @binding({binding}) var<storage, read> {name}: array<{ty}>;\n")
+            }
+        };
+    }
+    s
 }
 
 /// Parses and validates WGSL with naga; errors point at lines of `source`.

@@ -159,3 +159,8 @@ pub fn compare(name: &str, scene: &Scene, max_bound: u8) -> (Render, Render) {
     }
     (cpu, gpu)
 }
+
+/// A GPU render with explicit options (`adapter` and `progress` unset).
+pub fn gpu_render_with(scene: &Scene, options: &GpuOptions) -> Render {
+    gpu::render(scene, options).unwrap_or_else(|e| panic!("GPU render failed: {e}"))
+}
