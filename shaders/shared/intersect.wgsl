@@ -201,24 +201,42 @@ fn quadric_roots(i: u32, o: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     return vec2<f32>(min(t0, t1), max(t0, t1));
 }
 
+// An object's geometry fields, read once per shaded hit for surface_at and
+// refine_hit (each field read by a lane-varying index costs a gather on a
+// software GPU, so only these are read, never the whole record).
+struct Geometry {
+    origin: vec3<f32>,
+    axis_u: vec3<f32>,
+    axis_v: vec3<f32>,
+    normal: vec3<f32>,
+    flip: f32,
+}
+
+fn geometry_of(i: u32) -> Geometry {
+    return Geometry(objects[i].origin.xyz, objects[i].axis_u.xyz, objects[i].axis_v.xyz, objects[i].normal.xyz, objects[i].flip);
+}
+
 // Everything shading needs about object i of `kind` at point p, read once
 // for the nearest crossing (not in the loops: a SIMD lane mask would run it
 // for every crossing any lane accepts).
 fn surface_at(i: u32, kind: u32, t: f32, p: vec3<f32>, bary: vec2<f32>, shade: bool) -> Hit {
-    let ob = objects[i];
+    return surface_with(i, geometry_of(i), kind, t, p, bary, shade);
+}
+
+fn surface_with(i: u32, g: Geometry, kind: u32, t: f32, p: vec3<f32>, bary: vec2<f32>, shade: bool) -> Hit {
     var n = vec3<f32>(0.0, 0.0, 1.0);
     if kind == KIND_TRIANGLE {
-        n = ob.normal.xyz;
+        n = g.normal;
     } else if kind != KIND_DISK {
-        let inv = ob.axis_u.xyz;
-        n = normalize((p - ob.origin.xyz) * inv * inv * ob.normal.xyz);
+        n = normalize((p - g.origin) * g.axis_u * g.axis_u * g.normal);
     }
-    var hit = Hit(t, i, n * ob.flip, ob.material, ob.outside, ob.surface, vec3<f32>(0.0), p, 0.0);
+    var hit = Hit(t, i, n * g.flip, objects[i].material, objects[i].outside, objects[i].surface, vec3<f32>(0.0), p, 0.0);
     if shade {
-        if (HAS_CHECKER || HAS_IMAGE_TEXTURES) && ob.texture != NONE {
-            hit.color = texture_color(ob.texture, surface_uv(ob, kind, p, bary));
+        let texture = objects[i].texture;
+        if (HAS_CHECKER || HAS_IMAGE_TEXTURES) && texture != NONE {
+            hit.color = texture_color(texture, surface_uv(i, g, kind, p, bary));
         } else {
-            hit.color = ob.color.xyz;
+            hit.color = objects[i].color.xyz;
         }
     }
     return hit;
@@ -233,9 +251,8 @@ fn surface_at(i: u32, kind: u32, t: f32, p: vec3<f32>, bary: vec2<f32>, shade: b
 // where IEEE f64 on the CPU has 0.5.
 // `bary` holds a triangle's three barycentric weights; for a quadric, its x
 // is which root was hit (0 the smaller, 1 the larger).
-fn refine_hit(hit: ptr<function, Hit>, kind: u32, o: vec3<f32>, d: vec3<f32>, bary: vec3<f32>) {
-    let i = (*hit).object;
-    let center = objects[i].origin.xyz;
+fn refine_hit(hit: ptr<function, Hit>, g: Geometry, kind: u32, o: vec3<f32>, d: vec3<f32>, bary: vec3<f32>) {
+    let center = g.origin;
     let t = (*hit).t;
     var p = o + t * d;
     var n = (*hit).n_out;
@@ -245,8 +262,8 @@ fn refine_hit(hit: ptr<function, Hit>, kind: u32, o: vec3<f32>, d: vec3<f32>, ba
         // pbrt-v4's gamma(7) sum |b_i p_i|, with 1/det good to 2.5 ulp
         // rather than 0.5: eleven roundings, one more for margin.
         let w0 = bary.x * center;
-        let w1 = bary.y * objects[i].axis_u.xyz;
-        let w2 = bary.z * objects[i].axis_v.xyz;
+        let w1 = bary.y * g.axis_u;
+        let w2 = bary.z * g.axis_v;
         p = w0 + w1 + w2;
         err = gamma(12.0) * (abs(w0) + abs(w1) + abs(w2));
     } else if kind == KIND_DISK {
@@ -255,8 +272,8 @@ fn refine_hit(hit: ptr<function, Hit>, kind: u32, o: vec3<f32>, d: vec3<f32>, ba
     } else {
         // Radially in unit-sphere coordinates on an ellipsoid, horizontally
         // on a hyperboloid (see the CPU's reproject for the bounds).
-        let inv = objects[i].axis_u.xyz;
-        let sgn = objects[i].normal.xyz;
+        let inv = g.axis_u;
+        let sgn = g.normal;
         var l = (o - center) + t * d;
         // (o - c) + t d cancels two long vectors when the ray starts far
         // away: t ~ |o - c| carries u |o - c| of rounding, all of it along
@@ -295,10 +312,10 @@ fn refine_hit(hit: ptr<function, Hit>, kind: u32, o: vec3<f32>, d: vec3<f32>, ba
         if all(abs(refined) <= vec3<f32>(3.4028234e38)) {
             l = refined;
         }
-        let g = l * inv * inv * sgn;
-        let g_len = length(g);
+        let grad_l = l * inv * inv * sgn;
+        let g_len = length(grad_l);
         if g_len > 0.0 {
-            n = objects[i].flip * g / g_len;
+            n = g.flip * grad_l / g_len;
         }
         let ul = l * inv;
         let grad = 2.0 * length(ul * inv);
@@ -432,9 +449,10 @@ fn hit_of(f: Found, o: vec3<f32>, d: vec3<f32>, t_max: f32, shade: bool) -> Hit 
     if f.object == NONE {
         return miss(t_max);
     }
-    var hit = surface_at(f.object, f.kind, f.t, o + f.t * d, f.bary.yz, shade);
+    let g = geometry_of(f.object);
+    var hit = surface_with(f.object, g, f.kind, f.t, o + f.t * d, f.bary.yz, shade);
     if shade {
-        refine_hit(&hit, f.kind, o, d, f.bary);
+        refine_hit(&hit, g, f.kind, o, d, f.bary);
     }
     return hit;
 }

@@ -10,17 +10,17 @@ fn turn(x: f32, y: f32) -> f32 {
     return select(u, 0.0, u >= 1.0);
 }
 
-// Texture coordinates at point p of object `ob` (SPEC §8).
-fn surface_uv(ob: GpuObject, kind: u32, p: vec3<f32>, bary: vec2<f32>) -> vec2<f32> {
+// Texture coordinates at point p of object i, with geometry g (SPEC §8).
+fn surface_uv(i: u32, g: Geometry, kind: u32, p: vec3<f32>, bary: vec2<f32>) -> vec2<f32> {
     if kind == KIND_TRIANGLE {
-        let ab = ob.uv_ab;
-        return (1.0 - bary.x - bary.y) * ab.xy + bary.x * ab.zw + bary.y * ob.uv_c.xy;
+        let ab = objects[i].uv_ab;
+        return (1.0 - bary.x - bary.y) * ab.xy + bary.x * ab.zw + bary.y * objects[i].uv_c.xy;
     }
-    let q = p - ob.origin.xyz;
+    let q = p - g.origin;
     if kind == KIND_DISK {
-        return vec2<f32>(turn(q.x, q.y), sqrt(q.x * q.x + q.y * q.y) / ob.axis_u.z);
+        return vec2<f32>(turn(q.x, q.y), sqrt(q.x * q.x + q.y * q.y) / objects[i].axis_u.z);
     }
-    let v = q.z / ob.axis_v.z;
+    let v = q.z / objects[i].axis_v.z;
     return vec2<f32>(turn(q.x, q.y), select(v, (v + 1.0) / 2.0, kind == KIND_ELLIPSOID));
 }
 

@@ -28,12 +28,15 @@ pub const MAX_LIST_TEXTURES: usize = 64;
 /// with more uses the loops' list (and its overflow walk) for shadows.
 pub const MAX_LIST_CROSSINGS: usize = 16;
 
-/// Bytes of every uniform copy together: within WebGPU's guaranteed 64 KiB
-/// per binding and what any device offers.
-pub const MAX_LIST_BYTES: usize = MAX_LIST_OBJECTS * size_of::<GpuObject>()
-    + MAX_LIST_MATERIALS * size_of::<GpuMaterial>()
-    + MAX_LIST_LIGHTS * size_of::<GpuLight>()
-    + MAX_LIST_TEXTURES * size_of::<GpuTexture>();
+/// WebGPU guarantees 16 KiB per uniform binding (wgpu's downlevel default);
+/// every uniform copy fits it, so no device limit needs checking.
+const UNIFORM_BINDING_BYTES: usize = 16 << 10;
+const _: () = assert!(
+    MAX_LIST_OBJECTS * size_of::<GpuObject>() <= UNIFORM_BINDING_BYTES
+        && MAX_LIST_MATERIALS * size_of::<GpuMaterial>() <= UNIFORM_BINDING_BYTES
+        && MAX_LIST_LIGHTS * size_of::<GpuLight>() <= UNIFORM_BINDING_BYTES
+        && MAX_LIST_TEXTURES * size_of::<GpuTexture>() <= UNIFORM_BINDING_BYTES
+);
 
 /// The generated lists of one scene.
 #[derive(Clone, Debug, PartialEq, Eq)]
