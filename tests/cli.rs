@@ -564,3 +564,83 @@ fn texture_path_is_relative_to_the_scene_file() {
     assert_eq!(dir.entries(), ["w.png"]);
     assert_eq!(decode(&dir.path().join("w.png")).dimensions(), (48, 36));
 }
+
+/// A 1e-3 ball seen from 1e4: finer than the GPU's f32 resolves there.
+const TINY_BALL: &str = "background = [0.1, 0.1, 0.1]\n\
+[render]\nwidth = 24\nheight = 24\n\
+[camera]\nlook_at = [0.0, 0.0, 0.0]\nradius = 1e4\nazimuth = -90.0\nelevation = 0.0\nfov = 1e-5\n\
+[[lights]]\nposition = [0.0, -1e4, 10.0]\nintensity = [1.0, 1.0, 1.0]\n\
+[materials.matte]\ncolor = [0.8, 0.2, 0.2]\nkd = 1.0\n\
+[[objects]]\ntype = \"ellipsoid\"\ncenter = [0.0, 0.0, 0.0]\naxes = [1e-3, 1e-3, 1e-3]\nmaterial = \"matte\"\n";
+
+#[test]
+fn auto_backend_renders_a_scene_too_fine_for_f32_on_the_cpu() {
+    let dir = TempDir::new("tiny-auto");
+    dir.write("tiny.toml", TINY_BALL);
+    let o = vitrum(&dir, &["render", "tiny.toml", "-o", "tiny.png"]);
+    let out = succeeds(&o);
+    assert!(out.contains("24x24 cpu"), "rendered on the CPU: {out}");
+    let err = stderr(&o);
+    if vitrum::gpu::adapters().is_empty() {
+        assert!(err.contains("no GPU adapter"), "{err}");
+    } else {
+        assert!(
+            err.contains(
+                "note: objects[0] (ellipsoid) is 1.000e-3 across at 1.000e4 from the camera"
+            ) && err.contains("rendering with the CPU reference"),
+            "the note names the object and the fallback: {err}"
+        );
+    }
+    assert!(dir.path().join("tiny.png").is_file());
+}
+
+#[test]
+fn gpu_backend_warns_about_a_scene_too_fine_for_f32() {
+    if vitrum::gpu::adapters().is_empty() {
+        if std::env::var("CI").is_ok_and(|v| v == "true") {
+            panic!("CI=true requires a GPU adapter");
+        }
+        eprintln!("SKIP: gpu_backend_warns_about_a_scene_too_fine_for_f32: no GPU adapter");
+        return;
+    }
+    let dir = TempDir::new("tiny-gpu");
+    dir.write("tiny.toml", TINY_BALL);
+    let o = vitrum(
+        &dir,
+        &["render", "tiny.toml", "--backend", "gpu", "-o", "tiny.png"],
+    );
+    let out = succeeds(&o);
+    assert!(
+        out.contains("24x24 gpu"),
+        "rendered on the GPU as asked: {out}"
+    );
+    let err = stderr(&o);
+    assert!(
+        err.contains("warning: objects[0] (ellipsoid) is 1.000e-3 across")
+            && err.contains("differ from the CPU reference"),
+        "{err}"
+    );
+}
+
+#[test]
+fn auto_backend_keeps_the_gpu_for_the_default_scene() {
+    if vitrum::gpu::adapters().is_empty() {
+        if std::env::var("CI").is_ok_and(|v| v == "true") {
+            panic!("CI=true requires a GPU adapter");
+        }
+        eprintln!("SKIP: auto_backend_keeps_the_gpu_for_the_default_scene: no GPU adapter");
+        return;
+    }
+    let dir = TempDir::new("glass-auto");
+    let o = vitrum(
+        &dir,
+        &["render", "--width", "32", "--height", "32", "-o", "g.png"],
+    );
+    let out = succeeds(&o);
+    assert!(out.contains("32x32 gpu"), "{out}");
+    assert!(
+        !stderr(&o).contains("f32"),
+        "no precision note: {}",
+        stderr(&o)
+    );
+}

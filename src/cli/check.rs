@@ -211,6 +211,9 @@ pub fn run(a: &CheckArgs) -> Result<(), Error> {
         r.shadows.name(),
         r.cutoff
     );
+    if let Some(u) = gpu::unresolved(&scene) {
+        println!("note: {u}; expect the GPU image to differ");
+    }
 
     let bar = progress_bar(2 * u64::from(r.height), a.quiet);
     let tick = |n: u64| {

@@ -55,7 +55,8 @@ pub struct RenderArgs {
     /// CPU worker threads (default: one per core).
     #[arg(long)]
     pub threads: Option<usize>,
-    /// auto (GPU if an adapter exists, else CPU), gpu or cpu.
+    /// auto (GPU if an adapter exists and the scene is within its f32
+    /// precision, else CPU), gpu or cpu.
     #[arg(long, value_enum, default_value_t = Backend::Auto)]
     pub backend: Backend,
     /// GPU adapter: an index from `vitrum info` or part of its name.
@@ -195,15 +196,29 @@ pub fn run(a: &RenderArgs) -> Result<(), Error> {
             b.inc(n);
         }
     };
+    let unresolved = gpu::unresolved(&scene);
     let use_gpu = match a.backend {
         Backend::Cpu => false,
-        Backend::Gpu => true,
+        Backend::Gpu => {
+            if let Some(u) = &unresolved {
+                eprintln!("warning: {u}; the image will differ from the CPU reference's");
+            }
+            true
+        }
         Backend::Auto => {
             let any = !gpu::adapters().is_empty();
             if !any && !a.quiet {
                 eprintln!("note: no GPU adapter found, rendering with the CPU reference");
             }
-            any
+            match &unresolved {
+                Some(u) if any => {
+                    if !a.quiet {
+                        eprintln!("note: {u}; rendering with the CPU reference (f64)");
+                    }
+                    false
+                }
+                _ => any,
+            }
         }
     };
     let render = if use_gpu {

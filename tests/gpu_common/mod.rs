@@ -51,7 +51,13 @@ pub fn builtin(name: &str, width: u32, height: u32) -> Scene {
     s
 }
 
+/// A GPU render (default options) of a scene the GPU's f32 is trusted with:
+/// the comparisons built on it also check that `gpu::unresolved` does not
+/// flag a scene the GPU renders like the CPU.
 pub fn gpu_render(scene: &Scene, tile: u32) -> Render {
+    if let Some(u) = gpu::unresolved(scene) {
+        panic!("a GPU test scene the precision check flags: {u}");
+    }
     let options = GpuOptions {
         adapter: None,
         tile,

@@ -11,8 +11,9 @@ mod scale;
 use crate::gpu_common::gpu_available;
 use crate::hard_common::axis::{self, Axis, Mat, Surface};
 use crate::hard_common::{
-    Bound, MAGENTA, assert_agree, assert_cpu_gpu, assert_finite, cpu, data, ellipsoid, gpu, head,
-    hyperboloid, light, load, mean_pixel, middle, parse, pixel_diff, pixels_equal, rectangle, save,
+    Bound, MAGENTA, assert_agree, assert_cpu_gpu, assert_finite, cpu, data, ellipsoid, gpu,
+    gpu_unchecked, head, hyperboloid, light, load, mean_pixel, middle, parse, pixel_diff,
+    pixels_equal, rectangle, save,
 };
 use crate::{common, hard_common};
 use glam::DVec3;

@@ -274,8 +274,11 @@ fn assert_card_visible(case: &str, backend: &str, r: &Render) {
 #[test]
 fn tiny_ellipsoid_from_far_away() {
     // Primary visibility of the tiny matte ball, on both backends; the CPU
-    // also shows the card and no NaN anywhere. What the GPU gets wrong here
-    // is the next test's (ignored) subject; its figures are printed here.
+    // also shows the card and no NaN anywhere. The GPU's f32 cannot resolve
+    // these balls (an f32 step at 1e4 is ~1e-3, their radius, and a primary
+    // ray's direction is known to ~6e-8 rad, 0.6 of their angular radius):
+    // its image is finite and covers the matte ball, but is not the CPU's,
+    // and the precision check says so (next test). Its figures are printed.
     let case = "tiny_ellipsoid_from_far_away";
     let scene = tiny_balls();
     let c = cpu(&scene);
@@ -285,7 +288,7 @@ fn tiny_ellipsoid_from_far_away() {
     if !gpu_available(case) {
         return;
     }
-    let g = gpu(&scene);
+    let g = gpu_unchecked(&scene);
     assert_finite(case, "gpu", &g);
     assert_tiny_ball_covered(case, "gpu", &g);
     let reported = Bound {
@@ -296,20 +299,20 @@ fn tiny_ellipsoid_from_far_away() {
     assert_cpu_gpu(case, &c, &g, reported);
 }
 
-/// The tiny balls, once the GPU handles them: rims only.
-const TINY: Bound = Bound {
-    share_over_2: 0.02,
-    max: 255,
-    flip_mean: 0.01,
-};
-
 #[test]
-#[ignore = "GPU limit (see docs/accuracy.md): at 1e4 from the camera an f32 ulp is ~1e-3, the balls' radius, so camera-relative hit points cannot resolve them"]
-fn tiny_ellipsoid_from_far_away_gpu_matches_cpu() {
-    let case = "tiny_ellipsoid_from_far_away_gpu";
-    let scene = tiny_balls();
-    let check = |backend: &str, r: &Render| assert_card_visible(case, backend, r);
-    both(case, &scene, TINY, &check);
+fn tiny_ellipsoid_from_far_away_is_flagged_for_the_gpu() {
+    // What `render --backend auto` uses to send such a scene to the CPU
+    // reference (and `--backend gpu` to warn): the first object too small
+    // for f32 at its distance is the matte ball, objects[0].
+    let u = vitrum::gpu::unresolved(&tiny_balls()).expect("the tiny balls are flagged");
+    assert_eq!((u.object, u.kind), (0, "ellipsoid"), "{u}");
+    assert!((u.size - 1e-3).abs() < 1e-12, "{u}");
+    assert!((u.distance - 1e4).abs() < 1e-3, "{u}");
+    assert!(
+        u.to_string()
+            .starts_with("objects[0] (ellipsoid) is 1.000e-3 across at 1.000e4"),
+        "{u}"
+    );
 }
 
 #[test]

@@ -42,8 +42,18 @@ pub fn cpu(scene: &Scene) -> Render {
     cpu::render(scene, &options).unwrap_or_else(|e| panic!("CPU render failed: {e}"))
 }
 
-/// A GPU render with its per-pixel data.
+/// A GPU render with its per-pixel data, of a scene the GPU's f32 is
+/// trusted with: every case that compares the GPU with the CPU also checks
+/// that `gpu::unresolved` does not flag it (the flag must not be too eager).
 pub fn gpu(scene: &Scene) -> Render {
+    if let Some(u) = gpu::unresolved(scene) {
+        panic!("a GPU case the precision check flags: {u}");
+    }
+    gpu_unchecked(scene)
+}
+
+/// A GPU render with its per-pixel data, whatever the precision check says.
+pub fn gpu_unchecked(scene: &Scene) -> Render {
     let options = GpuOptions {
         pixel_data: true,
         ..Default::default()

@@ -1,0 +1,84 @@
+//! Whether a scene is within what the GPU's f32 can resolve.
+//!
+//! The GPU path works in f32 relative to the camera: a position at distance
+//! D from the eye is known to about D * 2^-24, and a primary ray's direction
+//! to about 2^-24 rad. An object much smaller than that at its distance
+//! cannot be traced faithfully however the arithmetic is arranged (the
+//! 1e-3 ball seen from 1e4 of the hard-case suite: an f32 step there is a
+//! third of its radius). The CPU reference works in f64 and has no such limit.
+
+use glam::DVec3;
+
+use crate::scene::{Scene, Shape};
+
+/// The smallest size / distance ratio the GPU path is trusted with: 2^-20, a
+/// feature 16 f32 steps across at its distance from the camera. Every scene
+/// of the hard-case suite and the GPU accuracy tests that the GPU renders
+/// like the CPU is above 2^-16 (they pass with the threshold set there).
+pub const MIN_RESOLVED_RATIO: f64 = 1.0 / (1u64 << 20) as f64;
+
+/// An object too small for f32 at its distance from the camera.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Unresolved {
+    /// Index into `scene.objects` (the scene file's order).
+    pub object: usize,
+    pub kind: &'static str,
+    /// The object's smallest extent.
+    pub size: f64,
+    /// Its distance from the eye.
+    pub distance: f64,
+}
+
+impl std::fmt::Display for Unresolved {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(
+            f,
+            "objects[{}] ({}) is {:.3e} across at {:.3e} from the camera, finer than the GPU's f32 resolves there (ratio {:.1e} < {:.1e})",
+            self.object,
+            self.kind,
+            self.size,
+            self.distance,
+            self.size / self.distance,
+            MIN_RESOLVED_RATIO
+        )
+    }
+}
+
+/// The smallest extent of a shape and a point on it to measure the distance
+/// to (its centre, or a triangle's centroid).
+fn extent(shape: &Shape) -> (f64, DVec3) {
+    match *shape {
+        Shape::Triangle { vertices: v, .. } => {
+            // The smallest altitude: twice the area over the longest edge.
+            let e = [v[1] - v[0], v[2] - v[1], v[0] - v[2]];
+            let longest = e.iter().map(|e| e.length()).fold(0.0, f64::max);
+            let area2 = e[0].cross(e[2]).length();
+            let altitude = if longest > 0.0 { area2 / longest } else { 0.0 };
+            (altitude, (v[0] + v[1] + v[2]) / 3.0)
+        }
+        Shape::Ellipsoid { center, axes, .. } | Shape::Hyperboloid { center, axes, .. } => {
+            (axes.min_element(), center)
+        }
+        Shape::Disk {
+            center,
+            radius,
+            inner_radius,
+        } => (radius - inner_radius, center),
+    }
+}
+
+/// The first object (in scene order) the GPU's f32 cannot resolve, if any.
+pub fn unresolved(scene: &Scene) -> Option<Unresolved> {
+    let eye = scene.camera.eye;
+    scene.objects.iter().enumerate().find_map(|(i, o)| {
+        let (size, at) = extent(&o.shape);
+        let distance = (at - eye).length();
+        // A degenerate object (zero extent) is missed by both tracers alike.
+        (size > 0.0 && size < MIN_RESOLVED_RATIO * distance).then(|| Unresolved {
+            object: i,
+            kind: o.shape.kind_name(),
+            size,
+            distance,
+        })
+    })
+}
