@@ -565,6 +565,20 @@ fn texture_path_is_relative_to_the_scene_file() {
     assert_eq!(decode(&dir.path().join("w.png")).dimensions(), (48, 36));
 }
 
+/// Whether a GPU adapter exists; without one a visible skip, or a failure
+/// when CI (`CI=true`) requires the GPU.
+fn gpu_present(test: &str) -> bool {
+    if !vitrum::gpu::adapters().is_empty() {
+        return true;
+    }
+    assert!(
+        !std::env::var("CI").is_ok_and(|v| v == "true"),
+        "{test}: CI=true requires a GPU adapter"
+    );
+    eprintln!("SKIP: {test}: no GPU adapter");
+    false
+}
+
 /// A 1e-3 ball seen from 1e4: finer than the GPU's f32 resolves there.
 const TINY_BALL: &str = "background = [0.1, 0.1, 0.1]\n\
 [render]\nwidth = 24\nheight = 24\n\
@@ -596,11 +610,7 @@ fn auto_backend_renders_a_scene_too_fine_for_f32_on_the_cpu() {
 
 #[test]
 fn gpu_backend_warns_about_a_scene_too_fine_for_f32() {
-    if vitrum::gpu::adapters().is_empty() {
-        if std::env::var("CI").is_ok_and(|v| v == "true") {
-            panic!("CI=true requires a GPU adapter");
-        }
-        eprintln!("SKIP: gpu_backend_warns_about_a_scene_too_fine_for_f32: no GPU adapter");
+    if !gpu_present("gpu_backend_warns_about_a_scene_too_fine_for_f32") {
         return;
     }
     let dir = TempDir::new("tiny-gpu");
@@ -624,11 +634,7 @@ fn gpu_backend_warns_about_a_scene_too_fine_for_f32() {
 
 #[test]
 fn auto_backend_keeps_the_gpu_for_the_default_scene() {
-    if vitrum::gpu::adapters().is_empty() {
-        if std::env::var("CI").is_ok_and(|v| v == "true") {
-            panic!("CI=true requires a GPU adapter");
-        }
-        eprintln!("SKIP: auto_backend_keeps_the_gpu_for_the_default_scene: no GPU adapter");
+    if !gpu_present("auto_backend_keeps_the_gpu_for_the_default_scene") {
         return;
     }
     let dir = TempDir::new("glass-auto");

@@ -58,18 +58,20 @@ pub struct GpuRenderer {
     pub setup_seconds: f64,
 }
 
-fn storage<T: bytemuck::Pod + Default>(
+/// A buffer holding `items`; a binding may not be empty, so an absent list
+/// gets one unused element.
+fn filled<T: bytemuck::Pod + Default>(
     device: &wgpu::Device,
     label: &str,
     items: &[T],
+    usage: wgpu::BufferUsages,
 ) -> wgpu::Buffer {
-    // A binding may not be empty: an absent list gets one unused element.
     let one = [T::default()];
     let items = if items.is_empty() { &one[..] } else { items };
     device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: Some(label),
         contents: bytemuck::cast_slice(items),
-        usage: wgpu::BufferUsages::STORAGE,
+        usage,
     })
 }
 
@@ -81,16 +83,12 @@ fn records<T: bytemuck::Pod + Default>(
     items: &[T],
     uniform: bool,
 ) -> wgpu::Buffer {
-    if !uniform {
-        return storage(device, label, items);
-    }
-    let one = [T::default()];
-    let items = if items.is_empty() { &one[..] } else { items };
-    device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-        label: Some(label),
-        contents: bytemuck::cast_slice(items),
-        usage: wgpu::BufferUsages::UNIFORM,
-    })
+    let usage = if uniform {
+        wgpu::BufferUsages::UNIFORM
+    } else {
+        wgpu::BufferUsages::STORAGE
+    };
+    filled(device, label, items, usage)
 }
 
 fn tile_side(requested: u32, samples: u32) -> u32 {
@@ -227,7 +225,12 @@ impl GpuRenderer {
         let materials = records(device, "materials", &encoded.materials, uniform);
         let lights = records(device, "lights", &encoded.lights, uniform);
         let textures = records(device, "textures", &encoded.textures, uniform);
-        let texels = storage(device, "texels", &encoded.texels);
+        let texels = filled(
+            device,
+            "texels",
+            &encoded.texels,
+            wgpu::BufferUsages::STORAGE,
+        );
         let sample_colors = device.create_buffer(&wgpu::BufferDescriptor {
             label: Some("samples"),
             size: sample_bytes,
