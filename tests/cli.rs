@@ -1,45 +1,15 @@
 //! The `vitrum` binary end to end: each test runs it in a fresh temporary
 //! folder and checks exit codes, messages and the files it leaves.
 
-use std::path::{Path, PathBuf};
+mod cli_common;
+mod gpu_common;
+
+use std::path::Path;
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-/// A fresh, empty folder for one test, removed when dropped.
-struct TempDir(PathBuf);
-
-impl TempDir {
-    fn new(name: &str) -> Self {
-        let dir = std::env::temp_dir().join(format!("vitrum-cli-{}-{name}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).unwrap();
-        Self(dir)
-    }
-
-    fn path(&self) -> &Path {
-        &self.0
-    }
-
-    /// The names of everything in the folder, sorted (hidden files included).
-    fn entries(&self) -> Vec<String> {
-        let mut names: Vec<String> = std::fs::read_dir(&self.0)
-            .unwrap()
-            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
-            .collect();
-        names.sort();
-        names
-    }
-
-    fn write(&self, name: &str, contents: impl AsRef<[u8]>) {
-        std::fs::write(self.0.join(name), contents).unwrap();
-    }
-}
-
-impl Drop for TempDir {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
+use cli_common::TempDir;
+use gpu_common::gpu_available;
 
 fn command(dir: &TempDir, args: &[&str]) -> Command {
     let mut c = Command::new(env!("CARGO_BIN_EXE_vitrum"));
@@ -565,20 +535,6 @@ fn texture_path_is_relative_to_the_scene_file() {
     assert_eq!(decode(&dir.path().join("w.png")).dimensions(), (48, 36));
 }
 
-/// Whether a GPU adapter exists; without one a visible skip, or a failure
-/// when CI (`CI=true`) requires the GPU.
-fn gpu_present(test: &str) -> bool {
-    if !vitrum::gpu::adapters().is_empty() {
-        return true;
-    }
-    assert!(
-        !std::env::var("CI").is_ok_and(|v| v == "true"),
-        "{test}: CI=true requires a GPU adapter"
-    );
-    eprintln!("SKIP: {test}: no GPU adapter");
-    false
-}
-
 /// A 1e-3 ball seen from 1e4: finer than the GPU's f32 resolves there.
 const TINY_BALL: &str = "background = [0.1, 0.1, 0.1]\n\
 [render]\nwidth = 24\nheight = 24\n\
@@ -610,7 +566,7 @@ fn auto_backend_renders_a_scene_too_fine_for_f32_on_the_cpu() {
 
 #[test]
 fn gpu_backend_warns_about_a_scene_too_fine_for_f32() {
-    if !gpu_present("gpu_backend_warns_about_a_scene_too_fine_for_f32") {
+    if !gpu_available("gpu_backend_warns_about_a_scene_too_fine_for_f32") {
         return;
     }
     let dir = TempDir::new("tiny-gpu");
@@ -634,7 +590,7 @@ fn gpu_backend_warns_about_a_scene_too_fine_for_f32() {
 
 #[test]
 fn auto_backend_keeps_the_gpu_for_the_default_scene() {
-    if !gpu_present("auto_backend_keeps_the_gpu_for_the_default_scene") {
+    if !gpu_available("auto_backend_keeps_the_gpu_for_the_default_scene") {
         return;
     }
     let dir = TempDir::new("glass-auto");

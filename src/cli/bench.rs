@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use super::render::{RenderArgs, apply_overrides, load_scene};
+use super::render::{Overrides, apply_overrides, load_scene};
 use super::sweep::{self, Backend, Sweep, measure, povray};
 use vitrum::{Error, cpu, gpu};
 
@@ -90,14 +90,13 @@ fn row(name: String, r: &cpu::Render) -> Row {
 
 pub fn run(a: &BenchArgs) -> Result<(), Error> {
     let (mut scene, name) = load_scene(&a.file, &a.scene)?;
-    let overrides = RenderArgs {
+    let overrides = Overrides {
         width: Some(a.width),
         height: Some(a.height),
         depth: Some(a.depth),
         samples: a.samples,
         shadows: a.shadows.clone(),
         cutoff: a.cutoff,
-        ..Default::default()
     };
     apply_overrides(&mut scene, &overrides)?;
     if let Some(kind) = a.sweep {

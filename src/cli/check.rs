@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use super::render::{RenderArgs, apply_overrides, load_scene, progress_bar};
+use super::render::{Overrides, apply_overrides, load_scene, progress_bar, setting};
 use vitrum::cpu::{self, Render};
 use vitrum::image::{Difference, Image, Thresholds, difference, heat_map};
 use vitrum::{Error, gpu};
@@ -18,22 +18,8 @@ pub struct CheckArgs {
     /// Built-in scene to check (see `vitrum scenes`).
     #[arg(long, conflicts_with = "file")]
     pub scene: Option<String>,
-    #[arg(long)]
-    pub width: Option<u32>,
-    #[arg(long)]
-    pub height: Option<u32>,
-    /// Secondary-ray generations (render.max_depth).
-    #[arg(long)]
-    pub depth: Option<u32>,
-    /// n for an n x n supersampling grid per pixel.
-    #[arg(long)]
-    pub samples: Option<u32>,
-    /// none, solid or realistic.
-    #[arg(long)]
-    pub shadows: Option<String>,
-    /// Skip secondary rays whose path weight is below this.
-    #[arg(long)]
-    pub cutoff: Option<f64>,
+    #[command(flatten)]
+    pub overrides: Overrides,
     /// Folder for cpu.png, gpu.png and diff.png.
     #[arg(long, default_value = ".")]
     pub out_dir: PathBuf,
@@ -174,17 +160,10 @@ fn print_errors(a: &CheckArgs, d: &Difference) {
 
 pub fn run(a: &CheckArgs) -> Result<(), Error> {
     let (mut scene, name) = load_scene(&a.file, &a.scene)?;
-    let overrides = RenderArgs {
-        width: a.width,
-        height: a.height,
-        depth: a.depth,
-        samples: a.samples,
-        shadows: a.shadows.clone(),
-        cutoff: a.cutoff,
-        tile: a.tile,
-        ..Default::default()
-    };
-    apply_overrides(&mut scene, &overrides)?;
+    apply_overrides(&mut scene, &a.overrides)?;
+    if a.tile == Some(0) {
+        return Err(setting("--tile", "must be >= 1".into()));
+    }
     for (flag, v) in [
         ("--max-bad", Some(a.max_bad)),
         ("--max-flip", a.max_flip),

@@ -23,16 +23,9 @@ pub enum Heatmap {
     Depth,
 }
 
-#[derive(Args, Default)]
-pub struct RenderArgs {
-    /// Scene file (TOML). Without it, the built-in scene named by --scene.
-    pub file: Option<PathBuf>,
-    /// Built-in scene to render (see `vitrum scenes`).
-    #[arg(long, conflicts_with = "file")]
-    pub scene: Option<String>,
-    /// Output image; the extension picks the format (png, bmp, ppm, tga, jpg).
-    #[arg(short, long)]
-    pub output: Option<PathBuf>,
+/// The scene's render settings a command line may override.
+#[derive(Args, Clone, Default)]
+pub struct Overrides {
     #[arg(long)]
     pub width: Option<u32>,
     #[arg(long)]
@@ -49,6 +42,20 @@ pub struct RenderArgs {
     /// Skip secondary rays whose path weight is below this.
     #[arg(long)]
     pub cutoff: Option<f64>,
+}
+
+#[derive(Args, Default)]
+pub struct RenderArgs {
+    /// Scene file (TOML). Without it, the built-in scene named by --scene.
+    pub file: Option<PathBuf>,
+    /// Built-in scene to render (see `vitrum scenes`).
+    #[arg(long, conflicts_with = "file")]
+    pub scene: Option<String>,
+    /// Output image; the extension picks the format (png, bmp, ppm, tga, jpg).
+    #[arg(short, long)]
+    pub output: Option<PathBuf>,
+    #[command(flatten)]
+    pub overrides: Overrides,
     /// Quick look: quarter size, depth 1, no shadows (explicit flags still win).
     #[arg(long)]
     pub preview: bool,
@@ -74,7 +81,7 @@ pub struct RenderArgs {
     pub quiet: bool,
 }
 
-fn setting(key: &str, message: String) -> Error {
+pub fn setting(key: &str, message: String) -> Error {
     Error::Setting {
         key: key.into(),
         message,
@@ -105,15 +112,29 @@ pub fn load_scene(file: &Option<PathBuf>, name: &Option<String>) -> Result<(Scen
     }
 }
 
-/// Applies --preview and the explicit overrides, validated like the scene keys.
-pub fn apply_overrides(scene: &mut Scene, a: &RenderArgs) -> Result<(), Error> {
-    let r = &mut scene.render;
+/// Applies --preview and the explicit overrides, validated like the scene
+/// keys, and checks --tile and --threads.
+fn apply_render_args(scene: &mut Scene, a: &RenderArgs) -> Result<(), Error> {
     if a.preview {
+        let r = &mut scene.render;
         r.width = r.width.div_ceil(4);
         r.height = r.height.div_ceil(4);
         r.max_depth = r.max_depth.min(1);
         r.shadows = ShadowMode::None;
     }
+    apply_overrides(scene, &a.overrides)?;
+    if a.tile == Some(0) {
+        return Err(setting("--tile", "must be >= 1".into()));
+    }
+    if a.threads == Some(0) {
+        return Err(setting("--threads", "must be >= 1".into()));
+    }
+    Ok(())
+}
+
+/// Applies the explicit overrides, validated like the scene keys.
+pub fn apply_overrides(scene: &mut Scene, a: &Overrides) -> Result<(), Error> {
+    let r = &mut scene.render;
     if let Some(w) = a.width {
         r.width = in_range("--width", w, 1, MAX_SIZE)?;
     }
@@ -143,12 +164,6 @@ pub fn apply_overrides(scene: &mut Scene, a: &RenderArgs) -> Result<(), Error> {
         }
         r.cutoff = c;
     }
-    if a.tile == Some(0) {
-        return Err(setting("--tile", "must be >= 1".into()));
-    }
-    if a.threads == Some(0) {
-        return Err(setting("--threads", "must be >= 1".into()));
-    }
     Ok(())
 }
 
@@ -168,7 +183,7 @@ pub fn progress_bar(len: u64, quiet: bool) -> Option<ProgressBar> {
 
 pub fn run(a: &RenderArgs) -> Result<(), Error> {
     let (mut scene, stem) = load_scene(&a.file, &a.scene)?;
-    apply_overrides(&mut scene, a)?;
+    apply_render_args(&mut scene, a)?;
     let out = a
         .output
         .clone()
