@@ -14,7 +14,7 @@ fn main() -> ExitCode {
     match cli::run() {
         Ok(()) => ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("error: {e}");
+            cli::out::note(format_args!("error: {e}"));
             ExitCode::FAILURE
         }
     }

@@ -103,7 +103,7 @@ pub fn run(a: &BenchArgs) -> Result<(), Error> {
         return run_sweep(a, kind, &scene, name);
     }
     let r = &scene.render;
-    println!(
+    outln!(
         "scene {}x{}, depth {}, {} sample(s)/px, shadows {}, cutoff {}; median of {} runs after a warm-up",
         r.width,
         r.height,
@@ -112,7 +112,7 @@ pub fn run(a: &BenchArgs) -> Result<(), Error> {
         r.shadows.name(),
         r.cutoff,
         a.runs
-    );
+    )?;
     let mut rows = Vec::new();
     // The GPU goes first: after a rayon render, lavapipe's threads were
     // measured up to 1.7x slower in the same process.
@@ -160,17 +160,17 @@ pub fn run(a: &BenchArgs) -> Result<(), Error> {
         });
     }
     let base = rows.first().map(|r| r.seconds).unwrap_or(1.0);
-    println!("| backend | seconds | rays | Mrays/s | speed vs first row |");
-    println!("|---|---:|---:|---:|---:|");
+    outln!("| backend | seconds | rays | Mrays/s | speed vs first row |")?;
+    outln!("|---|---:|---:|---:|---:|")?;
     for row in &rows {
-        println!(
+        outln!(
             "| {} | {:.3} | {} | {:.2} | {:.2}x |",
             row.name,
             row.seconds,
             row.rays,
             row.rays as f64 / row.seconds / 1e6,
             base / row.seconds
-        );
+        )?;
     }
     Ok(())
 }
@@ -193,7 +193,7 @@ fn run_sweep(a: &BenchArgs, kind: Sweep, scene: &vitrum::Scene, name: String) ->
         None => sweep::run(&plan)?,
     };
     for path in sweep::write_all(&a.out, kind, &report)? {
-        println!("wrote {path}");
+        outln!("wrote {path}")?;
     }
     Ok(())
 }

@@ -2,13 +2,16 @@
 //! times and every error figure side by side, the three images written, and
 //! a non-zero exit when the GPU strays past the thresholds (what CI runs).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use clap::Args;
 
 use super::render::{Overrides, apply_overrides, load_scene, progress_bar, setting};
 use vitrum::cpu::{self, Render};
-use vitrum::image::{Difference, Image, Thresholds, difference, heat_map};
+use vitrum::image::{
+    BAD_LEVELS, Difference, Formats, Image, Thresholds, check_output, difference, heat_map,
+    refuse_overwrite,
+};
 use vitrum::{Error, gpu};
 
 #[derive(Args)]
@@ -23,9 +26,15 @@ pub struct CheckArgs {
     /// Folder for cpu.png, gpu.png and diff.png.
     #[arg(long, default_value = ".")]
     pub out_dir: PathBuf,
-    /// Largest share of pixels (0..1) allowed off by more than 2/255 on some channel.
-    #[arg(long, default_value_t = 0.005)]
+    /// Fail when more than this percentage (0..=100) of pixels is off by
+    /// more than 1/255 in some channel (as in `compare`).
+    #[arg(long, value_name = "PERCENT", default_value_t = 0.5)]
     pub max_bad: f64,
+    /// diff.png's white point in 8-bit levels, 1..=255: an error of this
+    /// much or more is white, so the default 4 amplifies errors 64x.
+    #[arg(long, value_name = "LEVELS", default_value_t = DIFF_SCALE,
+          value_parser = clap::value_parser!(u8).range(1..))]
+    pub diff_scale: u8,
     /// Largest per-channel difference allowed, in 8-bit levels.
     #[arg(long)]
     pub max_abs: Option<u8>,
@@ -65,33 +74,37 @@ fn perturb(image: &mut Image) {
     }
 }
 
-/// The thresholds the difference breaks, one phrase each. The share is of
-/// pixels off by more than 2/255, not `compare`'s 1/255: f32 against f64
-/// moves smooth shading by a level, so only more than that is a real
-/// difference between the two tracers.
+/// diff.png's default white point: a one-level difference shows as red.
+const DIFF_SCALE: u8 = 4;
+
+/// The thresholds the difference breaks, one phrase each. A bad pixel is
+/// off by more than [`BAD_LEVELS`], as `compare` counts it.
 fn failures(a: &CheckArgs, d: &Difference) -> Vec<String> {
-    let flip = Thresholds {
+    let limits = Thresholds {
         max_flip_mean: a.max_flip,
         max_flip_p99: a.max_flip_p99,
-        ..Default::default()
+        max_bad_share: Some(a.max_bad / 100.0),
+        allow_non_finite: false,
     };
-    let mut out: Vec<String> = flip.check(d).iter().map(ToString::to_string).collect();
-    if d.share_over(2) > a.max_bad {
-        out.push(format!(
-            "{:.3}% of pixels off by more than 2/255 (--max-bad {:.3}%)",
-            100.0 * d.share_over(2),
-            100.0 * a.max_bad
-        ));
-    }
+    let mut out: Vec<String> = limits.check(d).iter().map(ToString::to_string).collect();
     if let Some(max) = a.max_abs.filter(|&m| d.max_abs > m) {
         out.push(format!("max abs error {} (--max-abs {max})", d.max_abs));
     }
     out
 }
 
-fn print_side_by_side(cpu_name: &str, gpu_name: &str, cpu: &Render, gpu: &Render, setup: f64) {
+fn print_side_by_side(
+    cpu_name: &str,
+    gpu_name: &str,
+    cpu: &Render,
+    gpu: &Render,
+) -> Result<(), Error> {
     let rows: [(&str, String, String); 4] = [
-        ("setup s", "-".into(), format!("{setup:.3}")),
+        (
+            "setup s",
+            format!("{:.3}", cpu.setup_seconds),
+            format!("{:.3}", gpu.setup_seconds),
+        ),
         (
             "seconds",
             format!("{:.3}", cpu.seconds),
@@ -109,14 +122,15 @@ fn print_side_by_side(cpu_name: &str, gpu_name: &str, cpu: &Render, gpu: &Render
         ),
     ];
     let w = cpu_name.len().max(12);
-    println!("{:<10} {cpu_name:>w$}  {gpu_name}", "");
+    outln!("{:<10} {cpu_name:>w$}  {gpu_name}", "")?;
     for (k, c, g) in rows {
-        println!("{k:<10} {c:>w$}  {g}");
+        outln!("{k:<10} {c:>w$}  {g}")?;
     }
+    Ok(())
 }
 
 /// Every error figure a line, with the limit it is held to where there is one.
-fn print_errors(a: &CheckArgs, d: &Difference) {
+fn print_errors(a: &CheckArgs, d: &Difference) -> Result<(), Error> {
     let pct = |v: f64| format!("{:.4}%", 100.0 * v);
     let psnr = if d.psnr.is_finite() {
         format!("{:.2} dB", d.psnr)
@@ -131,8 +145,12 @@ fn print_errors(a: &CheckArgs, d: &Difference) {
             format!("{}/255", d.max_abs),
             a.max_abs.map(|m| format!("{m}/255")),
         ),
-        ("pixels > 1/255", pct(d.share_over(1)), None),
-        ("pixels > 2/255", pct(d.share_over(2)), Some(pct(a.max_bad))),
+        (
+            "pixels > 1/255",
+            pct(d.share_over(BAD_LEVELS)),
+            Some(format!("{:.4}%", a.max_bad)),
+        ),
+        ("pixels > 2/255", pct(d.share_over(2)), None),
         ("pixels > 4/255", pct(d.share_over(4)), None),
         (
             "flip mean",
@@ -152,10 +170,11 @@ fn print_errors(a: &CheckArgs, d: &Difference) {
     ];
     for (k, v, limit) in lines {
         match limit {
-            Some(l) => println!("{k:<18} {v:<16} (limit {l})"),
-            None => println!("{k:<18} {v}"),
+            Some(l) => outln!("{k:<18} {v:<16} (limit {l})")?,
+            None => outln!("{k:<18} {v}")?,
         }
     }
+    Ok(())
 }
 
 pub fn run(a: &CheckArgs) -> Result<(), Error> {
@@ -164,15 +183,15 @@ pub fn run(a: &CheckArgs) -> Result<(), Error> {
     if a.tile == Some(0) {
         return Err(setting("--tile", "must be >= 1".into()));
     }
-    for (flag, v) in [
-        ("--max-bad", Some(a.max_bad)),
-        ("--max-flip", a.max_flip),
-        ("--max-flip-p99", a.max_flip_p99),
+    for (flag, v, max) in [
+        ("--max-bad", Some(a.max_bad), 100.0),
+        ("--max-flip", a.max_flip, 1.0),
+        ("--max-flip-p99", a.max_flip_p99, 1.0),
     ] {
-        if let Some(x) = v.filter(|x| !(0.0..=1.0).contains(x)) {
+        if let Some(x) = v.filter(|x| !(0.0..=max).contains(x)) {
             return Err(Error::Setting {
                 key: flag.into(),
-                message: format!("must be a number in 0..=1, got {x}"),
+                message: format!("must be a number in 0..={max}, got {x}"),
             });
         }
     }
@@ -180,8 +199,20 @@ pub fn run(a: &CheckArgs) -> Result<(), Error> {
         path: a.out_dir.clone(),
         message: e.to_string(),
     })?;
+    // The three images are checked before the two renders, not after.
+    let paths = ["cpu.png", "gpu.png", "diff.png"].map(|f| a.out_dir.join(f));
+    let inputs: Vec<&Path> = a
+        .file
+        .iter()
+        .map(PathBuf::as_path)
+        .chain(scene.texture_files())
+        .collect();
+    for path in &paths {
+        check_output(path, Formats::Image)?;
+        refuse_overwrite(path, inputs.iter().copied())?;
+    }
     let r = &scene.render;
-    println!(
+    outln!(
         "{name}: {}x{}, depth {}, {} sample(s)/px, shadows {}, cutoff {}",
         r.width,
         r.height,
@@ -189,12 +220,12 @@ pub fn run(a: &CheckArgs) -> Result<(), Error> {
         r.samples * r.samples,
         r.shadows.name(),
         r.cutoff
-    );
+    )?;
     if let Some(u) = gpu::unresolved(&scene) {
-        println!("note: {u}; expect the GPU image to differ");
+        note!("note: {u}; expect the GPU image to differ");
     }
 
-    let bar = progress_bar(2 * u64::from(r.height), a.quiet);
+    let bar = progress_bar(2 * u64::from(r.width) * u64::from(r.height), a.quiet);
     let tick = |n: u64| {
         if let Some(b) = &bar {
             b.inc(n);
@@ -210,10 +241,9 @@ pub fn run(a: &CheckArgs) -> Result<(), Error> {
         tile: a.tile.unwrap_or(0),
         ..Default::default()
     };
+    // Set-up compiles the pipeline (lavapipe does it on the first
+    // dispatch), so the render is timed warm.
     let renderer = gpu::GpuRenderer::new(&scene, &options)?;
-    // Timed after a warm-up render: drivers such as lavapipe compile the
-    // pipeline on its first dispatch, which is setup, not tracing.
-    renderer.render(None)?;
     let mut gpu = renderer.render(Some(&tick))?;
     if a.perturb_gpu {
         perturb(&mut gpu.image);
@@ -233,23 +263,24 @@ pub fn run(a: &CheckArgs) -> Result<(), Error> {
     let d = difference(&cpu.image, &gpu.image)?;
     let cpu_name = format!("cpu (f64, {} threads)", rayon::current_num_threads());
     let gpu_name = format!("gpu ({})", renderer.adapter_name());
-    print_side_by_side(&cpu_name, &gpu_name, &cpu, &gpu, renderer.setup_seconds);
-    print_errors(a, &d);
+    print_side_by_side(&cpu_name, &gpu_name, &cpu, &gpu)?;
+    print_errors(a, &d)?;
 
-    let paths = ["cpu.png", "gpu.png", "diff.png"].map(|f| a.out_dir.join(f));
     cpu.image.save(&paths[0])?;
     gpu.image.save(&paths[1])?;
-    heat_map(&cpu.image, &gpu.image, 32)?.save(&paths[2])?;
-    println!(
-        "wrote {}, {}, {}",
+    heat_map(&cpu.image, &gpu.image, a.diff_scale)?.save(&paths[2])?;
+    outln!(
+        "wrote {}, {}, {} (diff: largest channel error per pixel, white at {}/255 or more: amplified {:.0}x)",
         paths[0].display(),
         paths[1].display(),
-        paths[2].display()
-    );
+        paths[2].display(),
+        a.diff_scale,
+        255.0 / f64::from(a.diff_scale)
+    )?;
 
     let broken = failures(a, &d);
     if broken.is_empty() {
-        println!("ok: the GPU matches the CPU reference within the thresholds");
+        outln!("ok: the GPU matches the CPU reference within the thresholds")?;
         return Ok(());
     }
     Err(Error::Threshold(format!(

@@ -7,7 +7,7 @@ use clap::Args;
 
 use vitrum::Error;
 use vitrum::image::{
-    self, AnyImage, Difference, Pixels, Thresholds, difference, flip_map, heat_map,
+    self, AnyImage, Difference, Formats, Pixels, Thresholds, difference, flip_map, heat_map,
 };
 
 /// Report column where values start: one space after the longest label.
@@ -38,14 +38,19 @@ pub struct CompareArgs {
     /// What --diff shows.
     #[arg(long, value_enum, default_value_t = DiffMap::Flip)]
     pub diff_map: DiffMap,
+    /// The heat map's white point in 8-bit levels, 1..=255 (with
+    /// `--diff-map heat`): an error of this much or more is white.
+    #[arg(long, value_name = "LEVELS", default_value_t = HEAT_FULL_SCALE,
+          value_parser = clap::value_parser!(u8).range(1..))]
+    pub diff_scale: u8,
     /// Fail when the mean FLIP error is above this (0 to 1).
     #[arg(long, value_name = "X")]
     pub max_flip: Option<f64>,
     /// Fail when the 99th-percentile FLIP error is above this (0 to 1).
     #[arg(long, value_name = "X")]
     pub max_flip_p99: Option<f64>,
-    /// Fail when more than this percentage of pixels is off by more than
-    /// 1/255 in some channel.
+    /// Fail when more than this percentage (0..=100) of pixels is off by
+    /// more than 1/255 in some channel (as in `check`).
     #[arg(long, value_name = "PERCENT")]
     pub max_bad: Option<f64>,
     /// Do not fail on NaN or infinite pixels (they are still reported).
@@ -71,8 +76,9 @@ pub fn run(args: &CompareArgs) -> Result<(), Error> {
         allow_non_finite: args.allow_non_finite,
     };
     if let Some(path) = &args.diff {
-        // A bad extension fails before the work, not after it.
-        image::output_format(path)?;
+        // A bad extension or folder fails before the work, not after it.
+        image::check_output(path, Formats::Image)?;
+        image::refuse_overwrite(path, [args.a.as_path(), args.b.as_path()])?;
     }
     let (a, b) = (AnyImage::load(&args.a)?, AnyImage::load(&args.b)?);
     if (a.width(), a.height()) != (b.width(), b.height()) {
@@ -87,14 +93,14 @@ pub fn run(args: &CompareArgs) -> Result<(), Error> {
         )));
     }
     let d = difference(&a, &b)?;
-    print!("{}", report(&args.a, &args.b, &a, &d));
+    out!("{}", report(&args.a, &args.b, &a, &d))?;
     if let Some(path) = &args.diff {
         let map = match args.diff_map {
             DiffMap::Flip => flip_map(&a, &b)?,
-            DiffMap::Heat => heat_map(&a, &b, HEAT_FULL_SCALE)?,
+            DiffMap::Heat => heat_map(&a, &b, args.diff_scale)?,
         };
         map.save(path)?;
-        println!("{:<LABEL$}{}", "diff image:", path.display());
+        outln!("{:<LABEL$}{}", "diff image:", path.display())?;
     }
     let failed = thresholds.check(&d);
     if failed.is_empty() {

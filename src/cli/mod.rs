@@ -1,8 +1,12 @@
 //! Argument parsing and the subcommands.
 
+#[macro_use]
+pub mod out;
+
 mod bench;
 mod check;
 mod compare;
+mod legend;
 mod render;
 mod sweep;
 mod zoom;
@@ -58,33 +62,37 @@ pub fn run() -> Result<(), Error> {
         Some(Command::Info) => {
             let list = vitrum::gpu::summaries();
             if list.is_empty() {
-                println!("{}", vitrum::gpu::NO_ADAPTER_HELP);
+                outln!("{}", vitrum::gpu::NO_ADAPTER_HELP)?;
             }
             for a in list {
-                println!(
+                outln!(
                     "{}: {} ({}, {}, driver {})",
-                    a.index, a.name, a.backend, a.device_type, a.driver
-                );
-                println!(
+                    a.index,
+                    a.name,
+                    a.backend,
+                    a.device_type,
+                    a.driver
+                )?;
+                outln!(
                     "   max_storage_buffer_binding_size {}  max_buffer_size {}  max_compute_workgroups_per_dimension {}  max_compute_invocations_per_workgroup {}  max_storage_buffers_per_shader_stage {}",
                     a.max_storage_buffer_binding_size,
                     a.max_buffer_size,
                     a.max_compute_workgroups_per_dimension,
                     a.max_compute_invocations_per_workgroup,
                     a.max_storage_buffers_per_shader_stage
-                );
+                )?;
             }
             Ok(())
         }
         Some(Command::Scenes) => {
             for s in BUILTIN_SCENES {
-                println!("{:<10} {}", s.name, s.description);
+                outln!("{:<10} {}", s.name, s.description)?;
             }
             Ok(())
         }
         Some(Command::Scene { name }) => {
             let s = builtin(&name).ok_or(Error::UnknownScene(name))?;
-            print!("{}", s.toml);
+            out!("{}", s.toml)?;
             Ok(())
         }
     }

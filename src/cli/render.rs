@@ -1,11 +1,13 @@
 //! `vitrum render`: load, override, trace, write atomically, report.
 
 use std::io::IsTerminal;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
 
 use clap::Args;
 use indicatif::{ProgressBar, ProgressStyle};
 
+use super::legend;
 use vitrum::scene::{MAX_DEPTH, MAX_SAMPLES, MAX_SIZE, ShadowMode, builtin};
 use vitrum::{Error, Scene, cpu, gpu, image};
 
@@ -26,21 +28,25 @@ pub enum Heatmap {
 /// The scene's render settings a command line may override.
 #[derive(Args, Clone, Default)]
 pub struct Overrides {
-    #[arg(long)]
+    /// Image width in pixels, 1..=16384 (replaces render.width).
+    #[arg(long, value_name = "W")]
     pub width: Option<u32>,
-    #[arg(long)]
+    /// Image height in pixels, 1..=16384 (replaces render.height).
+    #[arg(long, value_name = "H")]
     pub height: Option<u32>,
-    /// Secondary-ray generations (render.max_depth).
-    #[arg(long)]
+    /// Secondary-ray generations, 0..=16 (replaces render.max_depth).
+    #[arg(long, value_name = "D")]
     pub depth: Option<u32>,
-    /// n for an n x n supersampling grid per pixel.
-    #[arg(long)]
+    /// n for an n x n supersampling grid per pixel, 1..=16 (replaces
+    /// render.samples).
+    #[arg(long, value_name = "N")]
     pub samples: Option<u32>,
-    /// none, solid or realistic.
-    #[arg(long)]
+    /// Shadow mode: none, solid or realistic (replaces render.shadows).
+    #[arg(long, value_name = "MODE")]
     pub shadows: Option<String>,
-    /// Skip secondary rays whose path weight is below this.
-    #[arg(long)]
+    /// Skip secondary rays whose path weight is below this, a number >= 0
+    /// (replaces render.cutoff).
+    #[arg(long, value_name = "C")]
     pub cutoff: Option<f64>,
 }
 
@@ -51,15 +57,18 @@ pub struct RenderArgs {
     /// Built-in scene to render (see `vitrum scenes`).
     #[arg(long, conflicts_with = "file")]
     pub scene: Option<String>,
-    /// Output image; the extension picks the format (png, bmp, ppm, tga, jpg).
+    /// Output image (default NAME.png for scene NAME); the extension picks
+    /// the format: png, bmp, ppm, tga, jpg, or exr for unclamped floats.
     #[arg(short, long)]
     pub output: Option<PathBuf>,
     #[command(flatten)]
     pub overrides: Overrides,
-    /// Quick look: quarter size, depth 1, no shadows (explicit flags still win).
+    /// Quick look: a quarter of the size, one sample per pixel, depth at
+    /// most 4 so glass still shows, shadows as the scene has them
+    /// (explicit flags still win).
     #[arg(long)]
     pub preview: bool,
-    /// CPU worker threads (default: one per core).
+    /// CPU worker threads, 1..=256 (default: one per core).
     #[arg(long)]
     pub threads: Option<usize>,
     /// auto (GPU if an adapter exists and the scene is within its f32
@@ -73,10 +82,11 @@ pub struct RenderArgs {
     #[arg(long)]
     pub tile: Option<u32>,
     /// Write a false-colour map instead of the image: rays traced per
-    /// pixel, or the deepest generation reached.
+    /// pixel, or the deepest generation reached; its legend goes beside it
+    /// as NAME.legend.svg.
     #[arg(long, value_enum)]
     pub heatmap: Option<Heatmap>,
-    /// No progress bar.
+    /// No progress bar (notes and warnings still go to stderr).
     #[arg(short, long)]
     pub quiet: bool,
 }
@@ -112,6 +122,10 @@ pub fn load_scene(file: &Option<PathBuf>, name: &Option<String>) -> Result<(Scen
     }
 }
 
+/// Depth a preview keeps at most: enough for light to enter a glass, leave
+/// it and reach what is behind (the glass scene's walls and liquid take 4).
+pub const PREVIEW_DEPTH: u32 = 4;
+
 /// Applies --preview and the explicit overrides, validated like the scene
 /// keys, and checks --tile and --threads.
 fn apply_render_args(scene: &mut Scene, a: &RenderArgs) -> Result<(), Error> {
@@ -119,15 +133,18 @@ fn apply_render_args(scene: &mut Scene, a: &RenderArgs) -> Result<(), Error> {
         let r = &mut scene.render;
         r.width = r.width.div_ceil(4);
         r.height = r.height.div_ceil(4);
-        r.max_depth = r.max_depth.min(1);
-        r.shadows = ShadowMode::None;
+        r.samples = 1;
+        r.max_depth = r.max_depth.min(PREVIEW_DEPTH);
     }
     apply_overrides(scene, &a.overrides)?;
     if a.tile == Some(0) {
         return Err(setting("--tile", "must be >= 1".into()));
     }
-    if a.threads == Some(0) {
-        return Err(setting("--threads", "must be >= 1".into()));
+    if let Some(t) = a.threads.filter(|t| !(1..=cpu::MAX_THREADS).contains(t)) {
+        return Err(setting(
+            "--threads",
+            format!("must be in 1..={}, got {t}", cpu::MAX_THREADS),
+        ));
     }
     Ok(())
 }
@@ -181,6 +198,58 @@ pub fn progress_bar(len: u64, quiet: bool) -> Option<ProgressBar> {
     Some(bar)
 }
 
+/// Checks the output before any work: format, folder, permission, and that
+/// it is not the scene file or one of its textures.
+fn check_render_output(a: &RenderArgs, scene: &Scene, out: &Path) -> Result<(), Error> {
+    let hdr = image::is_exr(out);
+    if hdr && a.heatmap.is_some() {
+        return Err(setting(
+            "--heatmap",
+            "a heat map is an 8-bit image: use .png, not .exr".into(),
+        ));
+    }
+    image::check_output(out, image::Formats::ImageOrExr)?;
+    let inputs = a.file.iter().map(PathBuf::as_path);
+    image::refuse_overwrite(out, inputs.chain(scene.texture_files()))
+}
+
+/// Whether to render on the GPU, with the notes that explain the choice.
+fn choose_gpu(a: &RenderArgs, scene: &Scene) -> bool {
+    let unresolved = gpu::unresolved(scene);
+    match a.backend {
+        Backend::Cpu => {
+            for (flag, given) in [
+                ("--adapter", a.adapter.is_some()),
+                ("--tile", a.tile.is_some()),
+            ] {
+                if given {
+                    note!("warning: {flag} applies to the GPU only; ignored with --backend cpu");
+                }
+            }
+            false
+        }
+        Backend::Gpu => {
+            if let Some(u) = &unresolved {
+                note!("warning: {u}; the image will differ from the CPU reference's");
+            }
+            true
+        }
+        Backend::Auto => {
+            let any = !gpu::adapters().is_empty();
+            if !any {
+                note!("note: no GPU adapter found, rendering with the CPU reference");
+            }
+            match &unresolved {
+                Some(u) if any => {
+                    note!("note: {u}; rendering with the CPU reference (f64)");
+                    false
+                }
+                _ => any,
+            }
+        }
+    }
+}
+
 pub fn run(a: &RenderArgs) -> Result<(), Error> {
     let (mut scene, stem) = load_scene(&a.file, &a.scene)?;
     apply_render_args(&mut scene, a)?;
@@ -188,118 +257,116 @@ pub fn run(a: &RenderArgs) -> Result<(), Error> {
         .output
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("{stem}.png")));
-    // Refuse a bad extension before spending time on the render.
-    let hdr = image::is_exr(&out);
-    if hdr && a.heatmap.is_some() {
-        return Err(setting(
-            "--heatmap",
-            "a heat map is an 8-bit image: use .png, not .exr".into(),
-        ));
-    }
-    if !hdr {
-        image::output_format(&out)?;
-    }
-    let pixel_data = hdr || a.heatmap.is_some();
+    check_render_output(a, &scene, &out)?;
+    let pixel_data = image::is_exr(&out) || a.heatmap.is_some();
 
     let r = &scene.render;
-    let bar = progress_bar(u64::from(r.height), a.quiet);
-    if let Some(b) = &bar {
-        b.set_message(format!("cpu {}x{}", r.width, r.height));
-    }
+    let setup = Instant::now();
+    let use_gpu = choose_gpu(a, &scene);
+    let backend = if use_gpu { "gpu" } else { "cpu" };
+    let bar: std::sync::OnceLock<Option<ProgressBar>> = std::sync::OnceLock::new();
     let tick = |n: u64| {
-        if let Some(b) = &bar {
+        if let Some(Some(b)) = bar.get() {
             b.inc(n);
         }
     };
-    let unresolved = gpu::unresolved(&scene);
-    let use_gpu = match a.backend {
-        Backend::Cpu => false,
-        Backend::Gpu => {
-            if let Some(u) = &unresolved {
-                eprintln!("warning: {u}; the image will differ from the CPU reference's");
-            }
-            true
+    let start_bar = || {
+        let b = progress_bar(u64::from(r.width) * u64::from(r.height), a.quiet);
+        if let Some(b) = &b {
+            b.set_message(format!("{backend} {}x{}", r.width, r.height));
         }
-        Backend::Auto => {
-            let any = !gpu::adapters().is_empty();
-            if !any && !a.quiet {
-                eprintln!("note: no GPU adapter found, rendering with the CPU reference");
-            }
-            match &unresolved {
-                Some(u) if any => {
-                    if !a.quiet {
-                        eprintln!("note: {u}; rendering with the CPU reference (f64)");
-                    }
-                    false
-                }
-                _ => any,
-            }
-        }
+        let _ = bar.set(b);
     };
     let render = if use_gpu {
         let options = gpu::GpuOptions {
             adapter: a.adapter.as_deref(),
             tile: a.tile.unwrap_or(0),
-            variant: None,
-            loops: false,
-            progress: Some(&tick),
-            pixel_data,
+            ..Default::default()
         };
-        gpu::render(&scene, &options)?
+        let renderer = gpu::GpuRenderer::new(&scene, &options)?;
+        let setup_seconds = setup.elapsed().as_secs_f64();
+        start_bar();
+        let mut render = renderer.render_with(Some(&tick), pixel_data)?;
+        render.setup_seconds = setup_seconds;
+        render
     } else {
+        let probe = setup.elapsed().as_secs_f64();
+        start_bar();
         let options = cpu::CpuOptions {
             threads: a.threads,
             progress: Some(&tick),
             pixel_data,
         };
-        cpu::render(&scene, &options)?
+        let mut render = cpu::render(&scene, &options)?;
+        render.setup_seconds += probe;
+        render
     };
-    let backend = if use_gpu { "gpu" } else { "cpu" };
-    if let Some(b) = &bar {
+    if let Some(Some(b)) = bar.get() {
         b.finish_and_clear();
     }
-    write_output(&render, a.heatmap, &out, r.width, r.height, r.max_depth)?;
+    let legend = write_output(&render, a.heatmap, &out, r.max_depth)?;
     let rays = render.rays;
-    println!(
-        "{}: {}x{} {backend}, depth {}, {} sample(s)/px, shadows {}: {:.3} s, {} rays ({} primary, {} secondary, {} shadow), {:.2} Mrays/s",
+    outln!(
+        "{}: {}x{} {backend}, depth {}, {} sample(s)/px, shadows {}: set-up {:.3} s, render {:.3} s, {} rays ({} primary, {} secondary, {} shadow), {:.2} Mrays/s",
         out.display(),
         r.width,
         r.height,
         r.max_depth,
         r.samples * r.samples,
         r.shadows.name(),
+        render.setup_seconds,
         render.seconds,
         rays.total(),
         rays.primary,
         rays.secondary,
         rays.shadow,
         render.mrays_per_second()
-    );
+    )?;
+    if let Some(line) = legend {
+        outln!("{line}")?;
+    }
     Ok(())
 }
 
-/// Writes the image, its HDR values (`.exr`) or a heat map.
+/// Writes the image, its HDR values (`.exr`) or a heat map with its
+/// legend; for a heat map, returns the line that says how to read it.
 fn write_output(
     render: &cpu::Render,
     heatmap: Option<Heatmap>,
-    out: &std::path::Path,
-    w: u32,
-    h: u32,
+    out: &Path,
     max_depth: u32,
-) -> Result<(), Error> {
+) -> Result<Option<String>, Error> {
+    let (w, h) = (render.image.width, render.image.height);
     let data = || render.pixels.as_ref().expect("pixel data was requested");
-    match heatmap {
+    let (values, full, what): (Vec<f64>, f64, &str) = match heatmap {
         Some(Heatmap::Rays) => {
             let values: Vec<f64> = data().rays.iter().map(|&r| f64::from(r)).collect();
             // Full scale at the busiest pixel, so any scene uses the whole ramp.
             let full = values.iter().copied().fold(1.0, f64::max);
-            image::false_color(w, h, &values, full).save(out)
+            (values, full, "rays traced per pixel")
         }
         Some(Heatmap::Depth) => {
             let values: Vec<f64> = data().deepest.iter().map(|&d| f64::from(d)).collect();
-            image::false_color(w, h, &values, f64::from(max_depth.max(1))).save(out)
+            (
+                values,
+                f64::from(max_depth.max(1)),
+                "deepest generation per pixel",
+            )
         }
-        None if image::is_exr(out) => image::save_exr(out, w, h, &data().hdr),
-        None => render.image.save(out),
-    }
+        None if image::is_exr(out) => {
+            image::save_exr(out, w, h, &data().hdr)?;
+            return Ok(None);
+        }
+        None => {
+            render.image.save(out)?;
+            return Ok(None);
+        }
+    };
+    let max = values.iter().copied().fold(0.0, f64::max);
+    image::false_color(w, h, &values, full).save(out)?;
+    let legend = legend::write(out, what, full)?;
+    Ok(Some(format!(
+        "heat map of {what}: black 0, white {full}; maximum {max}; legend in {}",
+        legend.display()
+    )))
 }

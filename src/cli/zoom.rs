@@ -40,12 +40,13 @@ fn parse_point(s: &str) -> Result<(u32, u32), String> {
 }
 
 pub fn run(args: &ZoomArgs) -> Result<(), Error> {
-    image::output_format(&args.output)?;
+    image::check_output(&args.output, image::Formats::Image)?;
+    image::refuse_overwrite(&args.output, [args.image.as_path()])?;
     let source = Image::load(&args.image)?;
     let out = zoom(&source, args.at, args.size, args.scale)?;
     let w = window(&source, args.at, args.size)?;
     out.save(&args.output)?;
-    println!(
+    outln!(
         "{}: {}x{}, pixels x {}..{}, y {}..{} of {} at {}x",
         args.output.display(),
         out.width,
@@ -56,6 +57,6 @@ pub fn run(args: &ZoomArgs) -> Result<(), Error> {
         w.y + w.height,
         args.image.display(),
         args.scale
-    );
+    )?;
     Ok(())
 }

@@ -35,7 +35,8 @@ pub struct GpuOptions<'a> {
     /// Keep the loops over the storage buffers even where the scene's lists
     /// could be unrolled (the benchmark's comparison).
     pub loops: bool,
-    /// Called with the number of image rows finished.
+    /// Called with the number of pixels finished since the last call (a
+    /// tile at a time).
     pub progress: Option<&'a (dyn Fn(u64) + Sync)>,
     /// Also keep the per-pixel extras (unclamped colour, rays, depth).
     pub pixel_data: bool,
@@ -288,7 +289,7 @@ impl GpuRenderer {
             ],
         });
         gpu.take_error()?;
-        Ok(Self {
+        let mut renderer = Self {
             gpu,
             encoded,
             trace,
@@ -300,8 +301,14 @@ impl GpuRenderer {
             readback,
             counter_readback,
             tile,
-            setup_seconds: start.elapsed().as_secs_f64(),
-        })
+            setup_seconds: 0.0,
+        };
+        // Drivers such as lavapipe compile the pipeline on its first
+        // dispatch: one pixel traced here makes that part of the set-up,
+        // not of the first render's time.
+        renderer.trace_tile(0, 0, 1, 1)?;
+        renderer.setup_seconds = start.elapsed().as_secs_f64();
+        Ok(renderer)
     }
 
     /// The adapter's name.
@@ -340,6 +347,41 @@ impl GpuRenderer {
         Ok(bytes)
     }
 
+    /// Traces and resolves one tile and reads its packed pixels back.
+    fn trace_tile(&self, tx: u32, ty: u32, tw: u32, th: u32) -> Result<Vec<u8>, Error> {
+        let p = self.encoded.params;
+        let queue = &self.gpu.queue;
+        let params = GpuParams {
+            tile_x: tx,
+            tile_y: ty,
+            tile_w: tw,
+            tile_h: th,
+            ..p
+        };
+        queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
+        let mut encoder = self
+            .gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("tile"),
+            });
+        {
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("trace tile"),
+                timestamp_writes: None,
+            });
+            pass.set_bind_group(0, &self.bind_group, &[]);
+            pass.set_pipeline(&self.trace);
+            pass.dispatch_workgroups(trace_groups(tw, th, p.samples), 1, 1);
+            pass.set_pipeline(&self.resolve);
+            pass.dispatch_workgroups((tw * th).div_ceil(layout::WORKGROUP_SIZE), 1, 1);
+        }
+        let bytes = u64::from(tw * th) * size_of::<GpuPixel>() as u64;
+        encoder.copy_buffer_to_buffer(&self.pixels, 0, &self.readback, 0, bytes);
+        queue.submit([encoder.finish()]);
+        self.read(&self.readback, bytes)
+    }
+
     /// Renders the whole image, tile by tile; `pixel_data` keeps the
     /// per-pixel extras too.
     pub fn render_with(
@@ -364,32 +406,7 @@ impl GpuRenderer {
             let th = self.tile.min(h - ty);
             for tx in (0..w).step_by(self.tile as usize) {
                 let tw = self.tile.min(w - tx);
-                let params = GpuParams {
-                    tile_x: tx,
-                    tile_y: ty,
-                    tile_w: tw,
-                    tile_h: th,
-                    ..p
-                };
-                queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
-                let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                    label: Some("tile"),
-                });
-                {
-                    let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                        label: Some("trace tile"),
-                        timestamp_writes: None,
-                    });
-                    pass.set_bind_group(0, &self.bind_group, &[]);
-                    pass.set_pipeline(&self.trace);
-                    pass.dispatch_workgroups(trace_groups(tw, th, p.samples), 1, 1);
-                    pass.set_pipeline(&self.resolve);
-                    pass.dispatch_workgroups((tw * th).div_ceil(layout::WORKGROUP_SIZE), 1, 1);
-                }
-                let bytes = u64::from(tw * th) * size_of::<GpuPixel>() as u64;
-                encoder.copy_buffer_to_buffer(&self.pixels, 0, &self.readback, 0, bytes);
-                queue.submit([encoder.finish()]);
-                let raw = self.read(&self.readback, bytes)?;
+                let raw = self.trace_tile(tx, ty, tw, th)?;
                 let tile_pixels: &[GpuPixel] = bytemuck::cast_slice(&raw);
                 // The tile's rows are packed (tw pixels each): place them in the image.
                 for row in 0..th as usize {
@@ -404,9 +421,9 @@ impl GpuRenderer {
                         }
                     }
                 }
-            }
-            if let Some(f) = progress {
-                f(u64::from(th));
+                if let Some(f) = progress {
+                    f(u64::from(tw * th));
+                }
             }
         }
 
@@ -435,6 +452,7 @@ impl GpuRenderer {
                     .map_or(0, |d| d.deepest.iter().copied().max().unwrap_or(0).into()),
             },
             seconds: start.elapsed().as_secs_f64(),
+            setup_seconds: self.setup_seconds,
             pixels: data,
         })
     }

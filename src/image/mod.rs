@@ -4,6 +4,7 @@
 mod compare;
 mod float;
 mod heat;
+mod output;
 mod zoom;
 
 use std::path::{Path, PathBuf};
@@ -16,6 +17,7 @@ pub use compare::{
 };
 pub use float::{AnyImage, FloatImage, Pixels};
 pub use heat::{false_color, ramp};
+pub use output::{Formats, check_output, refuse_overwrite};
 pub use zoom::{MAX_SCALE, Window, window, zoom};
 
 use crate::Error;
@@ -38,14 +40,17 @@ const WRITABLE: &[ImageFormat] = &[
     ImageFormat::Jpeg,
 ];
 
-/// The format a path's extension asks for, or a clear error.
+/// The extensions of [`WRITABLE`], for messages.
+pub const WRITABLE_EXTENSIONS: &str = ".png, .bmp, .ppm, .tga or .jpg";
+
+/// The 8-bit format a path's extension asks for, or a clear error.
 pub fn output_format(path: &Path) -> Result<ImageFormat, Error> {
     let format = ImageFormat::from_path(path)
         .ok()
         .filter(|f| WRITABLE.contains(f));
     format.ok_or_else(|| Error::Output {
         path: path.to_path_buf(),
-        message: "unsupported image extension (use .png, .bmp, .ppm, .tga or .jpg)".into(),
+        message: format!("unsupported image extension (use {WRITABLE_EXTENSIONS})"),
     })
 }
 
@@ -177,7 +182,7 @@ pub fn is_exr(path: &Path) -> bool {
 }
 
 /// `dir/.name.tmp-PID.ext`: hidden, unique per process, same extension.
-fn temp_path(path: &Path) -> PathBuf {
+pub(crate) fn temp_path(path: &Path) -> PathBuf {
     let name = path
         .file_name()
         .map(|n| n.to_string_lossy().into_owned())

@@ -248,4 +248,12 @@ impl Scene {
     pub fn attenuation_of(&self, medium: Option<usize>) -> Option<f64> {
         medium.and_then(|m| self.materials[m].attenuation)
     }
+
+    /// The image files the scene's textures were read from.
+    pub fn texture_files(&self) -> impl Iterator<Item = &std::path::Path> {
+        self.materials.iter().filter_map(|m| match &m.texture {
+            Some(texture::Texture::Image { path, .. }) => Some(path.as_path()),
+            _ => None,
+        })
+    }
 }

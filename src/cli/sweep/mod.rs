@@ -5,7 +5,7 @@
 mod plot;
 pub mod povray;
 mod run;
-mod write;
+pub mod write;
 
 use std::path::Path;
 

@@ -1,0 +1,95 @@
+//! Checks on an output path made before any work, so that a render is never
+//! thrown away because its file cannot be written, and never overwrites
+//! the files it was made from.
+
+use std::path::{Path, PathBuf};
+
+use super::{WRITABLE_EXTENSIONS, is_exr, output_format, temp_path};
+use crate::Error;
+
+/// Which files an output may be.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Formats {
+    /// An 8-bit image: png, bmp, ppm, tga or jpg.
+    Image,
+    /// An 8-bit image or OpenEXR (`.exr`, unclamped floats).
+    ImageOrExr,
+}
+
+fn refuse(path: &Path, message: impl Into<String>) -> Error {
+    Error::Output {
+        path: path.to_path_buf(),
+        message: message.into(),
+    }
+}
+
+/// Checks that `path` can be written as asked, before the work that makes
+/// it: its extension names a format in `formats`, it is not a folder, its
+/// folder exists, and a file can be created there (one is made and
+/// removed). A later write can still fail (a full disk), but not for a
+/// reason known now.
+pub fn check_output(path: &Path, formats: Formats) -> Result<(), Error> {
+    if !(formats == Formats::ImageOrExr && is_exr(path)) {
+        output_format(path).map_err(|e| match formats {
+            Formats::Image => e,
+            Formats::ImageOrExr => refuse(
+                path,
+                format!(
+                    "unsupported image extension (use {}, or .exr for unclamped floats)",
+                    WRITABLE_EXTENSIONS
+                ),
+            ),
+        })?;
+    }
+    if path.is_dir() {
+        return Err(refuse(path, "is a folder, not a file name"));
+    }
+    let dir = match path.parent() {
+        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
+        _ => PathBuf::from("."),
+    };
+    if !dir.is_dir() {
+        return Err(refuse(
+            path,
+            format!("folder {} does not exist", dir.display()),
+        ));
+    }
+    let probe = temp_path(path);
+    std::fs::OpenOptions::new()
+        .write(true)
+        .create(true)
+        .truncate(true)
+        .open(&probe)
+        .map_err(|e| {
+            refuse(
+                path,
+                format!("cannot create a file in {}: {e}", dir.display()),
+            )
+        })?;
+    let _ = std::fs::remove_file(&probe);
+    Ok(())
+}
+
+/// Refuses an output that is one of the files it is made from (a scene
+/// file, a texture, a compared image): writing it would destroy the input.
+pub fn refuse_overwrite<'a>(
+    output: &Path,
+    inputs: impl IntoIterator<Item = &'a Path>,
+) -> Result<(), Error> {
+    let Ok(out) = output.canonicalize() else {
+        // An output that does not exist yet is no input.
+        return Ok(());
+    };
+    for input in inputs {
+        if input.canonicalize().is_ok_and(|i| i == out) {
+            return Err(refuse(
+                output,
+                format!(
+                    "it is an input ({}): choose another output name",
+                    input.display()
+                ),
+            ));
+        }
+    }
+    Ok(())
+}
