@@ -20,5 +20,10 @@ pub mod image;
 pub mod scene;
 
 pub use error::Error;
+
+/// The README's code, compiled as doc tests so its library example stays true.
+#[cfg(doctest)]
+#[doc = include_str!("../README.md")]
+pub struct ReadmeDoctests;
 pub use image::Image;
 pub use scene::{Scene, SceneError};

@@ -86,7 +86,7 @@ fn check_fails_on_a_planted_gpu_difference() {
     // The planted block is 10x8 of 40x32 pixels: 6.25% off by 8 levels.
     assert!(err.contains("comparison failed"), "{err}");
     assert!(
-        err.contains("6.250% of pixels off by more than 2/255"),
+        err.contains("6.2500% of pixels off by more than 1/255 > 0.5%"),
         "{err}"
     );
     // The images are still written, and the diff shows the block.
@@ -101,12 +101,15 @@ fn check_fails_on_a_planted_gpu_difference() {
 }
 
 #[test]
-fn check_refuses_a_share_above_one_before_rendering() {
+fn check_refuses_a_percentage_above_100_before_rendering() {
     let dir = TempDir::new("check-flag");
-    let o = vitrum(&dir, &["check", "--max-bad", "2"]);
+    let o = vitrum(&dir, &["check", "--max-bad", "150"]);
     assert_eq!(o.status.code(), Some(1));
     let err = text(&o.stderr);
-    assert!(err.contains("--max-bad") && err.contains("0..=1"), "{err}");
+    assert!(
+        err.contains("--max-bad") && err.contains("0..=100"),
+        "{err}"
+    );
     assert!(std::fs::read_dir(dir.path()).unwrap().next().is_none());
 }
 

@@ -42,3 +42,41 @@ fn image_and_ray_counts_do_not_depend_on_tile_size() {
         "primary rays: one per sample"
     );
 }
+
+/// The progress calls of a render, in the order they came.
+fn progress_calls(render: impl FnOnce(&(dyn Fn(u64) + Sync))) -> Vec<u64> {
+    let calls = std::sync::Mutex::new(Vec::new());
+    render(&|n| calls.lock().unwrap().push(n));
+    calls.into_inner().unwrap()
+}
+
+#[test]
+fn gpu_progress_moves_a_tile_at_a_time_in_pixels() {
+    if !gpu_available("gpu_progress_moves_a_tile_at_a_time_in_pixels") {
+        return;
+    }
+    // 40 x 24 in tiles of 16: columns 16, 16, 8 by rows 16, 8.
+    let scene = builtin("glass", 40, 24);
+    let calls = progress_calls(|tick| {
+        let options = vitrum::gpu::GpuOptions {
+            tile: 16,
+            progress: Some(tick),
+            ..Default::default()
+        };
+        vitrum::gpu::render(&scene, &options).unwrap();
+    });
+    assert_eq!(calls, [256, 256, 128, 128, 128, 64]);
+}
+
+#[test]
+fn cpu_progress_moves_a_row_at_a_time_in_pixels() {
+    let scene = builtin("glass", 40, 24);
+    let calls = progress_calls(|tick| {
+        let options = vitrum::cpu::CpuOptions {
+            progress: Some(tick),
+            ..Default::default()
+        };
+        vitrum::cpu::render(&scene, &options).unwrap();
+    });
+    assert_eq!(calls, vec![40; 24]);
+}

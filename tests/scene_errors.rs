@@ -161,6 +161,41 @@ refusals! {
     ]) => "materials.m.texture.scale", "unknown key", Some("scale");
 }
 
+// An unknown key or value suggests the nearest valid one: by spelling, or
+// by the name other tools give it (the Phong exponent is `p`).
+refusals! {
+    phong_suggests_p: scene(&[CAMERA, "[materials.m]\nkd = 0.5\nphong = 20\n"])
+        => "materials.m.phong", "unknown key; did you mean `p`?", Some("phong");
+    misspelt_material_key_suggests_the_key: scene(&[CAMERA, "[materials.m]\natenuation = 2\n"])
+        => "materials.m.atenuation", "unknown key; did you mean `attenuation`?", Some("atenuation");
+    centre_suggests_center: scene(&[CAMERA, MATERIALS, BALL, "centre = [0, 0, 0]\n"])
+        => "objects[0].centre", "unknown key; did you mean `center`?", Some("centre");
+    elipsoid_suggests_ellipsoid: with_object(&BALL.replace("\"ellipsoid\"", "\"elipsoid\""))
+        => "objects[0].type",
+           "unknown object type \"elipsoid\" (expected triangle, ellipsoid, hyperboloid, disk or mesh); did you mean `ellipsoid`?",
+           Some("elipsoid");
+    misspelt_material_name_suggests_the_material: with_object(&BALL.replace("\"glass\"", "\"glas\""))
+        => "objects[0].material", "unknown material \"glas\"; did you mean `glass`?", Some("\"glas\"");
+    misspelt_shadow_mode_suggests_the_mode: scene(&["[render]\nshadows = \"realistc\"\n", CAMERA])
+        => "render.shadows",
+           "unknown shadow mode \"realistc\" (expected \"none\", \"solid\" or \"realistic\"); did you mean `realistic`?",
+           Some("realistc");
+    // No valid key is near: the message lists the table's keys instead.
+    far_unknown_key_lists_the_known_keys: scene(&[CAMERA, "[materials.m]\nroughness = 0.2\n"])
+        => "materials.m.roughness",
+           "unknown key (known keys here: attenuation, color, ior, kd, ks, p, texture)",
+           Some("roughness");
+    // A misspelt required key is reported as that key, not as the missing one.
+    look_ad_is_reported_before_the_missing_look_at:
+        scene(&[&CAMERA.replace("look_at", "look_ad")])
+        => "camera.look_ad", "unknown key; did you mean `look_at`?", Some("look_ad");
+    // Unknown top-level keys come first: not "camera: required key is missing".
+    include_is_unknown_before_the_missing_camera: "include = \"other.toml\"\n".to_string()
+        => "include", "unknown key (known keys here: ambient, background, render", Some("include");
+    camra_suggests_camera: CAMERA.replace("[camera]", "[camra]")
+        => "camra", "unknown key; did you mean `camera`?", Some("camra");
+}
+
 // References to materials, and media that must be transparent.
 refusals! {
     unknown_material_name: with_object(&BALL.replace("\"glass\"", "\"glas\""))

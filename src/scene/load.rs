@@ -8,6 +8,7 @@ use std::sync::Arc;
 use glam::{DVec2, DVec3};
 
 use super::reader::{self, Node, Source, Table};
+use super::suggest;
 use super::texture::{Texture, load_image};
 use super::{
     Camera, Light, Material, Object, RenderSettings, Scene, SceneError, ShadowMode, Shape,
@@ -90,7 +91,19 @@ fn opt<T>(
     t.get(key).map(|n| f(&n)).transpose()
 }
 
+/// The keys a scene file may have at its top level.
+const TOP_LEVEL_KEYS: &[&str] = &[
+    "ambient",
+    "background",
+    "render",
+    "camera",
+    "lights",
+    "materials",
+    "objects",
+];
+
 fn read_scene(root: &Table, base_dir: &Path) -> Result<Scene, SceneError> {
+    root.refuse_unknown(TOP_LEVEL_KEYS)?;
     let ambient = opt(root, "ambient", color)?.unwrap_or(DVec3::ZERO);
     let background = opt(root, "background", color)?.unwrap_or(ambient);
     let render = match root.get("render") {
@@ -104,10 +117,10 @@ fn read_scene(root: &Table, base_dir: &Path) -> Result<Scene, SceneError> {
     };
     let lookup = |node: &Node| -> Result<usize, SceneError> {
         let name = node.str()?;
-        names
-            .get(name)
-            .copied()
-            .ok_or_else(|| node.error(format!("unknown material \"{name}\"")))
+        names.get(name).copied().ok_or_else(|| {
+            let hint = suggest::did_you_mean(name, names.keys().map(String::as_str));
+            node.error(format!("unknown material \"{name}\"{hint}"))
+        })
     };
     let transparent = |node: &Node| -> Result<usize, SceneError> {
         let m = lookup(node)?;
@@ -196,8 +209,9 @@ fn read_render(t: &Table) -> Result<RenderSettings, SceneError> {
         shadows: opt(t, "shadows", |n| {
             let s = n.str()?;
             ShadowMode::parse(s).ok_or_else(|| {
+                let hint = suggest::did_you_mean(s, ["none", "solid", "realistic"]);
                 n.error(format!(
-                    "unknown shadow mode \"{s}\" (expected \"none\", \"solid\" or \"realistic\")"
+                    "unknown shadow mode \"{s}\" (expected \"none\", \"solid\" or \"realistic\"){hint}"
                 ))
             })
         })?
@@ -418,6 +432,9 @@ fn axes(t: &Table) -> Result<DVec3, SceneError> {
     Ok(a)
 }
 
+/// The object types a scene may name (`mesh` is reserved and refused).
+const OBJECT_TYPES: &[&str] = &["triangle", "ellipsoid", "hyperboloid", "disk"];
+
 fn read_object(
     t: &Table,
     lookup: &dyn Fn(&Node) -> Result<usize, SceneError>,
@@ -486,8 +503,9 @@ fn read_object(
         }
         "mesh" => return Err(type_node.error("\"mesh\" objects are not supported yet")),
         other => {
+            let hint = suggest::did_you_mean(other, OBJECT_TYPES.iter().copied());
             return Err(type_node.error(format!(
-                "unknown object type \"{other}\" (expected triangle, ellipsoid, hyperboloid, disk or mesh)"
+                "unknown object type \"{other}\" (expected triangle, ellipsoid, hyperboloid, disk or mesh){hint}"
             )));
         }
     };

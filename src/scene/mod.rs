@@ -4,6 +4,7 @@
 mod builtin;
 mod load;
 mod reader;
+mod suggest;
 mod texture;
 
 use std::fmt;

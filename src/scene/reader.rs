@@ -8,7 +8,7 @@ use std::collections::BTreeSet;
 use toml::Spanned;
 use toml::de::{DeArray, DeTable, DeValue};
 
-use super::SceneError;
+use super::{SceneError, suggest};
 
 /// Where a value sits: its key path (`objects[3].axes`) and its source line.
 #[derive(Clone, Debug)]
@@ -125,8 +125,22 @@ impl<'a, 's> Table<'a, 's> {
         })
     }
 
+    /// The value at `key`, or an error. When the table has a key nobody
+    /// asked for that looks like a misspelling of `key`, that key is the
+    /// error: it is the one to fix.
     pub fn require(&self, key: &str) -> Result<Node<'a, 's>, SceneError> {
         self.get(key).ok_or_else(|| {
+            let used = self.used.borrow();
+            let unread = self.table.iter().find(|(k, _)| {
+                let name: &str = k.get_ref().as_ref();
+                !used.contains(name) && suggest::nearest(name, [key]).is_some()
+            });
+            if let Some((k, _)) = unread {
+                return self
+                    .loc
+                    .child(k.get_ref(), k.span())
+                    .error(format!("unknown key; did you mean `{key}`?"));
+            }
             let path = if self.loc.path.is_empty() {
                 key.to_string()
             } else {
@@ -134,6 +148,35 @@ impl<'a, 's> Table<'a, 's> {
             };
             SceneError::at(path, self.loc.line, "required key is missing")
         })
+    }
+
+    /// Refuses, before anything is read, a key not in `known`: at the top
+    /// of a file a misspelt table is the error to report, not the missing
+    /// table it was meant to be.
+    pub fn refuse_unknown(&self, known: &[&str]) -> Result<(), SceneError> {
+        for (k, _) in self.table.iter() {
+            let name: &str = k.get_ref().as_ref();
+            if !known.contains(&name) {
+                return Err(self.unknown(name, k.span(), known.iter().copied()));
+            }
+        }
+        Ok(())
+    }
+
+    fn unknown<'k>(
+        &self,
+        name: &str,
+        span: std::ops::Range<usize>,
+        known: impl IntoIterator<Item = &'k str>,
+    ) -> SceneError {
+        let known: Vec<&str> = known.into_iter().collect();
+        let hint = match suggest::nearest(name, known.iter().copied()) {
+            Some(c) => format!("; did you mean `{c}`?"),
+            None => format!(" (known keys here: {})", known.join(", ")),
+        };
+        self.loc
+            .child(name, span)
+            .error(format!("unknown key{hint}"))
     }
 
     pub fn contains(&self, key: &str) -> bool {
@@ -151,7 +194,7 @@ impl<'a, 's> Table<'a, 's> {
         for (k, _) in self.table.iter() {
             let name: &str = k.get_ref().as_ref();
             if !used.contains(name) {
-                return Err(self.loc.child(name, k.span()).error("unknown key"));
+                return Err(self.unknown(name, k.span(), used.iter().map(String::as_str)));
             }
         }
         Ok(())
