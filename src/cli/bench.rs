@@ -14,19 +14,28 @@ use vitrum::{Error, cpu, gpu};
 pub struct BenchArgs {
     /// Scene file (TOML); default the built-in glass scene.
     pub file: Option<PathBuf>,
+    /// Built-in scene to time (see `vitrum scenes`).
     #[arg(long, conflicts_with = "file")]
     pub scene: Option<String>,
-    #[arg(long, default_value_t = 800)]
+    /// Image width in pixels, 1..=16384 (replaces render.width).
+    #[arg(long, value_name = "W", default_value_t = 800)]
     pub width: u32,
-    #[arg(long, default_value_t = 800)]
+    /// Image height in pixels, 1..=16384 (replaces render.height).
+    #[arg(long, value_name = "H", default_value_t = 800)]
     pub height: u32,
-    #[arg(long, default_value_t = 8)]
+    /// Secondary-ray generations, 0..=16 (replaces render.max_depth).
+    #[arg(long, value_name = "D", default_value_t = 8)]
     pub depth: u32,
-    #[arg(long)]
+    /// n for an n x n supersampling grid per pixel, 1..=16 (replaces
+    /// render.samples).
+    #[arg(long, value_name = "N")]
     pub samples: Option<u32>,
-    #[arg(long)]
+    /// Shadow mode: none, solid or realistic (replaces render.shadows).
+    #[arg(long, value_name = "MODE")]
     pub shadows: Option<String>,
-    #[arg(long)]
+    /// Skip secondary rays whose path weight is below this, a number >= 0
+    /// (replaces render.cutoff).
+    #[arg(long, value_name = "C")]
     pub cutoff: Option<f64>,
     /// Timed runs per backend (after one warm-up run); the median is reported.
     #[arg(short, long, default_value_t = 3)]
@@ -64,9 +73,10 @@ pub struct BenchArgs {
     /// Deepest depth of the depth sweep.
     #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(0..=16))]
     pub max_depth: u32,
-    /// No progress bar.
+    /// No progress bar (notes and warnings still go to stderr).
     #[arg(short, long)]
     pub quiet: bool,
+    /// GPU adapter: an index from `vitrum info` or part of its name.
     #[arg(long)]
     pub adapter: Option<String>,
     /// GPU tile side in pixels (default 256).

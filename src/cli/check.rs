@@ -50,7 +50,7 @@ pub struct CheckArgs {
     /// GPU tile side in pixels (default 256).
     #[arg(long)]
     pub tile: Option<u32>,
-    /// No progress bar.
+    /// No progress bar (notes and warnings still go to stderr).
     #[arg(short, long)]
     pub quiet: bool,
     /// For testing the comparator only: move the GPU image's top-left

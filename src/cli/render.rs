@@ -64,7 +64,7 @@ pub struct RenderArgs {
     #[command(flatten)]
     pub overrides: Overrides,
     /// Quick look: a quarter of the size, one sample per pixel, depth at
-    /// most 4 so glass still shows, shadows as the scene has them
+    /// most 6 so glass still shows, shadows as the scene has them
     /// (explicit flags still win).
     #[arg(long)]
     pub preview: bool,
@@ -122,9 +122,12 @@ pub fn load_scene(file: &Option<PathBuf>, name: &Option<String>) -> Result<(Scen
     }
 }
 
-/// Depth a preview keeps at most: enough for light to enter a glass, leave
-/// it and reach what is behind (the glass scene's walls and liquid take 4).
-pub const PREVIEW_DEPTH: u32 = 4;
+/// Depth a preview keeps at most: enough for light to cross a glass's walls,
+/// its thick base and what is behind. Measured on the glass scene at 100x100
+/// against its depth-8 render: depth 4 leaves the base and the lower glass
+/// dark (RMSE 0.047, 27% of pixels off by more than 4/255), depth 6 is close
+/// (RMSE 0.0086, 4.8%); depth 1 without shadows, the old preview, 0.21.
+pub const PREVIEW_DEPTH: u32 = 6;
 
 /// Applies --preview and the explicit overrides, validated like the scene
 /// keys, and checks --tile and --threads.
