@@ -26,6 +26,17 @@ fn succeeds(o: &Output) -> String {
     String::from_utf8_lossy(&o.stdout).into_owned()
 }
 
+/// The text of every `<text>` element of an SVG, trimmed.
+fn svg_texts(svg: &str) -> Vec<String> {
+    svg.split("<text")
+        .skip(1)
+        .filter_map(|t| {
+            let body = &t[t.find('>')? + 1..];
+            Some(body[..body.find("</text>")?].trim().to_string())
+        })
+        .collect()
+}
+
 #[test]
 fn a_rays_heat_map_prints_its_maximum_and_writes_a_legend() {
     let dir = TempDir::new("legend-rays");
@@ -65,12 +76,16 @@ fn a_rays_heat_map_prints_its_maximum_and_writes_a_legend() {
         "an SVG: {}",
         &svg[..svg.len().min(80)]
     );
+    let texts = svg_texts(&svg);
     for label in [
         "rays traced per pixel".to_string(),
-        ">0<".to_string(),
-        format!(">{max} or more<"),
+        "0".to_string(),
+        format!("{max} or more"),
     ] {
-        assert!(svg.contains(&label), "the legend shows {label:?}");
+        assert!(
+            texts.contains(&label),
+            "the legend shows {label:?}: {texts:?}"
+        );
     }
     assert_eq!(dir.entries(), ["rays.legend.svg", "rays.png"]);
 }
@@ -115,7 +130,12 @@ fn a_depth_heat_map_is_scaled_to_max_depth_and_says_the_deepest_reached() {
         "{out}"
     );
     let svg = std::fs::read_to_string(dir.path().join("d.legend.svg")).unwrap();
-    assert!(svg.contains("deepest generation per pixel") && svg.contains(">5 or more<"));
+    let texts = svg_texts(&svg);
+    assert!(
+        texts.contains(&"deepest generation per pixel".to_string())
+            && texts.contains(&"5 or more".to_string()),
+        "{texts:?}"
+    );
 }
 
 #[test]

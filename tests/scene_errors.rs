@@ -190,7 +190,7 @@ refusals! {
         scene(&[&CAMERA.replace("look_at", "look_ad")])
         => "camera.look_ad", "unknown key; did you mean `look_at`?", Some("look_ad");
     // Unknown top-level keys come first: not "camera: required key is missing".
-    include_is_unknown_before_the_missing_camera: "include = \"other.toml\"\n".to_string()
+    include_is_unknown_before_the_missing_camera: "include = \"other.toml\"\n"
         => "include", "unknown key (known keys here: ambient, background, render", Some("include");
     camra_suggests_camera: CAMERA.replace("[camera]", "[camra]")
         => "camra", "unknown key; did you mean `camera`?", Some("camra");

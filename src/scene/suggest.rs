@@ -30,10 +30,10 @@ const ALIASES: &[(&str, &str)] = &[
 pub fn nearest<'a>(given: &str, candidates: impl IntoIterator<Item = &'a str>) -> Option<&'a str> {
     let candidates: Vec<&str> = candidates.into_iter().collect();
     let lower = given.to_ascii_lowercase();
-    if let Some(&(_, to)) = ALIASES.iter().find(|(from, _)| *from == lower) {
-        if let Some(c) = candidates.iter().find(|c| **c == to) {
-            return Some(c);
-        }
+    if let Some(&(_, to)) = ALIASES.iter().find(|(from, _)| *from == lower)
+        && let Some(c) = candidates.iter().find(|c| **c == to)
+    {
+        return Some(c);
     }
     let budget = (given.chars().count() / 3).max(1);
     candidates
