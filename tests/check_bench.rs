@@ -7,19 +7,11 @@ mod gpu_common;
 
 use std::collections::BTreeSet;
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
-use cli_common::TempDir;
+use cli_common::{TempDir, vitrum};
 use gpu_common::gpu_available;
 use vitrum::Image;
-
-fn vitrum(dir: &TempDir, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_vitrum"))
-        .args(args)
-        .current_dir(dir.path())
-        .output()
-        .unwrap()
-}
 
 fn text(bytes: &[u8]) -> String {
     String::from_utf8(bytes.to_vec()).unwrap()

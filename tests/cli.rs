@@ -5,22 +5,11 @@ mod cli_common;
 mod gpu_common;
 
 use std::path::Path;
-use std::process::{Command, Output, Stdio};
+use std::process::{Output, Stdio};
 use std::time::{Duration, Instant};
 
-use cli_common::TempDir;
+use cli_common::{TINY_BALL, TempDir, command, vitrum};
 use gpu_common::gpu_available;
-
-fn command(dir: &TempDir, args: &[&str]) -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_vitrum"));
-    c.args(args).current_dir(dir.path());
-    c
-}
-
-/// Runs `vitrum args..` in `dir`.
-fn vitrum(dir: &TempDir, args: &[&str]) -> Output {
-    command(dir, args).output().unwrap()
-}
 
 fn stdout(o: &Output) -> String {
     String::from_utf8(o.stdout.clone()).unwrap()
@@ -534,14 +523,6 @@ fn texture_path_is_relative_to_the_scene_file() {
     assert_eq!(dir.entries(), ["w.png"]);
     assert_eq!(decode(&dir.path().join("w.png")).dimensions(), (48, 36));
 }
-
-/// A 1e-3 ball seen from 1e4: finer than the GPU's f32 resolves there.
-const TINY_BALL: &str = "background = [0.1, 0.1, 0.1]\n\
-[render]\nwidth = 24\nheight = 24\n\
-[camera]\nlook_at = [0.0, 0.0, 0.0]\nradius = 1e4\nazimuth = -90.0\nelevation = 0.0\nfov = 1e-5\n\
-[[lights]]\nposition = [0.0, -1e4, 10.0]\nintensity = [1.0, 1.0, 1.0]\n\
-[materials.matte]\ncolor = [0.8, 0.2, 0.2]\nkd = 1.0\n\
-[[objects]]\ntype = \"ellipsoid\"\ncenter = [0.0, 0.0, 0.0]\naxes = [1e-3, 1e-3, 1e-3]\nmaterial = \"matte\"\n";
 
 #[test]
 fn auto_backend_renders_a_scene_too_fine_for_f32_on_the_cpu() {

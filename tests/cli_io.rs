@@ -9,18 +9,8 @@ use std::io::{BufRead, BufReader};
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-use cli_common::TempDir;
+use cli_common::{TINY_BALL, TempDir, command, vitrum};
 use gpu_common::gpu_available;
-
-fn command(dir: &TempDir, args: &[&str]) -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_vitrum"));
-    c.args(args).current_dir(dir.path());
-    c
-}
-
-fn vitrum(dir: &TempDir, args: &[&str]) -> Output {
-    command(dir, args).output().unwrap()
-}
 
 fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).into_owned()
@@ -366,15 +356,6 @@ fn a_full_disk_on_stdout_is_a_clean_error() {
     let err = fails(&o);
     assert!(err.contains("standard output"), "{err}");
 }
-
-/// The tiny ball far away: too fine for f32, so `auto` notes the CPU
-/// fallback (or, without an adapter, that there is none).
-const TINY_BALL: &str = "\
-[render]\nwidth = 24\nheight = 24\n\
-[camera]\nlook_at = [0.0, 0.0, 0.0]\nradius = 1e4\nazimuth = -90.0\nelevation = 0.0\nfov = 1e-5\n\
-[[lights]]\nposition = [0.0, -1e4, 10.0]\nintensity = [1.0, 1.0, 1.0]\n\
-[materials.matte]\ncolor = [0.8, 0.2, 0.2]\nkd = 1.0\n\
-[[objects]]\ntype = \"ellipsoid\"\ncenter = [0.0, 0.0, 0.0]\naxes = [1e-3, 1e-3, 1e-3]\nmaterial = \"matte\"\n";
 
 #[test]
 fn quiet_keeps_the_fallback_note_on_stderr() {

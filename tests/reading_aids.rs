@@ -4,21 +4,13 @@
 mod cli_common;
 mod gpu_common;
 
-use std::process::{Command, Output};
+use std::process::Output;
 
-use cli_common::TempDir;
+use cli_common::{TempDir, vitrum};
 use gpu_common::{builtin, gpu_available};
 use vitrum::Image;
 use vitrum::cpu::{self, CpuOptions};
 use vitrum::image::difference;
-
-fn vitrum(dir: &TempDir, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_vitrum"))
-        .args(args)
-        .current_dir(dir.path())
-        .output()
-        .unwrap()
-}
 
 #[track_caller]
 fn succeeds(o: &Output) -> String {

@@ -7,6 +7,7 @@
 )]
 
 use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
 
 /// A fresh, empty folder for one test, removed when dropped.
 pub struct TempDir(PathBuf);
@@ -43,3 +44,23 @@ impl Drop for TempDir {
         let _ = std::fs::remove_dir_all(&self.0);
     }
 }
+
+/// `vitrum args..`, to run in `dir`.
+pub fn command(dir: &TempDir, args: &[&str]) -> Command {
+    let mut c = Command::new(env!("CARGO_BIN_EXE_vitrum"));
+    c.args(args).current_dir(dir.path());
+    c
+}
+
+/// Runs `vitrum args..` in `dir`.
+pub fn vitrum(dir: &TempDir, args: &[&str]) -> Output {
+    command(dir, args).output().unwrap()
+}
+
+/// A 1e-3 ball seen from 1e4: finer than the GPU's f32 resolves there.
+pub const TINY_BALL: &str = "background = [0.1, 0.1, 0.1]\n\
+[render]\nwidth = 24\nheight = 24\n\
+[camera]\nlook_at = [0.0, 0.0, 0.0]\nradius = 1e4\nazimuth = -90.0\nelevation = 0.0\nfov = 1e-5\n\
+[[lights]]\nposition = [0.0, -1e4, 10.0]\nintensity = [1.0, 1.0, 1.0]\n\
+[materials.matte]\ncolor = [0.8, 0.2, 0.2]\nkd = 1.0\n\
+[[objects]]\ntype = \"ellipsoid\"\ncenter = [0.0, 0.0, 0.0]\naxes = [1e-3, 1e-3, 1e-3]\nmaterial = \"matte\"\n";
