@@ -17,6 +17,7 @@ pub mod cpu;
 mod error;
 pub mod gpu;
 pub mod image;
+pub mod render;
 pub mod scene;
 
 pub use error::Error;
@@ -26,4 +27,5 @@ pub use error::Error;
 #[doc = include_str!("../README.md")]
 pub struct ReadmeDoctests;
 pub use image::Image;
+pub use render::{PixelData, RayCounts, Render};
 pub use scene::{Scene, SceneError};

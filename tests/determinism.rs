@@ -1,7 +1,8 @@
 //! The CPU reference is deterministic whatever the thread count: the same
 //! bytes and the same ray counts on one thread as on two.
 
-use vitrum::cpu::{self, CpuOptions, Render};
+use vitrum::Render;
+use vitrum::cpu::{self, CpuOptions};
 use vitrum::scene::builtin;
 
 fn render_builtin(name: &str, size: u32, threads: usize) -> Render {

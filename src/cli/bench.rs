@@ -90,7 +90,7 @@ struct Row {
     rays: u64,
 }
 
-fn row(name: String, r: &cpu::Render) -> Row {
+fn row(name: String, r: &vitrum::Render) -> Row {
     Row {
         name,
         seconds: r.seconds,

@@ -7,7 +7,8 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 
 use super::render::{Overrides, apply_overrides, load_scene, progress_bar, setting};
-use vitrum::cpu::{self, Render};
+use vitrum::Render;
+use vitrum::cpu;
 use vitrum::image::{
     BAD_LEVELS, Difference, Formats, Image, Thresholds, check_output, difference, heat_map,
     refuse_overwrite,

@@ -334,7 +334,7 @@ pub fn run(a: &RenderArgs) -> Result<(), Error> {
 /// Writes the image, its HDR values (`.exr`) or a heat map with its
 /// legend; for a heat map, returns the line that says how to read it.
 fn write_output(
-    render: &cpu::Render,
+    render: &vitrum::Render,
     heatmap: Option<Heatmap>,
     out: &Path,
     max_depth: u32,

@@ -125,43 +125,6 @@ pub struct Geometry {
     objects: Vec<Prepared>,
 }
 
-fn bounds(shape: &Shape) -> (DVec3, DVec3) {
-    match *shape {
-        Shape::Triangle { vertices: v, .. } => (v[0].min(v[1]).min(v[2]), v[0].max(v[1]).max(v[2])),
-        Shape::Ellipsoid {
-            center,
-            axes,
-            z_range,
-        } => {
-            let lo = center - axes;
-            let hi = center + axes;
-            (
-                DVec3::new(lo.x, lo.y, lo.z.max(z_range[0])),
-                DVec3::new(hi.x, hi.y, hi.z.min(z_range[1])),
-            )
-        }
-        Shape::Hyperboloid {
-            center,
-            axes,
-            z_range,
-        } => {
-            let dz = (z_range[0] - center.z)
-                .abs()
-                .max((z_range[1] - center.z).abs());
-            let grow = (1.0 + (dz / axes.z).powi(2)).sqrt();
-            let r = DVec3::new(axes.x * grow, axes.y * grow, 0.0);
-            (
-                DVec3::new(center.x - r.x, center.y - r.y, z_range[0]),
-                DVec3::new(center.x + r.x, center.y + r.y, z_range[1]),
-            )
-        }
-        Shape::Disk { center, radius, .. } => (
-            center - DVec3::new(radius, radius, 0.0),
-            center + DVec3::new(radius, radius, 0.0),
-        ),
-    }
-}
-
 fn prepare(o: &Object) -> Prepared {
     let flip = if o.flip_normal { -1.0 } else { 1.0 };
     let prim = match o.shape {
@@ -199,18 +162,13 @@ fn prepare(o: &Object) -> Prepared {
             inner2: inner_radius * inner_radius,
         },
     };
-    let (lo, hi) = bounds(&o.shape);
-    // Pad the box so that rounding in the slab test never culls a real hit.
-    let pad = if lo.is_finite() && hi.is_finite() {
-        (hi - lo).max_element() * 1e-7 + (lo.abs().max(hi.abs())).max_element() * 1e-12
-    } else {
-        0.0
-    };
+    let culling = o.shape.culling_box();
+    let (lo, hi) = culling.unwrap_or((DVec3::NEG_INFINITY, DVec3::INFINITY));
     Prepared {
         prim,
-        lo: lo - pad,
-        hi: hi + pad,
-        boxed: !matches!(o.shape, Shape::Triangle { .. }) && lo.is_finite() && hi.is_finite(),
+        lo,
+        hi,
+        boxed: culling.is_some(),
         flip,
     }
 }

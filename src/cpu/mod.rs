@@ -10,10 +10,11 @@ use glam::DVec3;
 use rayon::prelude::*;
 
 pub use geometry::{Geometry, Hit, Ray, SPAWN_SAFETY};
-pub use trace::{RayCounts, Tracer, fresnel};
+pub use trace::{Tracer, fresnel};
 
 use crate::Error;
 use crate::image::Image;
+use crate::render::{PixelData, RayCounts, Render};
 use crate::scene::Scene;
 
 /// Most worker threads a render may ask for. More than the largest CPUs
@@ -32,49 +33,6 @@ pub struct CpuOptions<'a> {
     pub progress: Option<&'a (dyn Fn(u64) + Sync)>,
     /// Also keep [`PixelData`]: unclamped colour, rays and depth per pixel.
     pub pixel_data: bool,
-}
-
-/// Per-pixel extras of a render, row-major like the image.
-#[derive(Clone, Debug, Default, PartialEq)]
-pub struct PixelData {
-    /// Mean of the pixel's unclamped samples, linear RGB (for `.exr` output).
-    pub hdr: Vec<[f32; 3]>,
-    /// Rays traced for the pixel, of every kind.
-    pub rays: Vec<u32>,
-    /// The deepest generation any of the pixel's rays reached.
-    pub deepest: Vec<u8>,
-}
-
-impl PixelData {
-    /// Zeroed extras for `n` pixels.
-    pub(crate) fn with_len(n: usize) -> Self {
-        Self {
-            hdr: vec![[0.0; 3]; n],
-            rays: vec![0; n],
-            deepest: vec![0; n],
-        }
-    }
-}
-
-/// What a render produced and what it cost.
-#[derive(Clone, Debug)]
-pub struct Render {
-    pub image: Image,
-    pub rays: RayCounts,
-    /// Seconds spent rendering, set-up excluded.
-    pub seconds: f64,
-    /// Seconds spent before the first ray: the GPU's adapter, shader
-    /// compilation and upload; the CPU's thread pool.
-    pub setup_seconds: f64,
-    /// Present when the options asked for it.
-    pub pixels: Option<PixelData>,
-}
-
-impl Render {
-    /// Million rays (primary + secondary + shadow) per second.
-    pub fn mrays_per_second(&self) -> f64 {
-        self.rays.total() as f64 / self.seconds.max(1e-9) / 1e6
-    }
 }
 
 /// Renders one pixel sample: the (unclamped) intensity of a primary ray.

@@ -4,30 +4,8 @@
 use glam::{DVec2, DVec3};
 
 use super::geometry::{Geometry, Hit, Ray};
+use crate::render::RayCounts;
 use crate::scene::{Scene, ShadowMode, Shape};
-
-/// Rays traced, by kind.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
-pub struct RayCounts {
-    pub primary: u64,
-    pub secondary: u64,
-    pub shadow: u64,
-    /// The deepest generation any traced ray reached (0 = primary only).
-    pub deepest: u32,
-}
-
-impl RayCounts {
-    pub fn total(&self) -> u64 {
-        self.primary + self.secondary + self.shadow
-    }
-
-    pub fn add(&mut self, o: &RayCounts) {
-        self.primary += o.primary;
-        self.secondary += o.secondary;
-        self.shadow += o.shadow;
-        self.deepest = self.deepest.max(o.deepest);
-    }
-}
 
 /// A scene with its intersection structure, ready to trace.
 pub struct Tracer<'s> {

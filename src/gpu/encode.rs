@@ -4,12 +4,8 @@
 
 use glam::DVec3;
 
-use super::layout::{
-    GpuLight, GpuMaterial, GpuObject, GpuParams, GpuTexture, NONE, SHADOW_NONE, SHADOW_REALISTIC,
-    SHADOW_SOLID, TEXTURE_CHECKER, TEXTURE_IMAGE,
-};
-use crate::cpu::Geometry;
-use crate::scene::{Scene, ShadowMode, Shape, Texture};
+use super::layout::{GpuLight, GpuMaterial, GpuObject, GpuParams, GpuTexture, NONE};
+use crate::scene::{Kind, Scene, Shape, Texture, TextureKind};
 
 /// The scene as GPU buffers (the tile fields of `params` are filled per dispatch).
 #[derive(Clone, Debug)]
@@ -30,15 +26,6 @@ fn v4(v: DVec3, w: f32) -> [f32; 4] {
 /// An f64 clip bound relative to the eye, kept finite for the shader.
 fn bound(z: f64) -> f32 {
     (z as f32).clamp(-f32::MAX, f32::MAX)
-}
-
-fn kind_rank(s: &Shape) -> u8 {
-    match s {
-        Shape::Triangle { .. } => 0,
-        Shape::Ellipsoid { .. } => 1,
-        Shape::Hyperboloid { .. } => 2,
-        Shape::Disk { .. } => 3,
-    }
 }
 
 fn object(shape: &Shape, eye: DVec3) -> GpuObject {
@@ -95,27 +82,26 @@ fn object(shape: &Shape, eye: DVec3) -> GpuObject {
 /// The shader's object order: sorted by kind, stable within a kind.
 pub fn object_order(scene: &Scene) -> Vec<usize> {
     let mut order: Vec<usize> = (0..scene.objects.len()).collect();
-    order.sort_by_key(|&i| kind_rank(&scene.objects[i].shape));
+    order.sort_by_key(|&i| scene.objects[i].shape.kind());
     order
 }
 
 pub fn encode(scene: &Scene) -> Encoded {
     let eye = scene.camera.eye;
     let medium = |m: Option<usize>| m.map_or(NONE, |m| m as u32);
-    let geometry = Geometry::new(scene);
 
     let order = object_order(scene);
-    let mut first = [order.len() as u32; 4];
+    let mut first = [order.len() as u32; Kind::ALL.len()];
     let mut objects = Vec::with_capacity(order.len());
     for (slot, &i) in order.iter().enumerate() {
         let o = &scene.objects[i];
-        let rank = kind_rank(&o.shape) as usize;
+        let rank = o.shape.kind().code() as usize;
         first[rank] = first[rank].min(slot as u32);
         let mut g = object(&o.shape, eye);
         g.material = o.material as u32;
         g.outside = medium(o.outside);
         g.flip = if o.flip_normal { -1.0 } else { 1.0 };
-        if let Some((lo, hi)) = geometry.bounds(i) {
+        if let Some((lo, hi)) = o.shape.culling_box() {
             // Widen the box for f32 rounding in the shader's slab test.
             let (lo, hi) = (lo - eye, hi - eye);
             let pad = 1e-5 * ((hi - lo).max_element() + lo.abs().max(hi.abs()).max_element());
@@ -144,12 +130,12 @@ pub fn encode(scene: &Scene) -> Encoded {
                     };
                     match t {
                         Texture::Checker { colors, .. } => {
-                            g.kind = TEXTURE_CHECKER;
+                            g.kind = TextureKind::Checker.code();
                             g.color0 = v4(colors[0], 0.0);
                             g.color1 = v4(colors[1], 0.0);
                         }
                         Texture::Image { image, .. } => {
-                            g.kind = TEXTURE_IMAGE;
+                            g.kind = TextureKind::Image.code();
                             g.width = image.width;
                             g.height = image.height;
                             g.offset = texels.len() as u32;
@@ -198,15 +184,11 @@ pub fn encode(scene: &Scene) -> Encoded {
         max_depth: r.max_depth,
         camera_medium: medium(cam.medium),
         num_lights: scene.lights.len() as u32,
-        shadows: match r.shadows {
-            ShadowMode::None => SHADOW_NONE,
-            ShadowMode::Solid => SHADOW_SOLID,
-            ShadowMode::Realistic => SHADOW_REALISTIC,
-        },
+        shadows: r.shadows.code(),
         num_objects: order.len() as u32,
-        first_ellipsoid: first[1],
-        first_hyperboloid: first[2],
-        first_disk: first[3],
+        first_ellipsoid: first[Kind::Ellipsoid.code() as usize],
+        first_hyperboloid: first[Kind::Hyperboloid.code() as usize],
+        first_disk: first[Kind::Disk.code() as usize],
         cutoff: r.cutoff as f32,
         half_height: (cam.fov.to_radians() / 2.0).tan() as f32,
         aspect: (f64::from(r.width) / f64::from(r.height)) as f32,

@@ -4,25 +4,18 @@
 
 use bytemuck::{Pod, Zeroable};
 
+use crate::scene::{Kind, ShadowMode, TextureKind};
+
 /// "No index": air as a medium, no texture, no object.
 pub const NONE: u32 = u32::MAX;
 
-/// Object kinds; the encoder sorts objects into one range per kind.
-pub const KIND_TRIANGLE: u32 = 0;
-pub const KIND_ELLIPSOID: u32 = 1;
-pub const KIND_HYPERBOLOID: u32 = 2;
-pub const KIND_DISK: u32 = 3;
+// Object kinds (`KIND_*`), shadow modes (`SHADOW_*`) and texture kinds
+// (`TEXTURE_*`) are the scene's enums `Kind`, `ShadowMode` and
+// `TextureKind`: `wgsl_constants` writes their codes into the shader.
 
-/// Shadow modes, as in `params.shadows`; `SHADOW_RUNTIME` as a shader
-/// constant means "read the mode from the uniform".
-pub const SHADOW_NONE: u32 = 0;
-pub const SHADOW_SOLID: u32 = 1;
-pub const SHADOW_REALISTIC: u32 = 2;
-pub const SHADOW_RUNTIME: u32 = 3;
-
-/// Texture kinds.
-pub const TEXTURE_CHECKER: u32 = 0;
-pub const TEXTURE_IMAGE: u32 = 1;
+/// As the shader constant `SHADOW_MODE`: read the mode from
+/// `params.shadows` instead of compiling one in.
+pub const SHADOW_RUNTIME: u32 = ShadowMode::ALL.len() as u32;
 
 /// Slots of the ray counters: a (low, high) pair of u32 for each kind.
 pub const COUNTER_PRIMARY: u32 = 0;
@@ -335,28 +328,35 @@ pub const BINDINGS: &[(&str, u32)] = &[
     ("counters", BINDING_COUNTERS),
 ];
 
+/// The WGSL name of a kind's code: `KIND_TRIANGLE`, ...
+pub fn kind_const(k: Kind) -> String {
+    format!("KIND_{}", k.name().to_uppercase())
+}
+
+/// The WGSL name of a shadow mode's code: `SHADOW_NONE`, ...
+pub fn shadow_const(m: ShadowMode) -> String {
+    format!("SHADOW_{}", m.name().to_uppercase())
+}
+
 /// The shared constants as WGSL `const` declarations, prepended to every variant.
 pub fn wgsl_constants() -> String {
-    let u = [
-        ("NONE", NONE),
-        ("KIND_TRIANGLE", KIND_TRIANGLE),
-        ("KIND_ELLIPSOID", KIND_ELLIPSOID),
-        ("KIND_HYPERBOLOID", KIND_HYPERBOLOID),
-        ("KIND_DISK", KIND_DISK),
-        ("SHADOW_NONE", SHADOW_NONE),
-        ("SHADOW_SOLID", SHADOW_SOLID),
-        ("SHADOW_REALISTIC", SHADOW_REALISTIC),
-        ("SHADOW_RUNTIME", SHADOW_RUNTIME),
-        ("TEXTURE_CHECKER", TEXTURE_CHECKER),
-        ("TEXTURE_IMAGE", TEXTURE_IMAGE),
-        ("COUNTER_PRIMARY", COUNTER_PRIMARY),
-        ("COUNTER_SECONDARY", COUNTER_SECONDARY),
-        ("COUNTER_SHADOW", COUNTER_SHADOW),
-        ("COUNTER_SLOTS", COUNTER_SLOTS),
-        ("BLOCK", BLOCK),
-        ("WORKGROUP_SIZE", WORKGROUP_SIZE),
-        ("MAX_SHADOW_CROSSINGS", MAX_SHADOW_CROSSINGS),
-    ];
+    let mut u: Vec<(String, u32)> = vec![("NONE".into(), NONE)];
+    u.extend(Kind::ALL.map(|k| (kind_const(k), k.code())));
+    u.extend(ShadowMode::ALL.map(|m| (shadow_const(m), m.code())));
+    u.push(("SHADOW_RUNTIME".into(), SHADOW_RUNTIME));
+    u.extend(TextureKind::ALL.map(|k| (format!("TEXTURE_{}", k.name().to_uppercase()), k.code())));
+    u.extend(
+        [
+            ("COUNTER_PRIMARY", COUNTER_PRIMARY),
+            ("COUNTER_SECONDARY", COUNTER_SECONDARY),
+            ("COUNTER_SHADOW", COUNTER_SHADOW),
+            ("COUNTER_SLOTS", COUNTER_SLOTS),
+            ("BLOCK", BLOCK),
+            ("WORKGROUP_SIZE", WORKGROUP_SIZE),
+            ("MAX_SHADOW_CROSSINGS", MAX_SHADOW_CROSSINGS),
+        ]
+        .map(|(name, v)| (name.to_string(), v)),
+    );
     let mut s = String::from("// Generated from src/gpu/layout.rs.\n");
     for (name, v) in u {
         s += &format!("const {name}: u32 = {v}u;\n");

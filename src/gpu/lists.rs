@@ -14,7 +14,8 @@
 use std::fmt::Write;
 
 use super::encode::Encoded;
-use super::layout::{GpuLight, GpuMaterial, GpuObject, GpuTexture, NONE};
+use super::layout::{GpuLight, GpuMaterial, GpuObject, GpuTexture, NONE, kind_const};
+use crate::scene::Kind;
 
 /// The most objects a scene may have to be unrolled.
 pub const MAX_LIST_OBJECTS: usize = 64;
@@ -49,25 +50,6 @@ pub struct SceneLists {
     /// Array lengths of the uniform bindings: objects, materials, lights,
     /// textures (each at least 1).
     pub counts: [usize; 4],
-}
-
-#[derive(Clone, Copy, PartialEq, Eq)]
-enum Kind {
-    Triangle,
-    Ellipsoid,
-    Hyperboloid,
-    Disk,
-}
-
-impl Kind {
-    fn wgsl(self) -> &'static str {
-        match self {
-            Kind::Triangle => "KIND_TRIANGLE",
-            Kind::Ellipsoid => "KIND_ELLIPSOID",
-            Kind::Hyperboloid => "KIND_HYPERBOLOID",
-            Kind::Disk => "KIND_DISK",
-        }
-    }
 }
 
 /// An exact f32 literal.
@@ -152,7 +134,7 @@ impl SceneLists {
                 Kind::Disk => format!("    try_disk(&f, {i}u, o, d, 0.0, NONE);\n"),
                 _ => format!(
                     "    try_quadric(&f, {i}u, {}, o, d, vec3<f32>(0.0), false, 0.0, NONE);\n",
-                    k.wgsl()
+                    kind_const(k)
                 ),
             },
         );
@@ -206,7 +188,7 @@ impl SceneLists {
                 let left = |t: &str| {
                     format!(
                         "left_attenuation({i}u, {}, {t}, o, l, {inside}, {outside})",
-                        k.wgsl()
+                        kind_const(k)
                     )
                 };
                 match k {

@@ -11,8 +11,8 @@ use super::layout::{self, GpuParams, GpuPixel, GpuSample};
 use super::lists::SceneLists;
 use super::shader::Variant;
 use crate::Error;
-use crate::cpu::{PixelData, RayCounts, Render};
 use crate::image::Image;
+use crate::render::{PixelData, RayCounts, Render};
 use crate::scene::Scene;
 
 /// Samples (invocations) one dispatch may run: bounds its time and the

@@ -84,9 +84,7 @@ impl Variant {
     fn constants(&self) -> String {
         let shadow = match self.shadows {
             None => layout::SHADOW_RUNTIME,
-            Some(ShadowMode::None) => layout::SHADOW_NONE,
-            Some(ShadowMode::Solid) => layout::SHADOW_SOLID,
-            Some(ShadowMode::Realistic) => layout::SHADOW_REALISTIC,
+            Some(mode) => mode.code(),
         };
         let flags = [
             ("HAS_TRIANGLES", self.triangles),

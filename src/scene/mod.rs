@@ -14,7 +14,7 @@ use glam::{DVec2, DVec3};
 
 pub use builtin::{BUILTIN_SCENES, BuiltinScene, builtin};
 pub use load::{MAX_DEPTH, MAX_LIGHTS, MAX_OBJECTS, MAX_SAMPLES, MAX_SCENE_BYTES, MAX_SIZE};
-pub use texture::{Texture, TextureImage};
+pub use texture::{Texture, TextureImage, TextureKind};
 
 /// An error in a scene: the key path it concerns, the line, and what is wrong.
 #[derive(Debug, Clone, PartialEq)]
@@ -69,6 +69,14 @@ pub enum ShadowMode {
 }
 
 impl ShadowMode {
+    /// Every mode, in the order of their GPU codes (`SHADOW_*`).
+    pub const ALL: [ShadowMode; 3] = [ShadowMode::None, ShadowMode::Solid, ShadowMode::Realistic];
+
+    /// The mode's code on the GPU: its index in [`ShadowMode::ALL`].
+    pub fn code(self) -> u32 {
+        self as u32
+    }
+
     pub fn name(self) -> &'static str {
         match self {
             ShadowMode::None => "none",
@@ -78,12 +86,7 @@ impl ShadowMode {
     }
 
     pub fn parse(s: &str) -> Option<Self> {
-        match s {
-            "none" => Some(ShadowMode::None),
-            "solid" => Some(ShadowMode::Solid),
-            "realistic" => Some(ShadowMode::Realistic),
-            _ => None,
-        }
+        Self::ALL.into_iter().find(|m| m.name() == s)
     }
 }
 
@@ -205,14 +208,106 @@ pub enum Shape {
     },
 }
 
-impl Shape {
-    pub fn kind_name(&self) -> &'static str {
+/// The kinds of surface, one per [`Shape`] variant. Their order is the
+/// GPU's object order (one range of objects per kind) and their index its
+/// `KIND_*` code.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub enum Kind {
+    Triangle,
+    Ellipsoid,
+    Hyperboloid,
+    Disk,
+}
+
+impl Kind {
+    pub const ALL: [Kind; 4] = [
+        Kind::Triangle,
+        Kind::Ellipsoid,
+        Kind::Hyperboloid,
+        Kind::Disk,
+    ];
+
+    /// The kind's code on the GPU: its index in [`Kind::ALL`].
+    pub fn code(self) -> u32 {
+        self as u32
+    }
+
+    /// The `type` a scene file gives it.
+    pub fn name(self) -> &'static str {
         match self {
-            Shape::Triangle { .. } => "triangle",
-            Shape::Ellipsoid { .. } => "ellipsoid",
-            Shape::Hyperboloid { .. } => "hyperboloid",
-            Shape::Disk { .. } => "disk",
+            Kind::Triangle => "triangle",
+            Kind::Ellipsoid => "ellipsoid",
+            Kind::Hyperboloid => "hyperboloid",
+            Kind::Disk => "disk",
         }
+    }
+}
+
+impl Shape {
+    pub fn kind(&self) -> Kind {
+        match self {
+            Shape::Triangle { .. } => Kind::Triangle,
+            Shape::Ellipsoid { .. } => Kind::Ellipsoid,
+            Shape::Hyperboloid { .. } => Kind::Hyperboloid,
+            Shape::Disk { .. } => Kind::Disk,
+        }
+    }
+
+    pub fn kind_name(&self) -> &'static str {
+        self.kind().name()
+    }
+
+    /// The axis-aligned box around the surface (infinite along an unclipped
+    /// quadric's axis).
+    pub fn bounds(&self) -> (DVec3, DVec3) {
+        match *self {
+            Shape::Triangle { vertices: v, .. } => {
+                (v[0].min(v[1]).min(v[2]), v[0].max(v[1]).max(v[2]))
+            }
+            Shape::Ellipsoid {
+                center,
+                axes,
+                z_range,
+            } => {
+                let lo = center - axes;
+                let hi = center + axes;
+                (
+                    DVec3::new(lo.x, lo.y, lo.z.max(z_range[0])),
+                    DVec3::new(hi.x, hi.y, hi.z.min(z_range[1])),
+                )
+            }
+            Shape::Hyperboloid {
+                center,
+                axes,
+                z_range,
+            } => {
+                let dz = (z_range[0] - center.z)
+                    .abs()
+                    .max((z_range[1] - center.z).abs());
+                let grow = (1.0 + (dz / axes.z).powi(2)).sqrt();
+                let r = DVec3::new(axes.x * grow, axes.y * grow, 0.0);
+                (
+                    DVec3::new(center.x - r.x, center.y - r.y, z_range[0]),
+                    DVec3::new(center.x + r.x, center.y + r.y, z_range[1]),
+                )
+            }
+            Shape::Disk { center, radius, .. } => (
+                center - DVec3::new(radius, radius, 0.0),
+                center + DVec3::new(radius, radius, 0.0),
+            ),
+        }
+    }
+
+    /// The box both tracers cull with: [`Shape::bounds`] padded so that
+    /// rounding in an f64 slab test never culls a real hit; `None` for a
+    /// triangle (its own test is as cheap) or an unbounded quadric.
+    pub fn culling_box(&self) -> Option<(DVec3, DVec3)> {
+        let (lo, hi) = self.bounds();
+        if matches!(self, Shape::Triangle { .. }) || !(lo.is_finite() && hi.is_finite()) {
+            return None;
+        }
+        let pad = (hi - lo).max_element() * 1e-7 + (lo.abs().max(hi.abs())).max_element() * 1e-12;
+        Some((lo - pad, hi + pad))
     }
 }
 

@@ -32,7 +32,37 @@ pub enum Texture {
     },
 }
 
+/// The kinds of texture, in the order of their GPU codes (`TEXTURE_*`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum TextureKind {
+    Checker,
+    Image,
+}
+
+impl TextureKind {
+    pub const ALL: [TextureKind; 2] = [TextureKind::Checker, TextureKind::Image];
+
+    /// The kind's code on the GPU: its index in [`TextureKind::ALL`].
+    pub fn code(self) -> u32 {
+        self as u32
+    }
+
+    pub fn name(self) -> &'static str {
+        match self {
+            TextureKind::Checker => "checker",
+            TextureKind::Image => "image",
+        }
+    }
+}
+
 impl Texture {
+    pub fn kind(&self) -> TextureKind {
+        match self {
+            Texture::Checker { .. } => TextureKind::Checker,
+            Texture::Image { .. } => TextureKind::Image,
+        }
+    }
+
     pub fn repeat(&self) -> DVec2 {
         match self {
             Texture::Checker { repeat, .. } | Texture::Image { repeat, .. } => *repeat,

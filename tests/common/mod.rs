@@ -8,7 +8,8 @@
 )]
 
 use glam::DVec3;
-use vitrum::cpu::{self, CpuOptions, Render};
+use vitrum::Render;
+use vitrum::cpu::{self, CpuOptions};
 use vitrum::scene::{Scene, Shape};
 
 /// Parses and validates scene TOML (no texture files are involved).

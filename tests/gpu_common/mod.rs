@@ -10,9 +10,10 @@
 use std::path::PathBuf;
 
 use vitrum::Scene;
-use vitrum::cpu::{self, CpuOptions, RayCounts, Render};
+use vitrum::cpu::{self, CpuOptions};
 use vitrum::gpu::{self, GpuOptions};
 use vitrum::image::{Image, difference, heat_map};
+use vitrum::{RayCounts, Render};
 
 /// Whether a GPU adapter exists. Without one, panics when `CI=true` (CI must
 /// exercise the GPU path) and otherwise prints a visible SKIP line.

@@ -17,8 +17,8 @@ use crate::hard_common::{
 };
 use crate::{common, hard_common};
 use glam::DVec3;
+use vitrum::Render;
 use vitrum::Scene;
-use vitrum::cpu::Render;
 use vitrum::image::Image;
 
 /// Checks `render` of `case` on `backend` (`"cpu"` or `"gpu"`).

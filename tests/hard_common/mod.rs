@@ -13,8 +13,9 @@ pub mod axis;
 use std::path::PathBuf;
 
 use glam::DVec3;
+use vitrum::Render;
 use vitrum::Scene;
-use vitrum::cpu::{self, CpuOptions, Render};
+use vitrum::cpu::{self, CpuOptions};
 use vitrum::gpu::{self, GpuOptions};
 use vitrum::image::{Difference, Image, difference, heat_map};
 
@@ -79,7 +80,7 @@ pub fn save(image: &Image, name: &str) -> PathBuf {
 }
 
 /// The per-pixel data of a render made by [`cpu`] or [`gpu`].
-pub fn data(render: &Render) -> &cpu::PixelData {
+pub fn data(render: &Render) -> &vitrum::PixelData {
     render
         .pixels
         .as_ref()

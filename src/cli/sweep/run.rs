@@ -4,10 +4,11 @@
 
 use std::path::PathBuf;
 
-use vitrum::cpu::{self, RayCounts, Render};
+use vitrum::cpu;
 use vitrum::image::{Image, difference};
 use vitrum::scene::ShadowMode;
 use vitrum::{Error, Scene, gpu};
+use vitrum::{RayCounts, Render};
 
 use super::{Backend, Report, Row, Setting, Sweep, povray, scene_at, settings};
 use crate::cli::render::progress_bar;
