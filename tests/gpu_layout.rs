@@ -69,7 +69,8 @@ fn bindings_with_lists_match_rust() {
 /// variant with lists are uniform (the render settings are a storage
 /// buffer, see types.wgsl).
 fn check_bindings(module: &naga::Module, lists: bool) {
-    for (name, binding) in layout::BINDINGS {
+    for slot in layout::Slot::ALL {
+        let (name, binding) = (&slot.name(), slot.binding());
         let (_, var) = module
             .global_variables
             .iter()
@@ -79,7 +80,7 @@ fn check_bindings(module: &naga::Module, lists: bool) {
             .binding
             .as_ref()
             .unwrap_or_else(|| panic!("{name} has no binding"));
-        assert_eq!((b.group, b.binding), (0, *binding), "binding of {name}");
+        assert_eq!((b.group, b.binding), (0, binding), "binding of {name}");
         let uniform = matches!(var.space, AddressSpace::Uniform);
         assert_eq!(
             uniform,

@@ -49,16 +49,138 @@ pub const F32_ROUNDOFF: f32 = f32::EPSILON / 2.0;
 /// a driver that uses WGSL's allowances.
 pub const SPAWN_SAFETY_F32: f32 = 2.0;
 
-/// Bindings of group 0.
-pub const BINDING_PARAMS: u32 = 0;
-pub const BINDING_OBJECTS: u32 = 1;
-pub const BINDING_MATERIALS: u32 = 2;
-pub const BINDING_LIGHTS: u32 = 3;
-pub const BINDING_TEXTURES: u32 = 4;
-pub const BINDING_TEXELS: u32 = 5;
-pub const BINDING_SAMPLES: u32 = 6;
-pub const BINDING_PIXELS: u32 = 7;
-pub const BINDING_COUNTERS: u32 = 8;
+/// The bindings of group 0, in binding order: the one definition from which
+/// the WGSL declarations, the bind group layout and the bind group are made.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Slot {
+    /// The render settings and the current tile. A storage buffer, read
+    /// into a private copy once per invocation: lavapipe (Mesa 22)
+    /// specialises a shader on uniform values that steer its branches and
+    /// recompiled it on every dispatch (~10 ms per tile).
+    Params,
+    Objects,
+    Materials,
+    Lights,
+    Textures,
+    /// Image texels, packed RGB8.
+    Texels,
+    /// One entry per pixel sample of the tile, sample-major.
+    Samples,
+    Pixels,
+    /// Ray counts as (low, high) u32 pairs: primary, secondary, shadow.
+    Counters,
+}
+
+/// How a binding is declared.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Access {
+    Read,
+    ReadWrite,
+    /// A scene record array: read-only storage, or a uniform array of the
+    /// records' count in a variant with unrolled lists.
+    Record,
+}
+
+impl Slot {
+    pub const ALL: [Slot; 9] = [
+        Slot::Params,
+        Slot::Objects,
+        Slot::Materials,
+        Slot::Lights,
+        Slot::Textures,
+        Slot::Texels,
+        Slot::Samples,
+        Slot::Pixels,
+        Slot::Counters,
+    ];
+
+    /// The scene's record arrays, in the order of `SceneLists::counts`.
+    pub const RECORDS: [Slot; 4] = [Slot::Objects, Slot::Materials, Slot::Lights, Slot::Textures];
+
+    pub fn binding(self) -> u32 {
+        self as u32
+    }
+
+    /// The WGSL global's name.
+    pub fn name(self) -> &'static str {
+        match self {
+            Slot::Params => "params_in",
+            Slot::Objects => "objects",
+            Slot::Materials => "materials",
+            Slot::Lights => "lights",
+            Slot::Textures => "textures",
+            Slot::Texels => "texels",
+            Slot::Samples => "samples",
+            Slot::Pixels => "pixels",
+            Slot::Counters => "counters",
+        }
+    }
+
+    /// The WGSL type (of an element, for a record array).
+    fn wgsl_type(self) -> &'static str {
+        match self {
+            Slot::Params => "GpuParams",
+            Slot::Objects => "GpuObject",
+            Slot::Materials => "GpuMaterial",
+            Slot::Lights => "GpuLight",
+            Slot::Textures => "GpuTexture",
+            Slot::Texels => "array<u32>",
+            Slot::Samples => "array<GpuSample>",
+            Slot::Pixels => "array<GpuPixel>",
+            Slot::Counters => "array<atomic<u32>, COUNTER_SLOTS>",
+        }
+    }
+
+    pub fn access(self) -> Access {
+        match self {
+            Slot::Params | Slot::Texels => Access::Read,
+            Slot::Objects | Slot::Materials | Slot::Lights | Slot::Textures => Access::Record,
+            Slot::Samples | Slot::Pixels | Slot::Counters => Access::ReadWrite,
+        }
+    }
+
+    /// Whether the binding is a uniform array: a record array of a variant
+    /// with unrolled lists.
+    pub fn uniform(self, lists: bool) -> bool {
+        lists && self.access() == Access::Record
+    }
+
+    /// The WGSL declaration; `counts` gives the records' array lengths
+    /// (objects, materials, lights, textures) when they are uniform.
+    pub fn wgsl(self, counts: Option<[usize; 4]>) -> String {
+        let (b, name, ty) = (self.binding(), self.name(), self.wgsl_type());
+        match (self.access(), counts) {
+            (Access::Read, _) => {
+                format!("@group(0) @binding({b}) var<storage, read> {name}: {ty};\n")
+            }
+            (Access::ReadWrite, _) => {
+                format!("@group(0) @binding({b}) var<storage, read_write> {name}: {ty};\n")
+            }
+            (Access::Record, None) => {
+                format!("@group(0) @binding({b}) var<storage, read> {name}: array<{ty}>;\n")
+            }
+            (Access::Record, Some(n)) => {
+                let k = Self::RECORDS
+                    .iter()
+                    .position(|&r| r == self)
+                    .expect("a record slot");
+                format!(
+                    "@group(0) @binding({b}) var<uniform> {name}: array<{ty}, {}>;\n",
+                    n[k]
+                )
+            }
+        }
+    }
+}
+
+/// Every binding's WGSL declaration (see [`Slot::wgsl`]).
+pub fn wgsl_bindings(counts: Option<[usize; 4]>) -> String {
+    let mut s = String::from("// Generated from layout::Slot: the bindings of group 0.\n");
+    for slot in Slot::ALL {
+        s += &slot.wgsl(counts);
+    }
+    s
+}
 
 /// Camera, settings and the current tile: the uniform of both entry points.
 #[repr(C)]
@@ -314,19 +436,6 @@ pub fn struct_layouts() -> Vec<StructLayout> {
         ),
     ]
 }
-
-/// Bindings as `(global variable name, binding)`, for the layout test.
-pub const BINDINGS: &[(&str, u32)] = &[
-    ("params_in", BINDING_PARAMS),
-    ("objects", BINDING_OBJECTS),
-    ("materials", BINDING_MATERIALS),
-    ("lights", BINDING_LIGHTS),
-    ("textures", BINDING_TEXTURES),
-    ("texels", BINDING_TEXELS),
-    ("samples", BINDING_SAMPLES),
-    ("pixels", BINDING_PIXELS),
-    ("counters", BINDING_COUNTERS),
-];
 
 /// The WGSL name of a kind's code: `KIND_TRIANGLE`, ...
 pub fn kind_const(k: Kind) -> String {

@@ -7,7 +7,7 @@ use wgpu::util::DeviceExt;
 
 use super::device::{Gpu, Needs, select_adapter};
 use super::encode::{Encoded, encode};
-use super::layout::{self, GpuParams, GpuPixel, GpuSample};
+use super::layout::{self, Access, GpuParams, GpuPixel, GpuSample, Slot};
 use super::lists::SceneLists;
 use super::shader::Variant;
 use crate::Error;
@@ -155,44 +155,26 @@ impl GpuRenderer {
             label: Some("trace.wgsl"),
             source: wgpu::ShaderSource::Wgsl(source.into()),
         });
-        // The scene's records: uniform copies with unrolled lists.
-        let record_entry = |binding: u32| wgpu::BindGroupLayoutEntry {
-            binding,
+        let uniform = lists.is_some();
+        let layout_entries = Slot::ALL.map(|slot| wgpu::BindGroupLayoutEntry {
+            binding: slot.binding(),
             visibility: wgpu::ShaderStages::COMPUTE,
             ty: wgpu::BindingType::Buffer {
-                ty: if lists.is_some() {
-                    wgpu::BufferBindingType::Uniform
-                } else {
-                    wgpu::BufferBindingType::Storage { read_only: true }
+                ty: match slot.access() {
+                    _ if slot.uniform(uniform) => wgpu::BufferBindingType::Uniform,
+                    Access::ReadWrite => wgpu::BufferBindingType::Storage { read_only: false },
+                    Access::Read | Access::Record => {
+                        wgpu::BufferBindingType::Storage { read_only: true }
+                    }
                 },
                 has_dynamic_offset: false,
                 min_binding_size: None,
             },
             count: None,
-        };
-        let storage_entry = |binding: u32, read_only: bool| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Storage { read_only },
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        };
+        });
         let bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("trace bind group layout"),
-            entries: &[
-                storage_entry(layout::BINDING_PARAMS, true),
-                record_entry(layout::BINDING_OBJECTS),
-                record_entry(layout::BINDING_MATERIALS),
-                record_entry(layout::BINDING_LIGHTS),
-                record_entry(layout::BINDING_TEXTURES),
-                storage_entry(layout::BINDING_TEXELS, true),
-                storage_entry(layout::BINDING_SAMPLES, false),
-                storage_entry(layout::BINDING_PIXELS, false),
-                storage_entry(layout::BINDING_COUNTERS, false),
-            ],
+            entries: &layout_entries,
         });
         let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
             label: Some("trace pipeline layout"),
@@ -221,7 +203,6 @@ impl GpuRenderer {
             usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        let uniform = lists.is_some();
         let objects = records(device, "objects", &encoded.objects, uniform);
         let materials = records(device, "materials", &encoded.materials, uniform);
         let lights = records(device, "lights", &encoded.lights, uniform);
@@ -267,26 +248,30 @@ impl GpuRenderer {
             usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
             mapped_at_creation: false,
         });
-        fn entry(binding: u32, buffer: &wgpu::Buffer) -> wgpu::BindGroupEntry<'_> {
-            wgpu::BindGroupEntry {
-                binding,
+        // In `Slot::ALL` order.
+        let buffers = [
+            &params,
+            &objects,
+            &materials,
+            &lights,
+            &textures,
+            &texels,
+            &sample_colors,
+            &pixels,
+            &counters,
+        ];
+        let entries: Vec<wgpu::BindGroupEntry> = Slot::ALL
+            .iter()
+            .zip(buffers)
+            .map(|(slot, buffer)| wgpu::BindGroupEntry {
+                binding: slot.binding(),
                 resource: buffer.as_entire_binding(),
-            }
-        }
+            })
+            .collect();
         let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
             label: Some("trace bind group"),
             layout: &bgl,
-            entries: &[
-                entry(layout::BINDING_PARAMS, &params),
-                entry(layout::BINDING_OBJECTS, &objects),
-                entry(layout::BINDING_MATERIALS, &materials),
-                entry(layout::BINDING_LIGHTS, &lights),
-                entry(layout::BINDING_TEXTURES, &textures),
-                entry(layout::BINDING_TEXELS, &texels),
-                entry(layout::BINDING_SAMPLES, &sample_colors),
-                entry(layout::BINDING_PIXELS, &pixels),
-                entry(layout::BINDING_COUNTERS, &counters),
-            ],
+            entries: &entries,
         });
         gpu.take_error()?;
         let mut renderer = Self {

@@ -114,7 +114,7 @@ impl Variant {
     pub fn source_with(&self, lists: Option<&SceneLists>) -> String {
         let mut s = layout::wgsl_constants();
         s += &self.constants();
-        s += &bindings(lists.map(|l| l.counts));
+        s += &layout::wgsl_bindings(lists.map(|l| l.counts));
         for (path, text) in SOURCES {
             s += &format!("\n// ---- {path}\n");
             s += text;
@@ -126,30 +126,6 @@ impl Variant {
         }
         s
     }
-}
-
-/// The scene's record bindings: runtime-sized storage arrays, or uniform
-/// arrays of the given lengths (objects, materials, lights, textures).
-fn bindings(uniform: Option<[usize; 4]>) -> String {
-    let records = [
-        ("objects", "GpuObject", layout::BINDING_OBJECTS),
-        ("materials", "GpuMaterial", layout::BINDING_MATERIALS),
-        ("lights", "GpuLight", layout::BINDING_LIGHTS),
-        ("textures", "GpuTexture", layout::BINDING_TEXTURES),
-    ];
-    let mut s = String::from("// Generated: the scene's records.\n");
-    for (k, (name, ty, binding)) in records.into_iter().enumerate() {
-        s += &match uniform {
-            Some(n) => format!(
-                "@group(0) @binding({binding}) var<uniform> {name}: array<{ty}, {}>;\n",
-                n[k]
-            ),
-            None => {
-                format!("@group(0) @binding({binding}) var<storage, read> {name}: array<{ty}>;\n")
-            }
-        };
-    }
-    s
 }
 
 /// Parses and validates WGSL with naga; errors point at lines of `source`.
