@@ -83,7 +83,7 @@ fn main() -> Result<(), image::ImageError> {
         PathBuf::from,
     );
     let img = image::RgbImage::from_fn(SIZE, SIZE, |x, y| {
-        // Texel centres; row 0 is the top, where v = 1 (SPEC §8).
+        // Texel centres; row 0 is the top, where v = 1 (docs/model.md §8).
         let u = (f64::from(x) + 0.5) / f64::from(SIZE);
         let v = 1.0 - (f64::from(y) + 0.5) / f64::from(SIZE);
         image::Rgb(wood(u, v).map(|c| (255.0 * c + 0.5).floor() as u8))

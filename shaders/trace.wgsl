@@ -89,7 +89,7 @@ fn trace_ray(dir0: vec3<f32>) -> vec3<f32> {
                 continue;
             }
             let cos_b = max(dot(reflected, l), 0.0);
-            // pow(0, 0) is undefined in WGSL; SPEC wants 0^0 = 1.
+            // pow(0, 0) is undefined in WGSL; the model (docs/model.md §5) takes 0^0 = 1.
             var spec = 1.0;
             if phong != 0.0 {
                 spec = select(0.0, pow(cos_b, phong), cos_b > 0.0);
@@ -193,7 +193,7 @@ fn resolve(@builtin(global_invocation_id) gid: vec3<u32>) {
     var deep = 0u;
     for (var s = 0u; s < nn; s++) {
         let sample = samples[s * tile_pixels + pix];
-        // Each sample is clamped before the average (SPEC §5).
+        // Each sample is clamped before the average (docs/model.md §5).
         sum += clamp(sample.color, vec3<f32>(0.0), vec3<f32>(1.0));
         raw += sample.color;
         let r = sample.info & 0xffffffu;

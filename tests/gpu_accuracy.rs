@@ -196,7 +196,7 @@ fn spheres() {
     check("spheres", &builtin("spheres", SIZE, SIZE), 200);
 }
 
-// ---- SPEC §3 on the GPU: the f32 spawn offset scales with the scene
+// ---- docs/model.md §3 on the GPU: the f32 spawn offset scales with the scene
 
 #[test]
 fn glass_scaled_down() {

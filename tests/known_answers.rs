@@ -1,6 +1,6 @@
 //! Known answers for the CPU reference: tiny scenes whose pixel values follow
-//! from SPEC §2–§8 by hand. Every expectation is worked out here in f64 from
-//! the SPEC's formulas (never by calling the tracer's internals), and pixels
+//! from docs/model.md §2–§8 by hand. Every expectation is worked out here in f64 from
+//! the model's formulas (docs/model.md) (never by calling the tracer's internals), and pixels
 //! are compared exactly: `common::quantize` refuses expectations that sit
 //! within 1e-6 of a rounding boundary, so exact equality is not fragile.
 //!
@@ -18,7 +18,7 @@ fn v(x: f64, y: f64, z: f64) -> DVec3 {
     DVec3::new(x, y, z)
 }
 
-/// SPEC §5's Fresnel reflectance, written out for these tests.
+/// docs/model.md §5's Fresnel reflectance, written out for these tests.
 fn spec_r(cos_a: f64, m: f64) -> f64 {
     let cos_b = (1.0 - (1.0 - cos_a * cos_a) / (m * m)).sqrt();
     let s = (cos_a - m * cos_b) / (cos_a + m * cos_b);
@@ -32,7 +32,7 @@ fn spec_r(cos_a: f64, m: f64) -> f64 {
 /// Unit sphere at the origin seen from y = -5. Light 1 is in front and above
 /// to the right; light 2 is behind the sphere, so it never lights a visible
 /// point (cos a < 0) although its mirror term cos b is > 0 near the
-/// silhouette: by SPEC §5 it must add nothing at all. Shadows are off so that
+/// silhouette: by docs/model.md §5 it must add nothing at all. Shadows are off so that
 /// only the cos a rule can stop light 2's highlight.
 const SPHERE: &str = r#"
 ambient = [0.1, 0.1, 0.1]
@@ -120,7 +120,7 @@ fn sphere_by_hand(s: &vitrum::Scene, i: u32, j: u32, mirror: bool, p: f64) -> Sp
         if cos_a <= 0.0 {
             continue; // neither the diffuse nor the highlight term
         }
-        // SPEC §1: 0^0 = 1, so p = 0 gives the full KS everywhere lit.
+        // docs/model.md §1: 0^0 = 1, so p = 0 gives the full KS everywhere lit.
         let phong = if p == 0.0 { 1.0 } else { cos_b.powf(p) };
         px.intensity += *il * (kd * c * cos_a + ks * phong);
     }
@@ -189,7 +189,7 @@ fn centre_pixel_of_the_sphere_by_the_numbers() {
 
 #[test]
 fn phong_exponent_zero_is_a_constant_highlight() {
-    // p = 0: cos_b^0 = 1 even where cos b = max(0, R.L) = 0 (SPEC §1: 0^0 = 1),
+    // p = 0: cos_b^0 = 1 even where cos b = max(0, R.L) = 0 (docs/model.md §1: 0^0 = 1),
     // but still only for a light with cos a > 0.
     let s = sphere_scene(0, 0.0);
     let out = render(&s);
@@ -391,7 +391,7 @@ fn total_internal_reflection_in_a_rendered_scene() {
     assert_eq!(out.image.pixel(0, 0)[2], 12, "no blue leaks through");
     assert_eq!(out.rays.secondary, 1, "the reflected ray only");
 
-    // 30 degrees: m = 1/1.5, r by SPEC §5, and the rest refracts out to the
+    // 30 degrees: m = 1/1.5, r by docs/model.md §5, and the rest refracts out to the
     // background: r * floor + (1 - r) * blue.
     let r = spec_r(30.0f64.to_radians().cos(), 1.0 / 1.5);
     let out = render(&inside_glass(30.0));
@@ -633,7 +633,7 @@ fn realistic_shadow_of_an_opaque_blocker_is_black() {
 fn realistic_shadow_ignores_crossings_beyond_the_light() {
     // Light at z = 1.5, inside the slab: the crossing at z = 2 is beyond it and
     // ignored, and the stretch from the last crossing (z = 1, entering, which
-    // leaves air) up to the light is not attenuated (SPEC §8): vis = 1.
+    // leaves air) up to the light is not attenuated (docs/model.md §8): vis = 1.
     let out = render(&shadow_scene("realistic", "glass", false, 1.5));
     assert_pixel(&out, 0, 0, floor_by_hand(1.0), "light inside the slab");
 }
@@ -642,7 +642,7 @@ fn realistic_shadow_ignores_crossings_beyond_the_light() {
 fn realistic_shadow_attenuates_the_medium_being_left() {
     // The slab's outside is "ink" (D = 8). At z = 1 the shadow ray enters the
     // slab and so leaves ink after d = 1 from P: 1 - 1/8; at z = 2 it leaves
-    // glass after d = 1: 1 - 1/4 (SPEC §8: the medium being left attenuates).
+    // glass after d = 1: 1 - 1/4 (docs/model.md §8: the medium being left attenuates).
     let vis = (1.0 - 1.0 / 8.0) * (1.0 - 1.0 / 4.0);
     let out = render(&shadow_scene("realistic", "glass", true, 10.0));
     assert_pixel(&out, 0, 0, floor_by_hand(vis), "slab in ink");
@@ -1018,7 +1018,7 @@ fn outside_medium_sets_the_indices_when_entering() {
 #[test]
 fn outside_medium_sets_the_indices_when_exiting() {
     // From inside the glass, exiting: n1 = 1.5, n2 = 3, m = 2, cos a = 1/sqrt 2:
-    // no TIR (into the denser medium), r by SPEC §5 (~0.1227). The reflection
+    // no TIR (into the denser medium), r by docs/model.md §5 (~0.1227). The reflection
     // stays in the glass and sees the floor (IA C); the refraction goes on in
     // the dense medium and sees the background. (With n2 = 1 from air this
     // would be TIR at 45 deg and the pixel the floor alone.)

@@ -172,7 +172,7 @@ fn unit_rays_at_points_of_the_tables_shared_edge_never_miss() {
 #[test]
 fn exact_rays_through_the_tables_vertices_never_miss() {
     // The diagonal's ends are the vertices both triangles share; the other
-    // two corners belong to one each. Edges are inclusive (SPEC §8), so a
+    // two corners belong to one each. Edges are inclusive (docs/model.md §8), so a
     // ray exactly through a corner hits.
     let s = table();
     let g = Geometry::new(&s);
@@ -362,7 +362,7 @@ fn assert_no_leaks(name: &str, s: &Scene, gpu: bool) {
 
 #[test]
 fn pixel_rays_across_shared_edges_never_leak() {
-    // The middle column of an image of odd width has x = 0 exactly (SPEC §2),
+    // The middle column of an image of odd width has x = 0 exactly (docs/model.md §2),
     // so its rays lie in the plane of the view direction and the camera's
     // up vector. With `up` along a shared edge and `look_at` on it, every
     // ray of that column meets the edge within rounding: the rays where a

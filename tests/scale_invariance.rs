@@ -1,6 +1,6 @@
-//! Scale and translation invariance of the CPU reference (SPEC §3: the
+//! Scale and translation invariance of the CPU reference (docs/model.md §3: the
 //! self-intersection offset must scale with the scene). The built-in `glass`
-//! scene, scaled by 1e-3, 1e3 and (SPEC's own example) 1e4, or moved by 1e3,
+//! scene, scaled by 1e-3, 1e3 and (the model's own example, docs/model.md §3) 1e4, or moved by 1e3,
 //! must render (nearly) the unscaled image.
 
 mod common;

@@ -1,4 +1,4 @@
-//! Every refusal of SPEC §1, §7 and §8: each invalid scene names its key
+//! Every refusal of docs/model.md §1, §7 and §8: each invalid scene names its key
 //! path, says what is wrong and, where the parser knows it, gives the line.
 
 use std::path::{Path, PathBuf};
@@ -143,7 +143,7 @@ refusals! {
         => "camera.zoom", "unknown key", Some("zoom");
     unknown_material_key: scene(&[CAMERA, "[materials.m]\nkd = 0.5\ncolour = [1, 0, 0]\n"])
         => "materials.m.colour", "unknown key", Some("colour");
-    // The second light is lights[1]: indices are 0-based (SPEC §8).
+    // The second light is lights[1]: indices are 0-based (docs/model.md §8).
     unknown_light_key: scene(&[CAMERA, LIGHT, LIGHT, "color = [1, 1, 1]\n"])
         => "lights[1].color", "unknown key", Some("color =");
     unknown_object_key: scene(&[CAMERA, MATERIALS, BALL, BALL, BALL, "centre = [0, 0, 0]\n"])
@@ -284,7 +284,7 @@ refusals! {
     ) => "objects[0].inner_radius", "inner_radius must be in [0, radius), got -0.5", Some("inner_radius");
 }
 
-// [render] and its limits (SPEC §7).
+// [render] and its limits (docs/model.md §7).
 refusals! {
     width_zero: scene(&["[render]\nwidth = 0\n", CAMERA])
         => "render.width", "image size must be > 0", Some("width");
@@ -456,7 +456,7 @@ fn missing_light_intensity() {
 
 #[test]
 fn outside_and_flip_normal_are_allowed_on_every_type() {
-    // SPEC §8: these two keys are not "unknown" on any object type.
+    // docs/model.md §8: these two keys are not "unknown" on any object type.
     let extra = "outside = \"glass\"\nflip_normal = true\n";
     let objects = [
         TRIANGLE.to_string(),
@@ -480,7 +480,7 @@ fn outside_and_flip_normal_are_allowed_on_every_type() {
 
 #[test]
 fn z_range_equal_bounds_are_allowed() {
-    // Inclusive bounds (SPEC §8): zmin == zmax is a valid, if thin, range.
+    // Inclusive bounds (docs/model.md §8): zmin == zmax is a valid, if thin, range.
     let text = with_object(&format!("{BALL}z_range = [1, 1]\n"));
     assert!(Scene::from_toml_str(&text, ".").is_ok());
 }

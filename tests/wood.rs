@@ -1,4 +1,4 @@
-//! The wood scene: its file texture is really read, looked up by SPEC §8's
+//! The wood scene: its file texture is really read, looked up by docs/model.md §8's
 //! nearest-texel formula, and shows on the table under the glass.
 
 use std::path::{Path, PathBuf};
@@ -37,7 +37,7 @@ fn render(scene: &Scene) -> Image {
         .image
 }
 
-/// SPEC §8, written out again: nearest texel of a `w x h` image with repeat `r`.
+/// docs/model.md §8, written out again: nearest texel of a `w x h` image with repeat `r`.
 fn spec_texel(uv: DVec2, repeat: DVec2, w: u32, h: u32) -> (u32, u32) {
     let fract = |x: f64| x - x.floor();
     let (u, v) = (fract(uv.x * repeat.x), fract(uv.y * repeat.y));
@@ -202,7 +202,7 @@ fn direct_table_pixels(scene: &Scene, table: usize) -> Vec<(u32, u32, DVec2)> {
 #[test]
 fn table_pixels_carry_the_texture() {
     // With kd = 1 and ks = 0 the table's intensity is C times its lighting
-    // (SPEC §5), so the textured render must equal the render with a white
+    // (docs/model.md §5), so the textured render must equal the render with a white
     // table times the texel, up to quantisation.
     let mut scene = load();
     scene.render.width = 96;

@@ -1,4 +1,4 @@
-// Ray-surface intersection in f32 (SPEC §3), one loop per object kind so
+// Ray-surface intersection in f32 (docs/model.md §3), one loop per object kind so
 // that lanes of a SIMD group test the same kind together, and kinds the
 // scene lacks compile away (HAS_* are generated per scene).
 

@@ -1,4 +1,4 @@
-// Local shading (SPEC §5): textures, media, Fresnel.
+// Local shading (docs/model.md §5): textures, media, Fresnel.
 
 const TAU: f32 = 6.283185307179586;
 
@@ -10,7 +10,7 @@ fn turn(x: f32, y: f32) -> f32 {
     return select(u, 0.0, u >= 1.0);
 }
 
-// Texture coordinates at point p of object i, with geometry g (SPEC §8).
+// Texture coordinates at point p of object i, with geometry g (docs/model.md §8).
 fn surface_uv(i: u32, g: Geometry, kind: u32, p: vec3<f32>, bary: vec2<f32>) -> vec2<f32> {
     if kind == KIND_TRIANGLE {
         let ab = objects[i].uv_ab;
@@ -72,7 +72,7 @@ struct Fresnel {
 }
 
 // Fresnel reflectance and refracted direction with n facing the incoming
-// ray and m = n2 / n1 (SPEC §5).
+// ray and m = n2 / n1 (docs/model.md §5).
 fn fresnel(d: vec3<f32>, n: vec3<f32>, m: f32) -> Fresnel {
     let cos_a = clamp(-dot(d, n), 0.0, 1.0);
     let k = 1.0 - (1.0 - cos_a * cos_a) / (m * m);

@@ -1,4 +1,4 @@
-// Shadow rays (SPEC §6): visibility of a light from a point.
+// Shadow rays (docs/model.md §6): visibility of a light from a point.
 
 fn shadow_mode() -> u32 {
     if SHADOW_MODE == SHADOW_RUNTIME {

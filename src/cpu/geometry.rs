@@ -1,4 +1,4 @@
-//! Ray–surface intersection in f64 (SPEC §3): watertight triangles, z-clipped
+//! Ray–surface intersection in f64 (docs/model.md §3): watertight triangles, z-clipped
 //! quadrics with the far-root rule, and disks, each behind a bounding box; and
 //! where a ray spawned from a hit starts, from the hit point's error bound.
 

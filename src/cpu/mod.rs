@@ -47,7 +47,7 @@ pub fn sample(tracer: &Tracer, px: f64, py: f64, counts: &mut RayCounts) -> DVec
     tracer.trace(ray, s.camera.medium, 0, 1.0, counts)
 }
 
-/// Quantises a clamped intensity to 8 bits, rounding half up (SPEC §8).
+/// Quantises a clamped intensity to 8 bits, rounding half up (docs/model.md §8).
 pub fn quantize(v: f64) -> u8 {
     (255.0 * v + 0.5).floor().clamp(0.0, 255.0) as u8
 }
@@ -69,7 +69,7 @@ fn render_row(tracer: &Tracer, j: u32, row: &mut [u8], mut extra: Option<RowExtr
                 let sx = (f64::from(a) + 0.5) / f64::from(n);
                 let sy = (f64::from(b) + 0.5) / f64::from(n);
                 let v = sample(tracer, i as f64 + sx, f64::from(j) + sy, &mut here);
-                // Each sample is clamped before the average (SPEC §5).
+                // Each sample is clamped before the average (docs/model.md §5).
                 sum += v.clamp(DVec3::ZERO, DVec3::ONE);
                 raw += v;
             }

@@ -1,4 +1,4 @@
-//! The recursive Whitted algorithm of SPEC §4–§6: nearest hit, local
+//! The recursive Whitted algorithm of docs/model.md §4–§6: nearest hit, local
 //! intensity with shadows, Fresnel-weighted reflection and refraction.
 
 use glam::{DVec2, DVec3};
@@ -13,7 +13,7 @@ pub struct Tracer<'s> {
     pub geometry: Geometry,
 }
 
-/// Fresnel reflectance and refracted direction (SPEC §5), with `n` facing the
+/// Fresnel reflectance and refracted direction (docs/model.md §5), with `n` facing the
 /// incoming ray and `m = n2 / n1`; `None` for the direction under total
 /// internal reflection.
 pub fn fresnel(d: DVec3, n: DVec3, m: f64) -> (f64, Option<DVec3>) {
@@ -42,7 +42,7 @@ impl<'s> Tracer<'s> {
         }
     }
 
-    /// Texture coordinates of a hit (SPEC §8).
+    /// Texture coordinates of a hit (docs/model.md §8).
     fn uv(&self, hit: &Hit, p: DVec3) -> DVec2 {
         let turn = |dx: f64, dy: f64| {
             let u = dy.atan2(dx) / std::f64::consts::TAU;

@@ -1,4 +1,4 @@
-//! TOML scene loading and validation (SPEC §1, §7, §8): every refusal names
+//! TOML scene loading and validation (docs/model.md §1, §7, §8): every refusal names
 //! its key path and, where known, its line.
 
 use std::collections::BTreeMap;
@@ -14,11 +14,11 @@ use super::{
     Camera, Light, Material, Object, RenderSettings, Scene, SceneError, ShadowMode, Shape,
 };
 
-/// Largest `max_depth` accepted (SPEC §7).
+/// Largest `max_depth` accepted (docs/model.md §7).
 pub const MAX_DEPTH: u32 = 16;
-/// Largest `samples` accepted (SPEC §7).
+/// Largest `samples` accepted (docs/model.md §7).
 pub const MAX_SAMPLES: u32 = 16;
-/// Largest image width or height accepted (SPEC §7).
+/// Largest image width or height accepted (docs/model.md §7).
 pub const MAX_SIZE: u32 = 16384;
 /// Most lights a scene may have; refused before anything is allocated for them.
 pub const MAX_LIGHTS: usize = 4096;

@@ -1,5 +1,5 @@
 //! The validated scene: camera, lights, materials and objects, as both tracers
-//! read them (SPEC §1–§4), plus loading from TOML and the built-in scenes.
+//! read them (docs/model.md §1–§4), plus loading from TOML and the built-in scenes.
 
 mod builtin;
 mod load;
@@ -57,7 +57,7 @@ impl fmt::Display for SceneError {
 
 impl std::error::Error for SceneError {}
 
-/// How shadow rays decide a light's visibility (SPEC §6).
+/// How shadow rays decide a light's visibility (docs/model.md §6).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub enum ShadowMode {
     /// Every light is visible.
@@ -117,7 +117,7 @@ impl Default for RenderSettings {
     }
 }
 
-/// A pinhole camera with an orthonormal frame (SPEC §2).
+/// A pinhole camera with an orthonormal frame (docs/model.md §2).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Camera {
     pub eye: DVec3,
@@ -168,7 +168,7 @@ pub struct Light {
     pub intensity: DVec3,
 }
 
-/// A surface material (SPEC §1, §5).
+/// A surface material (docs/model.md §1, §5).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Material {
     pub name: String,

@@ -1,5 +1,5 @@
 //! Textures: a procedural checker or an image file, looked up by (u, v)
-//! with repeat (SPEC §8: nearest texel, texel/255, no gamma).
+//! with repeat (docs/model.md §8: nearest texel, texel/255, no gamma).
 
 use std::path::{Path, PathBuf};
 use std::sync::Arc;

@@ -29,7 +29,7 @@ pub fn render(scene: &Scene) -> Render {
     .expect("a tiny test image always fits in memory")
 }
 
-/// The 8-bit value of an expected intensity by SPEC §5/§8: clamp to [0, 1],
+/// The 8-bit value of an expected intensity by docs/model.md §5/§8: clamp to [0, 1],
 /// then `floor(255 v + 0.5)`. Panics when `255 v` lies within 1e-6 of a
 /// rounding boundary, because then the last bits of f64 arithmetic (the
 /// tracer's order of operations, its spawn offsets) could legitimately move
@@ -61,7 +61,7 @@ pub fn assert_pixel(render: &Render, x: u32, y: u32, want: DVec3, what: &str) {
     );
 }
 
-/// The camera ray direction of SPEC §2 for pixel (`i`, `j`) with sub-pixel
+/// The camera ray direction of docs/model.md §2 for pixel (`i`, `j`) with sub-pixel
 /// offset (`sx`, `sy`), written out again here from the scene's inputs (eye,
 /// look_at, the `up` hint the TOML gave, fov, size) so that the known answers
 /// do not lean on the tracer's own camera code.

@@ -179,7 +179,7 @@ fn point_exactly_at_a_clip_plane() {
     // The lower half of a unit ball (z_range = [-1, 0]) seen edge-on from
     // the plane z = 0: the middle row's rays have d.z = 0 exactly, run
     // parallel to the clip plane inside it, and meet the ball at points with
-    // z == zmax exactly, which count (SPEC §8: bounds are inclusive). The
+    // z == zmax exactly, which count (docs/model.md §8: bounds are inclusive). The
     // rows above see only the clipped-away half: background.
     let case = "point_exactly_at_a_clip_plane";
     let n = 65;

@@ -75,7 +75,7 @@ const LIGHT_IN_GLASS: Bound = Bound {
 #[test]
 fn light_inside_glass() {
     // scenes/hard/light_in_glass.toml: a light at the centre of a glass
-    // ball lights the floor through the glass at full strength (SPEC §8:
+    // ball lights the floor through the glass at full strength (docs/model.md §8:
     // the only crossing enters the ball, leaving air, and the stretch after
     // the last crossing is not attenuated). A floor pixel seen directly
     // must equal the formula with that visibility.

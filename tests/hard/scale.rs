@@ -4,7 +4,7 @@
 
 use super::*;
 
-// ---- scale and translation (SPEC §3): the same image on both backends
+// ---- scale and translation (docs/model.md §3): the same image on both backends
 
 /// The built-in glass scene, small.
 fn glass() -> Scene {

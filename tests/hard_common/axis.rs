@@ -1,4 +1,4 @@
-//! SPEC §4–§6 worked out by hand for a ray that meets every surface at
+//! docs/model.md §4–§6 worked out by hand for a ray that meets every surface at
 //! normal incidence: the middle pixel of a camera looking through the
 //! centre of concentric balls, or straight down through horizontal planes.
 //! Every ray of its tree then runs along one line (reflections turn it
@@ -51,7 +51,7 @@ pub struct Axis {
     pub background: DVec3,
     pub max_depth: u32,
     pub cutoff: f64,
-    /// Realistic shadows (SPEC §6) when true, none otherwise.
+    /// Realistic shadows (docs/model.md §6) when true, none otherwise.
     pub realistic: bool,
 }
 
@@ -72,7 +72,7 @@ impl Axis {
         if x.faces_eye { -1.0 } else { 1.0 }
     }
 
-    /// Visibility of `light` from surface `k` (SPEC §6 and §8, realistic:
+    /// Visibility of `light` from surface `k` (docs/model.md §6 and §8, realistic:
     /// each crossing attenuates the stretch before it by the medium it
     /// leaves; the stretch after the last one is free).
     fn visibility(&self, k: usize, light: &Light) -> f64 {

@@ -190,7 +190,7 @@ pub fn mean_pixel(a: [u8; 3], b: [u8; 3]) -> [u8; 3] {
 }
 
 /// The middle pixel of an odd-sized image: its ray is exactly the camera's
-/// forward vector (SPEC §2 gives x = y = 0 there without rounding).
+/// forward vector (docs/model.md §2 gives x = y = 0 there without rounding).
 pub fn middle(scene: &Scene) -> (u32, u32) {
     let (w, h) = (scene.render.width, scene.render.height);
     assert!(
