@@ -17,6 +17,7 @@ pub mod cpu;
 mod error;
 pub mod gpu;
 pub mod image;
+pub mod io;
 pub mod render;
 pub mod scene;
 

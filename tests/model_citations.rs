@@ -16,16 +16,17 @@ fn files() -> Vec<PathBuf> {
             let p = e.unwrap().path();
             if p.is_dir() {
                 walk(&p, out);
-            } else if p
-                .extension()
-                .is_some_and(|x| ["rs", "wgsl", "md", "toml", "sh", "pov"].contains(&x.to_str().unwrap()))
-            {
+            } else if p.extension().is_some_and(|x| {
+                ["rs", "wgsl", "md", "toml", "sh", "pov"].contains(&x.to_str().unwrap())
+            }) {
                 out.push(p);
             }
         }
     }
     let mut out = vec![root().join("README.md"), root().join("BENCHMARKS.md")];
-    for dir in ["src", "shaders", "tests", "docs", "benches", "scenes", "examples", "fuzz"] {
+    for dir in [
+        "src", "shaders", "tests", "docs", "benches", "scenes", "examples", "fuzz",
+    ] {
         walk(&root().join(dir), &mut out);
     }
     // This file spells out the patterns it looks for.
@@ -64,7 +65,10 @@ fn model() -> String {
 fn the_model_keeps_its_numbered_sections() {
     let s = sections(&model());
     for n in 1..=8 {
-        assert!(s.contains(&n.to_string()), "docs/model.md has no section {n}");
+        assert!(
+            s.contains(&n.to_string()),
+            "docs/model.md has no section {n}"
+        );
     }
 }
 

@@ -7,7 +7,6 @@ use std::path::{Path, PathBuf};
 use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
-use super::sweep::write::atomically;
 use vitrum::Error;
 use vitrum::image::ramp;
 
@@ -87,6 +86,6 @@ pub fn svg(title: &str, full: f64) -> Result<String, Error> {
 /// Writes the legend beside the heat map at `image`; returns its path.
 pub fn write(image: &Path, title: &str, full: f64) -> Result<PathBuf, Error> {
     let path = path_for(image);
-    atomically(&path, &svg(title, full)?)?;
+    vitrum::io::write_file(&path, svg(title, full)?)?;
     Ok(path)
 }

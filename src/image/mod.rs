@@ -7,7 +7,7 @@ mod heat;
 mod output;
 mod zoom;
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use image::{ExtendedColorType, ImageFormat};
 
@@ -87,17 +87,8 @@ impl Image {
     pub fn save(&self, path: impl AsRef<Path>) -> Result<(), Error> {
         let path = path.as_ref();
         let format = output_format(path)?;
-        let tmp = temp_path(path);
-        let result = self
-            .write_to(&tmp, format)
-            .map_err(|e| e.to_string())
-            .and_then(|()| std::fs::rename(&tmp, path).map_err(|e| e.to_string()));
-        result.map_err(|message| {
-            let _ = std::fs::remove_file(&tmp);
-            Error::Output {
-                path: path.to_path_buf(),
-                message,
-            }
+        crate::io::write_atomically(path, |tmp| {
+            self.write_to(tmp, format).map_err(|e| e.to_string())
         })
     }
 }
@@ -155,41 +146,21 @@ pub fn save_exr(
             message: "HDR output must have the .exr extension".into(),
         });
     }
-    let tmp = temp_path(path);
     let floats: &[f32] = bytemuck::cast_slice(rgb);
-    let result = image::save_buffer_with_format(
-        &tmp,
-        bytemuck::cast_slice(floats),
-        width,
-        height,
-        ExtendedColorType::Rgb32F,
-        ImageFormat::OpenExr,
-    )
-    .map_err(|e| e.to_string())
-    .and_then(|()| std::fs::rename(&tmp, path).map_err(|e| e.to_string()));
-    result.map_err(|message| {
-        let _ = std::fs::remove_file(&tmp);
-        Error::Output {
-            path: path.to_path_buf(),
-            message,
-        }
+    crate::io::write_atomically(path, |tmp| {
+        image::save_buffer_with_format(
+            tmp,
+            bytemuck::cast_slice(floats),
+            width,
+            height,
+            ExtendedColorType::Rgb32F,
+            ImageFormat::OpenExr,
+        )
+        .map_err(|e| e.to_string())
     })
 }
 
 /// Whether a path asks for HDR (OpenEXR) output.
 pub fn is_exr(path: &Path) -> bool {
     ImageFormat::from_path(path).ok() == Some(ImageFormat::OpenExr)
-}
-
-/// `dir/.name.tmp-PID.ext`: hidden, unique per process, same extension.
-pub(crate) fn temp_path(path: &Path) -> PathBuf {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let ext = path
-        .extension()
-        .map(|e| e.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    path.with_file_name(format!(".{name}.tmp-{}.{ext}", std::process::id()))
 }

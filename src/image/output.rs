@@ -4,8 +4,9 @@
 
 use std::path::{Path, PathBuf};
 
-use super::{WRITABLE_EXTENSIONS, is_exr, output_format, temp_path};
+use super::{WRITABLE_EXTENSIONS, is_exr, output_format};
 use crate::Error;
+use crate::io::temp_path;
 
 /// Which files an output may be.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -5,7 +5,7 @@
 mod plot;
 pub mod povray;
 mod run;
-pub mod write;
+mod write;
 
 use std::path::Path;
 
@@ -237,7 +237,7 @@ pub fn write_all(dir: &Path, sweep: Sweep, report: &Report) -> Result<Vec<String
     let mut out = Vec::new();
     for (file, text) in files {
         let path = dir.join(&file);
-        write::atomically(&path, &text)?;
+        vitrum::io::write_file(&path, text)?;
         out.push(path.display().to_string());
     }
     Ok(out)

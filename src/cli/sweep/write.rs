@@ -1,8 +1,4 @@
-//! A sweep's rows as CSV, JSON and Markdown tables, written atomically.
-
-use std::path::Path;
-
-use vitrum::Error;
+//! A sweep's rows as CSV, JSON and Markdown tables.
 
 use super::{Report, Row, Sweep, distinct, group, series, x_label};
 
@@ -161,22 +157,4 @@ pub fn markdown(sweep: Sweep, report: &Report) -> String {
         }
     }
     out
-}
-
-/// Writes `text` to a temporary name beside `path` and renames it into place.
-pub fn atomically(path: &Path, text: &str) -> Result<(), Error> {
-    let name = path
-        .file_name()
-        .map(|n| n.to_string_lossy().into_owned())
-        .unwrap_or_default();
-    let tmp = path.with_file_name(format!(".{name}.tmp-{}", std::process::id()));
-    std::fs::write(&tmp, text)
-        .and_then(|()| std::fs::rename(&tmp, path))
-        .map_err(|e| {
-            let _ = std::fs::remove_file(&tmp);
-            Error::Output {
-                path: path.to_path_buf(),
-                message: e.to_string(),
-            }
-        })
 }
