@@ -20,7 +20,7 @@ pub enum Error {
     #[error("cannot read {}: {message}", path.display())]
     Input { path: PathBuf, message: String },
     #[error("{0}")]
-    Gpu(String),
+    Gpu(#[from] crate::gpu::GpuError),
     #[error("invalid setting {key}: {message}")]
     Setting { key: String, message: String },
     #[error("images differ in size: {0}")]

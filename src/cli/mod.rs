@@ -48,6 +48,26 @@ enum Command {
         /// Name of the built-in scene (see `vitrum scenes`).
         name: String,
     },
+    /// Print the WGSL the GPU compiles for a scene (for bug reports).
+    Shader(ShaderArgs),
+}
+
+#[derive(clap::Args)]
+struct ShaderArgs {
+    /// Scene file (TOML); default the built-in glass scene.
+    file: Option<std::path::PathBuf>,
+    /// Built-in scene (see `vitrum scenes`).
+    #[arg(long, conflicts_with = "file")]
+    scene: Option<String>,
+    #[command(flatten)]
+    overrides: render::Overrides,
+    /// The generic shader (every kind, texture and shadow mode) instead of
+    /// the scene's own variant.
+    #[arg(long)]
+    generic: bool,
+    /// Loops over the storage buffers instead of the scene's unrolled lists.
+    #[arg(long)]
+    loops: bool,
 }
 
 pub fn run() -> Result<(), Error> {
@@ -88,6 +108,17 @@ pub fn run() -> Result<(), Error> {
             for s in BUILTIN_SCENES {
                 outln!("{:<10} {}", s.name, s.description)?;
             }
+            Ok(())
+        }
+        Some(Command::Shader(a)) => {
+            let (mut scene, _) = render::load_scene(&a.file, &a.scene)?;
+            render::apply_overrides(&mut scene, &a.overrides)?;
+            let options = vitrum::gpu::GpuOptions {
+                variant: a.generic.then(vitrum::gpu::Variant::generic),
+                loops: a.loops,
+                ..Default::default()
+            };
+            out!("{}", vitrum::gpu::scene_source(&scene, &options))?;
             Ok(())
         }
         Some(Command::Scene { name }) => {

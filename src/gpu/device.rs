@@ -3,6 +3,7 @@
 
 use std::sync::{Arc, Mutex};
 
+use super::error::GpuError;
 use crate::Error;
 
 /// What `vitrum info` shows of an adapter.
@@ -83,7 +84,7 @@ pub fn summaries() -> Vec<AdapterSummary> {
 pub fn select_adapter(choice: Option<&str>) -> Result<wgpu::Adapter, Error> {
     let list = adapters();
     if list.is_empty() {
-        return Err(Error::Gpu(NO_ADAPTER_HELP.into()));
+        return Err(GpuError::NoAdapter.into());
     }
     let Some(choice) = choice else {
         return Ok(list.into_iter().next().expect("list is not empty"));
@@ -98,15 +99,16 @@ pub fn select_adapter(choice: Option<&str>) -> Result<wgpu::Adapter, Error> {
         }
     };
     found.ok_or_else(|| {
-        Error::Gpu(format!(
-            "no adapter matches --adapter {choice:?}; adapters: {}",
-            names
+        GpuError::UnknownAdapter {
+            choice: choice.into(),
+            adapters: names
                 .iter()
                 .enumerate()
                 .map(|(i, n)| format!("{i}: {n}"))
                 .collect::<Vec<_>>()
-                .join(", ")
-        ))
+                .join(", "),
+        }
+        .into()
     })
 }
 
@@ -124,7 +126,7 @@ pub struct Gpu {
     pub adapter: wgpu::Adapter,
     pub device: wgpu::Device,
     pub queue: wgpu::Queue,
-    errors: Arc<Mutex<Vec<String>>>,
+    errors: Arc<Mutex<Vec<GpuError>>>,
 }
 
 impl Gpu {
@@ -133,11 +135,11 @@ impl Gpu {
     pub fn open(adapter: wgpu::Adapter, needs: &Needs) -> Result<Self, Error> {
         let have = adapter.limits();
         let name = adapter.get_info().name;
-        let refuse = |limit: &str, need: u64, has: u64| {
-            Error::Gpu(format!(
-                "adapter {name:?} cannot hold this render: it needs {limit} >= {need}, the adapter offers {has} \
-                 (render a smaller image or fewer samples, or use --backend cpu)"
-            ))
+        let refuse = |limit: &'static str, needed: u64, offered: u64| GpuError::Limit {
+            adapter: name.clone(),
+            limit,
+            needed,
+            offered,
         };
         let mut want = wgpu::Limits::downlevel_defaults();
         want.max_storage_buffers_per_shader_stage = needs.storage_buffers;
@@ -187,7 +189,7 @@ impl Gpu {
         ];
         for (limit, need, has) in checks {
             if need > has {
-                return Err(refuse(limit, need, has));
+                return Err(refuse(limit, need, has).into());
             }
         }
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
@@ -195,18 +197,26 @@ impl Gpu {
             required_limits: want,
             ..Default::default()
         }))
-        .map_err(|e| Error::Gpu(format!("cannot open a device on {name:?}: {e}")))?;
+        .map_err(|e| GpuError::Device {
+            adapter: name.clone(),
+            message: e.to_string(),
+        })?;
         let errors = Arc::new(Mutex::new(Vec::new()));
         let sink = errors.clone();
         device.on_uncaptured_error(Arc::new(move |e: wgpu::Error| {
-            sink.lock().expect("error list lock").push(e.to_string());
+            sink.lock()
+                .expect("error list lock")
+                .push(GpuError::Reported(e.to_string()));
         }));
         let lost = errors.clone();
         device.set_device_lost_callback(move |reason, message| {
             if reason != wgpu::DeviceLostReason::Destroyed {
                 lost.lock()
                     .expect("error list lock")
-                    .push(format!("the GPU device was lost ({reason:?}): {message}"));
+                    .push(GpuError::DeviceLost {
+                        reason: format!("{reason:?}"),
+                        message,
+                    });
             }
         });
         Ok(Self {
@@ -221,7 +231,7 @@ impl Gpu {
     pub fn take_error(&self) -> Result<(), Error> {
         let mut errors = self.errors.lock().expect("error list lock");
         match errors.drain(..).next() {
-            Some(e) => Err(Error::Gpu(e)),
+            Some(e) => Err(e.into()),
             None => Ok(()),
         }
     }

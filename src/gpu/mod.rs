@@ -3,16 +3,20 @@
 
 mod device;
 mod encode;
+mod error;
 pub mod layout;
 pub mod lists;
 mod precision;
 mod render;
+mod setup;
 pub mod shader;
 
 pub use device::{
     AdapterSummary, Gpu, NO_ADAPTER_HELP, Needs, adapters, select_adapter, summaries,
 };
 pub use encode::{Encoded, encode, object_order};
+pub use error::GpuError;
 pub use precision::{MIN_RESOLVED_RATIO, Unresolved, unresolved};
 pub use render::{DEFAULT_TILE, GpuOptions, GpuRenderer, MAX_SAMPLES_PER_DISPATCH, render};
+pub use setup::scene_source;
 pub use shader::Variant;

@@ -3,12 +3,11 @@
 
 use std::time::Instant;
 
-use wgpu::util::DeviceExt;
-
-use super::device::{Gpu, Needs, select_adapter};
+use super::device::{Gpu, select_adapter};
 use super::encode::{Encoded, encode};
-use super::layout::{self, Access, GpuParams, GpuPixel, GpuSample, Slot};
-use super::lists::SceneLists;
+use super::error::GpuError;
+use super::layout::{self, GpuParams, GpuPixel};
+use super::setup::{Buffers, Pipelines, Plan};
 use super::shader::Variant;
 use crate::Error;
 use crate::image::Image;
@@ -46,246 +45,37 @@ pub struct GpuOptions<'a> {
 pub struct GpuRenderer {
     gpu: Gpu,
     encoded: Encoded,
-    trace: wgpu::ComputePipeline,
-    resolve: wgpu::ComputePipeline,
-    bind_group: wgpu::BindGroup,
-    params: wgpu::Buffer,
-    pixels: wgpu::Buffer,
-    counters: wgpu::Buffer,
-    readback: wgpu::Buffer,
-    counter_readback: wgpu::Buffer,
+    pipelines: Pipelines,
+    buffers: Buffers,
     tile: u32,
     /// Seconds spent choosing the adapter, compiling and uploading.
     pub setup_seconds: f64,
 }
 
-/// A buffer holding `items`; a binding may not be empty, so an absent list
-/// gets one unused element.
-fn filled<T: bytemuck::Pod + Default>(
-    device: &wgpu::Device,
-    label: &str,
-    items: &[T],
-    usage: wgpu::BufferUsages,
-) -> wgpu::Buffer {
-    let one = [T::default()];
-    let items = if items.is_empty() { &one[..] } else { items };
-    device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
-        label: Some(label),
-        contents: bytemuck::cast_slice(items),
-        usage,
-    })
-}
-
-/// A scene record buffer: storage, or a uniform copy for unrolled lists
-/// (whose WGSL arrays have exactly the records' count, at least 1).
-fn records<T: bytemuck::Pod + Default>(
-    device: &wgpu::Device,
-    label: &str,
-    items: &[T],
-    uniform: bool,
-) -> wgpu::Buffer {
-    let usage = if uniform {
-        wgpu::BufferUsages::UNIFORM
-    } else {
-        wgpu::BufferUsages::STORAGE
-    };
-    filled(device, label, items, usage)
-}
-
-fn tile_side(requested: u32, samples: u32) -> u32 {
-    let by_budget = ((MAX_SAMPLES_PER_DISPATCH / (samples * samples)) as f64).sqrt() as u32;
-    let requested = if requested == 0 {
-        DEFAULT_TILE
-    } else {
-        requested
-    };
-    requested.min(by_budget).max(1)
-}
-
 /// Workgroups of `trace_samples` for a tile: one per block and sample.
-fn trace_groups(tw: u32, th: u32, samples: u32) -> u32 {
+pub(super) fn trace_groups(tw: u32, th: u32, samples: u32) -> u32 {
     tw.div_ceil(layout::BLOCK) * th.div_ceil(layout::BLOCK) * samples * samples
 }
 
-fn byte_len<T>(n: usize) -> u64 {
-    (n.max(1) * size_of::<T>()) as u64
-}
-
 impl GpuRenderer {
-    /// Picks the adapter, checks its limits against the scene, compiles the
-    /// scene's shader variant and uploads the scene.
+    /// Picks the adapter, checks its limits against the scene (`Plan`),
+    /// compiles the scene's shader variant (`Pipelines`) and uploads the
+    /// scene (`Buffers`).
     pub fn new(scene: &Scene, options: &GpuOptions) -> Result<Self, Error> {
         let start = Instant::now();
         let encoded = encode(scene);
-        let samples = scene.render.samples;
-        let tile = tile_side(options.tile, samples);
-        let tile_samples = tile * tile * samples * samples;
-        let sample_bytes = u64::from(tile_samples) * size_of::<GpuSample>() as u64;
-        let largest = [
-            byte_len::<layout::GpuObject>(encoded.objects.len()),
-            byte_len::<layout::GpuMaterial>(encoded.materials.len()),
-            byte_len::<layout::GpuLight>(encoded.lights.len()),
-            byte_len::<layout::GpuTexture>(encoded.textures.len()),
-            byte_len::<u32>(encoded.texels.len()),
-            sample_bytes,
-        ]
-        .into_iter()
-        .max()
-        .expect("non-empty list");
-        let lists = if options.variant.is_none() && !options.loops {
-            SceneLists::new(&encoded)
-        } else {
-            None
-        };
-        let needs = Needs {
-            largest_buffer: largest,
-            workgroups: trace_groups(tile, tile, samples),
-            workgroup_size: layout::WORKGROUP_SIZE,
-            // Params, texels, samples, pixels, counters, and the four
-            // scene record buffers unless they are uniform copies.
-            storage_buffers: if lists.is_some() { 5 } else { 9 },
-        };
-        let gpu = Gpu::open(select_adapter(options.adapter)?, &needs)?;
-        let device = &gpu.device;
-
+        let plan = Plan::new(scene, &encoded, options);
+        let gpu = Gpu::open(select_adapter(options.adapter)?, &plan.needs)?;
         let variant = options.variant.unwrap_or_else(|| Variant::for_scene(scene));
-        let source = variant.source_with(lists.as_ref());
-        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("trace.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(source.into()),
-        });
-        let uniform = lists.is_some();
-        let layout_entries = Slot::ALL.map(|slot| wgpu::BindGroupLayoutEntry {
-            binding: slot.binding(),
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer {
-                ty: match slot.access() {
-                    _ if slot.uniform(uniform) => wgpu::BufferBindingType::Uniform,
-                    Access::ReadWrite => wgpu::BufferBindingType::Storage { read_only: false },
-                    Access::Read | Access::Record => {
-                        wgpu::BufferBindingType::Storage { read_only: true }
-                    }
-                },
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        });
-        let bgl = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("trace bind group layout"),
-            entries: &layout_entries,
-        });
-        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("trace pipeline layout"),
-            bind_group_layouts: &[Some(&bgl)],
-            immediate_size: 0,
-        });
-        let pipeline = |entry: &str| {
-            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-                label: Some(entry),
-                layout: Some(&pipeline_layout),
-                module: &module,
-                entry_point: Some(entry),
-                compilation_options: Default::default(),
-                cache: None,
-            })
-        };
-        let trace = pipeline("trace_samples");
-        let resolve = pipeline("resolve");
-        if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(Error::Gpu(format!("the shader failed to compile: {e}")));
-        }
-
-        let params = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("params"),
-            size: size_of::<GpuParams>() as u64,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let objects = records(device, "objects", &encoded.objects, uniform);
-        let materials = records(device, "materials", &encoded.materials, uniform);
-        let lights = records(device, "lights", &encoded.lights, uniform);
-        let textures = records(device, "textures", &encoded.textures, uniform);
-        let texels = filled(
-            device,
-            "texels",
-            &encoded.texels,
-            wgpu::BufferUsages::STORAGE,
-        );
-        let sample_colors = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("samples"),
-            size: sample_bytes,
-            usage: wgpu::BufferUsages::STORAGE,
-            mapped_at_creation: false,
-        });
-        let pixel_bytes = u64::from(tile * tile) * size_of::<GpuPixel>() as u64;
-        let pixels = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("pixels"),
-            size: pixel_bytes,
-            usage: wgpu::BufferUsages::STORAGE | wgpu::BufferUsages::COPY_SRC,
-            mapped_at_creation: false,
-        });
-        let counter_bytes = u64::from(layout::COUNTER_SLOTS) * 4;
-        let counters = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("counters"),
-            size: counter_bytes,
-            usage: wgpu::BufferUsages::STORAGE
-                | wgpu::BufferUsages::COPY_SRC
-                | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        // Separate buffers, because MAP_READ can only be combined with COPY_DST.
-        let readback = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("pixels readback"),
-            size: pixel_bytes,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        let counter_readback = device.create_buffer(&wgpu::BufferDescriptor {
-            label: Some("counters readback"),
-            size: counter_bytes,
-            usage: wgpu::BufferUsages::MAP_READ | wgpu::BufferUsages::COPY_DST,
-            mapped_at_creation: false,
-        });
-        // In `Slot::ALL` order.
-        let buffers = [
-            &params,
-            &objects,
-            &materials,
-            &lights,
-            &textures,
-            &texels,
-            &sample_colors,
-            &pixels,
-            &counters,
-        ];
-        let entries: Vec<wgpu::BindGroupEntry> = Slot::ALL
-            .iter()
-            .zip(buffers)
-            .map(|(slot, buffer)| wgpu::BindGroupEntry {
-                binding: slot.binding(),
-                resource: buffer.as_entire_binding(),
-            })
-            .collect();
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("trace bind group"),
-            layout: &bgl,
-            entries: &entries,
-        });
+        let pipelines = Pipelines::compile(&gpu, &variant, plan.lists.as_ref())?;
+        let buffers = Buffers::upload(&gpu, &encoded, &plan, &pipelines.bind_group_layout);
         gpu.take_error()?;
         let mut renderer = Self {
             gpu,
             encoded,
-            trace,
-            resolve,
-            bind_group,
-            params,
-            pixels,
-            counters,
-            readback,
-            counter_readback,
-            tile,
+            pipelines,
+            buffers,
+            tile: plan.tile,
             setup_seconds: 0.0,
         };
         // Drivers such as lavapipe compile the pipeline on its first
@@ -310,7 +100,7 @@ impl GpuRenderer {
         self.gpu
             .device
             .poll(wgpu::PollType::wait_indefinitely())
-            .map_err(|e| Error::Gpu(format!("waiting for the GPU failed: {e}")))?;
+            .map_err(|e| GpuError::Readback(format!("waiting for the GPU: {e}")))?;
         self.gpu.take_error()
     }
 
@@ -322,11 +112,11 @@ impl GpuRenderer {
         });
         self.wait()?;
         rx.recv()
-            .map_err(|_| Error::Gpu("the GPU never answered a readback".into()))?
-            .map_err(|e| Error::Gpu(format!("reading back from the GPU failed: {e}")))?;
+            .map_err(|_| GpuError::Readback("the GPU never answered".into()))?
+            .map_err(|e| GpuError::Readback(e.to_string()))?;
         let bytes = buffer
             .get_mapped_range(..len)
-            .map_err(|e| Error::Gpu(format!("reading back from the GPU failed: {e}")))?
+            .map_err(|e| GpuError::Readback(e.to_string()))?
             .to_vec();
         buffer.unmap();
         Ok(bytes)
@@ -343,7 +133,7 @@ impl GpuRenderer {
             tile_h: th,
             ..p
         };
-        queue.write_buffer(&self.params, 0, bytemuck::bytes_of(&params));
+        queue.write_buffer(&self.buffers.params, 0, bytemuck::bytes_of(&params));
         let mut encoder = self
             .gpu
             .device
@@ -355,16 +145,16 @@ impl GpuRenderer {
                 label: Some("trace tile"),
                 timestamp_writes: None,
             });
-            pass.set_bind_group(0, &self.bind_group, &[]);
-            pass.set_pipeline(&self.trace);
+            pass.set_bind_group(0, &self.buffers.bind_group, &[]);
+            pass.set_pipeline(&self.pipelines.trace);
             pass.dispatch_workgroups(trace_groups(tw, th, p.samples), 1, 1);
-            pass.set_pipeline(&self.resolve);
+            pass.set_pipeline(&self.pipelines.resolve);
             pass.dispatch_workgroups((tw * th).div_ceil(layout::WORKGROUP_SIZE), 1, 1);
         }
         let bytes = u64::from(tw * th) * size_of::<GpuPixel>() as u64;
-        encoder.copy_buffer_to_buffer(&self.pixels, 0, &self.readback, 0, bytes);
+        encoder.copy_buffer_to_buffer(&self.buffers.pixels, 0, &self.buffers.readback, 0, bytes);
         queue.submit([encoder.finish()]);
-        self.read(&self.readback, bytes)
+        self.read(&self.buffers.readback, bytes)
     }
 
     /// Renders the whole image, tile by tile; `pixel_data` keeps the
@@ -384,7 +174,7 @@ impl GpuRenderer {
         let mut clear = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("clear counters"),
         });
-        clear.clear_buffer(&self.counters, 0, None);
+        clear.clear_buffer(&self.buffers.counters, 0, None);
         queue.submit([clear.finish()]);
 
         for ty in (0..h).step_by(self.tile as usize) {
@@ -416,9 +206,15 @@ impl GpuRenderer {
         let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
             label: Some("read counters"),
         });
-        encoder.copy_buffer_to_buffer(&self.counters, 0, &self.counter_readback, 0, counter_bytes);
+        encoder.copy_buffer_to_buffer(
+            &self.buffers.counters,
+            0,
+            &self.buffers.counter_readback,
+            0,
+            counter_bytes,
+        );
         queue.submit([encoder.finish()]);
-        let raw = self.read(&self.counter_readback, counter_bytes)?;
+        let raw = self.read(&self.buffers.counter_readback, counter_bytes)?;
         let word = |slot: u32| -> u64 {
             let i = slot as usize * 4;
             u64::from(u32::from_le_bytes(

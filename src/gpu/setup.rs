@@ -1,0 +1,304 @@
+//! Setting up a render on the GPU, in three steps: the `Plan` (tile, buffer
+//! sizes and the device limits they need), the `Pipelines` (the scene's
+//! composed shader, compiled) and the `Buffers` (the scene uploaded, the
+//! tile's outputs and their readback copies, bound together).
+
+use std::path::PathBuf;
+
+use wgpu::util::DeviceExt;
+
+use super::device::{Gpu, Needs};
+use super::encode::Encoded;
+use super::error::GpuError;
+use super::layout::{self, Access, GpuParams, GpuPixel, GpuSample, Slot};
+use super::lists::SceneLists;
+use super::render::{DEFAULT_TILE, GpuOptions, MAX_SAMPLES_PER_DISPATCH, trace_groups};
+use super::shader::Variant;
+use crate::Error;
+use crate::scene::Scene;
+
+/// A buffer holding `items`; a binding may not be empty, so an absent list
+/// gets one unused element.
+fn filled<T: bytemuck::Pod + Default>(
+    device: &wgpu::Device,
+    label: &str,
+    items: &[T],
+    usage: wgpu::BufferUsages,
+) -> wgpu::Buffer {
+    let one = [T::default()];
+    let items = if items.is_empty() { &one[..] } else { items };
+    device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
+        label: Some(label),
+        contents: bytemuck::cast_slice(items),
+        usage,
+    })
+}
+
+/// A scene record buffer: storage, or a uniform copy for unrolled lists
+/// (whose WGSL arrays have exactly the records' count, at least 1).
+fn records<T: bytemuck::Pod + Default>(
+    device: &wgpu::Device,
+    label: &str,
+    items: &[T],
+    uniform: bool,
+) -> wgpu::Buffer {
+    let usage = if uniform {
+        wgpu::BufferUsages::UNIFORM
+    } else {
+        wgpu::BufferUsages::STORAGE
+    };
+    filled(device, label, items, usage)
+}
+
+fn tile_side(requested: u32, samples: u32) -> u32 {
+    let by_budget = ((MAX_SAMPLES_PER_DISPATCH / (samples * samples)) as f64).sqrt() as u32;
+    let requested = if requested == 0 {
+        DEFAULT_TILE
+    } else {
+        requested
+    };
+    requested.min(by_budget).max(1)
+}
+
+fn byte_len<T>(n: usize) -> u64 {
+    (n.max(1) * size_of::<T>()) as u64
+}
+
+/// The scene's unrolled lists, unless the options ask for a fixed variant
+/// or for the loops.
+fn lists_for(encoded: &Encoded, options: &GpuOptions) -> Option<SceneLists> {
+    if options.variant.is_none() && !options.loops {
+        SceneLists::new(encoded)
+    } else {
+        None
+    }
+}
+
+/// The WGSL a render of `scene` with `options` compiles (what `vitrum
+/// shader` prints, for bug reports).
+pub fn scene_source(scene: &Scene, options: &GpuOptions) -> String {
+    let lists = lists_for(&super::encode::encode(scene), options);
+    let variant = options.variant.unwrap_or_else(|| Variant::for_scene(scene));
+    variant.source_with(lists.as_ref())
+}
+
+/// What a render needs before a device is opened: its tile, its largest
+/// buffers and the limits those ask of the adapter.
+pub struct Plan {
+    pub tile: u32,
+    pub sample_bytes: u64,
+    /// The scene's unrolled lists, where it is small enough and the options
+    /// allow them.
+    pub lists: Option<SceneLists>,
+    pub needs: Needs,
+}
+
+impl Plan {
+    pub fn new(scene: &Scene, encoded: &Encoded, options: &GpuOptions) -> Self {
+        let samples = scene.render.samples;
+        let tile = tile_side(options.tile, samples);
+        let tile_samples = tile * tile * samples * samples;
+        let sample_bytes = u64::from(tile_samples) * size_of::<GpuSample>() as u64;
+        let largest = [
+            byte_len::<layout::GpuObject>(encoded.objects.len()),
+            byte_len::<layout::GpuMaterial>(encoded.materials.len()),
+            byte_len::<layout::GpuLight>(encoded.lights.len()),
+            byte_len::<layout::GpuTexture>(encoded.textures.len()),
+            byte_len::<u32>(encoded.texels.len()),
+            sample_bytes,
+        ]
+        .into_iter()
+        .max()
+        .expect("non-empty list");
+        let lists = lists_for(encoded, options);
+        let uniform = lists.is_some();
+        let needs = Needs {
+            largest_buffer: largest,
+            workgroups: trace_groups(tile, tile, samples),
+            workgroup_size: layout::WORKGROUP_SIZE,
+            storage_buffers: Slot::ALL.iter().filter(|s| !s.uniform(uniform)).count() as u32,
+        };
+        Self {
+            tile,
+            sample_bytes,
+            lists,
+            needs,
+        }
+    }
+}
+
+/// The compiled entry points and the bind group layout they share.
+pub struct Pipelines {
+    pub bind_group_layout: wgpu::BindGroupLayout,
+    pub trace: wgpu::ComputePipeline,
+    pub resolve: wgpu::ComputePipeline,
+}
+
+/// Writes a shader that failed to compile where a bug report can take it.
+fn compile_error(message: &str, source: &str) -> GpuError {
+    let source_file =
+        std::env::temp_dir().join(format!("vitrum-shader-{}.wgsl", std::process::id()));
+    let source_file = match std::fs::write(&source_file, source) {
+        Ok(()) => source_file,
+        Err(_) => PathBuf::from("(could not be written)"),
+    };
+    GpuError::Compile {
+        message: message.to_string(),
+        source_file,
+    }
+}
+
+impl Pipelines {
+    /// Composes the variant's WGSL (with the scene's lists, if any) and
+    /// builds both pipelines.
+    pub fn compile(
+        gpu: &Gpu,
+        variant: &Variant,
+        lists: Option<&SceneLists>,
+    ) -> Result<Self, Error> {
+        let device = &gpu.device;
+        let source = variant.source_with(lists);
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("trace.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(source.as_str().into()),
+        });
+        let uniform = lists.is_some();
+        let layout_entries = Slot::ALL.map(|slot| wgpu::BindGroupLayoutEntry {
+            binding: slot.binding(),
+            visibility: wgpu::ShaderStages::COMPUTE,
+            ty: wgpu::BindingType::Buffer {
+                ty: match slot.access() {
+                    _ if slot.uniform(uniform) => wgpu::BufferBindingType::Uniform,
+                    Access::ReadWrite => wgpu::BufferBindingType::Storage { read_only: false },
+                    Access::Read | Access::Record => {
+                        wgpu::BufferBindingType::Storage { read_only: true }
+                    }
+                },
+                has_dynamic_offset: false,
+                min_binding_size: None,
+            },
+            count: None,
+        });
+        let bind_group_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some("trace bind group layout"),
+            entries: &layout_entries,
+        });
+        let pipeline_layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some("trace pipeline layout"),
+            bind_group_layouts: &[Some(&bind_group_layout)],
+            immediate_size: 0,
+        });
+        let pipeline = |entry: &str| {
+            device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+                label: Some(entry),
+                layout: Some(&pipeline_layout),
+                module: &module,
+                entry_point: Some(entry),
+                compilation_options: Default::default(),
+                cache: None,
+            })
+        };
+        let trace = pipeline("trace_samples");
+        let resolve = pipeline("resolve");
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(compile_error(&e.to_string(), &source).into());
+        }
+        Ok(Self {
+            bind_group_layout,
+            trace,
+            resolve,
+        })
+    }
+}
+
+/// The buffers a render reads and writes, bound as group 0.
+pub struct Buffers {
+    pub params: wgpu::Buffer,
+    pub pixels: wgpu::Buffer,
+    pub counters: wgpu::Buffer,
+    /// Separate buffers, because MAP_READ can only be combined with COPY_DST.
+    pub readback: wgpu::Buffer,
+    pub counter_readback: wgpu::Buffer,
+    pub bind_group: wgpu::BindGroup,
+}
+
+impl Buffers {
+    /// Uploads the encoded scene and makes the tile's output buffers.
+    pub fn upload(
+        gpu: &Gpu,
+        encoded: &Encoded,
+        plan: &Plan,
+        bind_group_layout: &wgpu::BindGroupLayout,
+    ) -> Self {
+        let device = &gpu.device;
+        let uniform = plan.lists.is_some();
+        let storage = |label: &str, size: u64, usage: wgpu::BufferUsages| {
+            device.create_buffer(&wgpu::BufferDescriptor {
+                label: Some(label),
+                size,
+                usage,
+                mapped_at_creation: false,
+            })
+        };
+        use wgpu::BufferUsages as U;
+        let params = storage(
+            "params",
+            size_of::<GpuParams>() as u64,
+            U::STORAGE | U::COPY_DST,
+        );
+        let objects = records(device, "objects", &encoded.objects, uniform);
+        let materials = records(device, "materials", &encoded.materials, uniform);
+        let lights = records(device, "lights", &encoded.lights, uniform);
+        let textures = records(device, "textures", &encoded.textures, uniform);
+        let texels = filled(device, "texels", &encoded.texels, U::STORAGE);
+        let sample_colors = storage("samples", plan.sample_bytes, U::STORAGE);
+        let pixel_bytes = u64::from(plan.tile * plan.tile) * size_of::<GpuPixel>() as u64;
+        let pixels = storage("pixels", pixel_bytes, U::STORAGE | U::COPY_SRC);
+        let counter_bytes = u64::from(layout::COUNTER_SLOTS) * 4;
+        let counters = storage(
+            "counters",
+            counter_bytes,
+            U::STORAGE | U::COPY_SRC | U::COPY_DST,
+        );
+        let readback = storage("pixels readback", pixel_bytes, U::MAP_READ | U::COPY_DST);
+        let counter_readback = storage(
+            "counters readback",
+            counter_bytes,
+            U::MAP_READ | U::COPY_DST,
+        );
+        // In `Slot::ALL` order.
+        let bound = [
+            &params,
+            &objects,
+            &materials,
+            &lights,
+            &textures,
+            &texels,
+            &sample_colors,
+            &pixels,
+            &counters,
+        ];
+        let entries: Vec<wgpu::BindGroupEntry> = Slot::ALL
+            .iter()
+            .zip(bound)
+            .map(|(slot, buffer)| wgpu::BindGroupEntry {
+                binding: slot.binding(),
+                resource: buffer.as_entire_binding(),
+            })
+            .collect();
+        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+            label: Some("trace bind group"),
+            layout: bind_group_layout,
+            entries: &entries,
+        });
+        Self {
+            params,
+            pixels,
+            counters,
+            readback,
+            counter_readback,
+            bind_group,
+        }
+    }
+}
