@@ -70,12 +70,9 @@ const fn gamma(n: u32) -> f64 {
 
 /// Safety factor on the spawn offset. The bounds below are first-order (they
 /// drop O(u^2) terms and the surface's curvature across the error box) and
-/// the offset is itself computed in floating point; a factor 2 covers that.
-/// Measured with tests/robust_geometry.rs (12,000 random primitives of sizes
-/// 1e-4..1e4, 480,000 spawned rays): at factor 1, the bare bound, no ray
-/// finds its own surface again; at 1/2, 432 of 98,000 rays from ellipsoids
-/// do; at 1/4, rays from triangles too. The bounds are tight to within a
-/// factor 2, and 2 leaves a factor 4 over the first failure.
+/// the offset is itself computed in floating point; a factor 2 covers that
+/// and leaves a factor 4 over the first failure measured (docs/accuracy.md,
+/// "Spawn offsets").
 pub const SPAWN_SAFETY: f64 = 2.0;
 
 /// The spawn offset for a hit at `p` with componentwise error bound `err`

@@ -38,15 +38,9 @@ pub const MAX_SHADOW_CROSSINGS: u32 = 4096;
 pub const F32_ROUNDOFF: f32 = f32::EPSILON / 2.0;
 
 /// Safety factor on the f32 spawn offset, the hit point's error bound along
-/// the normal (`refine_hit` in intersect.wgsl), as `cpu::SPAWN_SAFETY` is
-/// on the CPU. The bounds count WGSL's worst-case accuracy (2.5 ulp for a
-/// division), which lavapipe does better than. Measured on lavapipe, 400x400
-/// `spheres` (secondary rays; CPU 385,787): factors 2, 1, 1/2 give 385,782,
-/// 385,784, 385,787 and at most 2 pixels off the CPU by more than 1/255;
-/// 1/4 shows acne on the balls (386,238, 841 pixels); 0, everywhere
-/// (835,741). `glass` stays within 31 rays of the CPU's 1,602,540 down to
-/// 1/4. 2 keeps the CPU's factor: 8 times what lavapipe needs, and room for
-/// a driver that uses WGSL's allowances.
+/// the normal (`refine_hit` in intersect.wgsl), as `cpu::SPAWN_SAFETY` is on
+/// the CPU: the same factor, 8 times what lavapipe needs (docs/accuracy.md,
+/// "Spawn offsets").
 pub const SPAWN_SAFETY_F32: f32 = 2.0;
 
 /// The bindings of group 0, in binding order: the one definition from which
