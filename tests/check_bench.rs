@@ -30,6 +30,10 @@ fn succeeds(o: &Output) -> String {
 
 const CHECK_SIZE: [&str; 4] = ["--width", "40", "--height", "32"];
 
+#[cfg_attr(
+    vitrum_no_gpu,
+    ignore = "no Vulkan driver: install mesa-vulkan-drivers"
+)]
 #[test]
 fn check_passes_and_writes_the_three_images() {
     if !gpu_available("check_passes_and_writes_the_three_images") {
@@ -64,6 +68,10 @@ fn check_passes_and_writes_the_three_images() {
     assert_eq!(names.len(), 3, "{names:?}");
 }
 
+#[cfg_attr(
+    vitrum_no_gpu,
+    ignore = "no Vulkan driver: install mesa-vulkan-drivers"
+)]
 #[test]
 fn check_fails_on_a_planted_gpu_difference() {
     if !gpu_available("check_fails_on_a_planted_gpu_difference") {

@@ -545,6 +545,10 @@ fn auto_backend_renders_a_scene_too_fine_for_f32_on_the_cpu() {
     assert!(dir.path().join("tiny.png").is_file());
 }
 
+#[cfg_attr(
+    vitrum_no_gpu,
+    ignore = "no Vulkan driver: install mesa-vulkan-drivers"
+)]
 #[test]
 fn gpu_backend_warns_about_a_scene_too_fine_for_f32() {
     if !gpu_available("gpu_backend_warns_about_a_scene_too_fine_for_f32") {
@@ -569,6 +573,10 @@ fn gpu_backend_warns_about_a_scene_too_fine_for_f32() {
     );
 }
 
+#[cfg_attr(
+    vitrum_no_gpu,
+    ignore = "no Vulkan driver: install mesa-vulkan-drivers"
+)]
 #[test]
 fn auto_backend_keeps_the_gpu_for_the_default_scene() {
     if !gpu_available("auto_backend_keeps_the_gpu_for_the_default_scene") {

@@ -312,6 +312,10 @@ fn a_render_ends_quietly_on_a_closed_pipe_and_keeps_its_image() {
     assert_eq!(dir.entries(), ["r.png"]);
 }
 
+#[cfg_attr(
+    vitrum_no_gpu,
+    ignore = "no Vulkan driver: install mesa-vulkan-drivers"
+)]
 #[test]
 fn check_piped_into_head_finishes_its_work_and_keeps_its_exit_code() {
     if !gpu_available("check_piped_into_head_finishes_its_work_and_keeps_its_exit_code") {
@@ -437,6 +441,10 @@ fn the_progress_bar_names_the_cpu_backend() {
     assert!(screen.contains("cpu 64x64"), "{screen}");
 }
 
+#[cfg_attr(
+    vitrum_no_gpu,
+    ignore = "no Vulkan driver: install mesa-vulkan-drivers"
+)]
 #[test]
 fn the_progress_bar_names_the_gpu_backend_and_moves_by_tiles() {
     if !gpu_available("the_progress_bar_names_the_gpu_backend_and_moves_by_tiles") {

@@ -178,6 +178,10 @@ fn ball(center: [f64; 3], r: f64, material: &str, extra: &str) -> String {
 
 // ---- the built-in scenes
 
+#[cfg_attr(
+    vitrum_no_gpu,
+    ignore = "no Vulkan driver: install mesa-vulkan-drivers"
+)]
 #[test]
 fn glass() {
     // Max: a few pixels where a ray refracted through both walls and the
@@ -187,6 +191,10 @@ fn glass() {
     check("glass", &builtin("glass", SIZE, SIZE), 128);
 }
 
+#[cfg_attr(
+    vitrum_no_gpu,
+    ignore = "no Vulkan driver: install mesa-vulkan-drivers"
+)]
 #[test]
 fn spheres() {
     // Max: single pixels at the rims of the mirror and glass balls, where
@@ -198,6 +206,10 @@ fn spheres() {
 
 // ---- docs/model.md §3 on the GPU: the f32 spawn offset scales with the scene
 
+#[cfg_attr(
+    vitrum_no_gpu,
+    ignore = "no Vulkan driver: install mesa-vulkan-drivers"
+)]
 #[test]
 fn glass_scaled_down() {
     // Same bound and reasons as `glass`; measured 61 (0.052% over 2/255).
@@ -205,6 +217,10 @@ fn glass_scaled_down() {
     check("glass_scaled_down", &s, 128);
 }
 
+#[cfg_attr(
+    vitrum_no_gpu,
+    ignore = "no Vulkan driver: install mesa-vulkan-drivers"
+)]
 #[test]
 fn glass_scaled_up() {
     // Same bound and reasons as `glass`; measured 57.
@@ -212,6 +228,10 @@ fn glass_scaled_up() {
     check("glass_scaled_up", &s, 128);
 }
 
+#[cfg_attr(
+    vitrum_no_gpu,
+    ignore = "no Vulkan driver: install mesa-vulkan-drivers"
+)]
 #[test]
 fn glass_far_from_origin() {
     // The encoder makes positions relative to the eye in f64, so a scene
@@ -223,6 +243,10 @@ fn glass_far_from_origin() {
 
 // ---- one primitive kind alone
 
+#[cfg_attr(
+    vitrum_no_gpu,
+    ignore = "no Vulkan driver: install mesa-vulkan-drivers"
+)]
 #[test]
 fn triangles_only() {
     // A glass tetrahedron (its base just above the floor: coincident
@@ -247,6 +271,10 @@ fn triangles_only() {
     check("triangles_only", &scene(&toml("", &rest)), 200);
 }
 
+#[cfg_attr(
+    vitrum_no_gpu,
+    ignore = "no Vulkan driver: install mesa-vulkan-drivers"
+)]
 #[test]
 fn ellipsoids_only() {
     // The floor is a wide flat ellipsoid: ellipsoids only, no z_range.
@@ -273,6 +301,10 @@ fn ellipsoids_only() {
     check("ellipsoids_only", &scene(&toml("", &rest)), 200);
 }
 
+#[cfg_attr(
+    vitrum_no_gpu,
+    ignore = "no Vulkan driver: install mesa-vulkan-drivers"
+)]
 #[test]
 fn hyperboloids_only() {
     // An open glass column (clipped by z_range, so rays see into it and out
@@ -306,6 +338,10 @@ material = "matte"
     check("hyperboloids_only", &scene(&toml("", rest)), 200);
 }
 
+#[cfg_attr(
+    vitrum_no_gpu,
+    ignore = "no Vulkan driver: install mesa-vulkan-drivers"
+)]
 #[test]
 fn disks_only() {
     // Glass rings (inner_radius) stacked over an opaque disk floor.
@@ -357,12 +393,20 @@ fn shadow_scene(mode: &str) -> Scene {
     scene(&toml(&format!("shadows = \"{mode}\""), &rest))
 }
 
+#[cfg_attr(
+    vitrum_no_gpu,
+    ignore = "no Vulkan driver: install mesa-vulkan-drivers"
+)]
 #[test]
 fn shadows_none() {
     // Max: the slab's and the ball's silhouettes; measured 3.
     check("shadows_none", &shadow_scene("none"), 200);
 }
 
+#[cfg_attr(
+    vitrum_no_gpu,
+    ignore = "no Vulkan driver: install mesa-vulkan-drivers"
+)]
 #[test]
 fn shadows_solid() {
     // Max: silhouettes, and shadow edges (a shadow ray grazing the slab or
@@ -370,6 +414,10 @@ fn shadows_solid() {
     check("shadows_solid", &shadow_scene("solid"), 200);
 }
 
+#[cfg_attr(
+    vitrum_no_gpu,
+    ignore = "no Vulkan driver: install mesa-vulkan-drivers"
+)]
 #[test]
 fn shadows_realistic() {
     // Max: silhouettes, and shadow edges (a shadow ray grazing the slab or
@@ -377,6 +425,10 @@ fn shadows_realistic() {
     check("shadows_realistic", &shadow_scene("realistic"), 200);
 }
 
+#[cfg_attr(
+    vitrum_no_gpu,
+    ignore = "no Vulkan driver: install mesa-vulkan-drivers"
+)]
 #[test]
 fn shadows_through_many_crossings() {
     // Five stacked glass slabs: a shadow ray to the light crosses ten
@@ -402,6 +454,10 @@ fn shadows_through_many_crossings() {
 
 // ---- textures and supersampling
 
+#[cfg_attr(
+    vitrum_no_gpu,
+    ignore = "no Vulkan driver: install mesa-vulkan-drivers"
+)]
 #[test]
 fn checker_texture() {
     // Checker on the floor (triangle uv), on a ball (atan2 u) and on a
@@ -437,6 +493,10 @@ material = "ball_checker"
     check("checker_texture", &scene(&toml("", &rest)), 200);
 }
 
+#[cfg_attr(
+    vitrum_no_gpu,
+    ignore = "no Vulkan driver: install mesa-vulkan-drivers"
+)]
 #[test]
 fn file_texture() {
     let path = concat!(env!("CARGO_MANIFEST_DIR"), "/scenes/wood.toml");
@@ -450,6 +510,10 @@ fn file_texture() {
     check("file_texture", &s, 128);
 }
 
+#[cfg_attr(
+    vitrum_no_gpu,
+    ignore = "no Vulkan driver: install mesa-vulkan-drivers"
+)]
 #[test]
 fn supersampling() {
     let rest = r#"
@@ -472,6 +536,10 @@ texture = { checker = [[0.9, 0.85, 0.7], [0.25, 0.2, 0.15]], repeat = [8, 8] }
 
 // ---- media
 
+#[cfg_attr(
+    vitrum_no_gpu,
+    ignore = "no Vulkan driver: install mesa-vulkan-drivers"
+)]
 #[test]
 fn outside_medium() {
     // A glass ball and an opaque ball inside a ball of water: the glass
@@ -497,6 +565,10 @@ attenuation = 6.0
     check("outside_medium", &s, 200);
 }
 
+#[cfg_attr(
+    vitrum_no_gpu,
+    ignore = "no Vulkan driver: install mesa-vulkan-drivers"
+)]
 #[test]
 fn camera_in_glass() {
     // The camera sits inside a huge glass ball (camera.medium), as do the
@@ -531,6 +603,10 @@ ior = 1.0
     check("camera_in_glass", &s, 200);
 }
 
+#[cfg_attr(
+    vitrum_no_gpu,
+    ignore = "no Vulkan driver: install mesa-vulkan-drivers"
+)]
 #[test]
 fn flip_normal() {
     // A hollow glass ball: the inner surface has flip_normal, so its inside
@@ -554,6 +630,10 @@ texture = { checker = [[0.9, 0.85, 0.7], [0.25, 0.2, 0.15]], repeat = [8, 8] }
     check("flip_normal", &s, 200);
 }
 
+#[cfg_attr(
+    vitrum_no_gpu,
+    ignore = "no Vulkan driver: install mesa-vulkan-drivers"
+)]
 #[test]
 fn deep_total_internal_reflection() {
     // A long glass rod along x seen almost end-on and a tilted glass slab:

@@ -12,6 +12,10 @@ use gpu_common::{builtin, gpu_available, gpu_render};
 /// minutes on lavapipe.)
 const TILES: [u32; 4] = [7, 16, 64, 256];
 
+#[cfg_attr(
+    vitrum_no_gpu,
+    ignore = "no Vulkan driver: install mesa-vulkan-drivers"
+)]
 #[test]
 fn image_and_ray_counts_do_not_depend_on_tile_size() {
     if !gpu_available("image_and_ray_counts_do_not_depend_on_tile_size") {
@@ -50,6 +54,10 @@ fn progress_calls(render: impl FnOnce(&(dyn Fn(u64) + Sync))) -> Vec<u64> {
     calls.into_inner().unwrap()
 }
 
+#[cfg_attr(
+    vitrum_no_gpu,
+    ignore = "no Vulkan driver: install mesa-vulkan-drivers"
+)]
 #[test]
 fn gpu_progress_moves_a_tile_at_a_time_in_pixels() {
     if !gpu_available("gpu_progress_moves_a_tile_at_a_time_in_pixels") {

@@ -89,6 +89,10 @@ fn cpu_pixel_rays_sum_to_the_totals_on_glass() {
     );
 }
 
+#[cfg_attr(
+    vitrum_no_gpu,
+    ignore = "no Vulkan driver: install mesa-vulkan-drivers"
+)]
 #[test]
 fn gpu_pixel_data_agrees_with_cpu() {
     if !gpu_common::gpu_available("gpu_pixel_data_agrees_with_cpu") {
@@ -139,6 +143,10 @@ fn gpu_pixel_data_agrees_with_cpu() {
     );
 }
 
+#[cfg_attr(
+    vitrum_no_gpu,
+    ignore = "no Vulkan driver: install mesa-vulkan-drivers"
+)]
 #[test]
 fn gpu_hdr_is_unclamped() {
     if !gpu_common::gpu_available("gpu_hdr_is_unclamped") {

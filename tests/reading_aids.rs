@@ -130,6 +130,10 @@ fn a_depth_heat_map_is_scaled_to_max_depth_and_says_the_deepest_reached() {
     );
 }
 
+#[cfg_attr(
+    vitrum_no_gpu,
+    ignore = "no Vulkan driver: install mesa-vulkan-drivers"
+)]
 #[test]
 fn checks_diff_is_amplified_and_says_by_how_much() {
     if !gpu_available("checks_diff_is_amplified_and_says_by_how_much") {

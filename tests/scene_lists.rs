@@ -83,6 +83,10 @@ fn too_many_objects_are_not_unrolled() {
     assert!(lists(&glass_balls(MAX_LIST_OBJECTS)).is_none());
 }
 
+#[cfg_attr(
+    vitrum_no_gpu,
+    ignore = "no Vulkan driver: install mesa-vulkan-drivers"
+)]
 #[test]
 fn lists_and_loops_render_the_same_images() {
     if !gpu_available("lists_and_loops_render_the_same_images") {

@@ -16,7 +16,9 @@ use vitrum::image::{Image, difference, heat_map};
 use vitrum::{RayCounts, Render};
 
 /// Whether a GPU adapter exists. Without one, panics when `CI=true` (CI must
-/// exercise the GPU path) and otherwise prints a visible SKIP line.
+/// exercise the GPU path) and otherwise prints a SKIPPED line that the test
+/// harness does not capture. (GPU-only tests are also marked ignored by
+/// `cfg(vitrum_no_gpu)` where the machine has no Vulkan driver: build.rs.)
 pub fn gpu_available(test: &str) -> bool {
     if !gpu::adapters().is_empty() {
         return true;
@@ -27,7 +29,14 @@ pub fn gpu_available(test: &str) -> bool {
             gpu::NO_ADAPTER_HELP
         );
     }
-    eprintln!("SKIP: {test}: no GPU adapter ({})", gpu::NO_ADAPTER_HELP);
+    // Straight to the stderr handle, past the test harness's capture, so the
+    // skip shows in `cargo test`'s output even though the test passes.
+    use std::io::Write;
+    let _ = writeln!(
+        std::io::stderr(),
+        "SKIPPED (GPU part): {test}: no GPU adapter ({})",
+        gpu::NO_ADAPTER_HELP
+    );
     false
 }
 
