@@ -2,15 +2,14 @@
 //! images check leaves, and the CSV, JSON and SVG a sweep writes, row for
 //! row against the grid it was asked for.
 
-mod cli_common;
-mod gpu_common;
+mod support;
 
 use std::collections::BTreeSet;
 use std::path::Path;
 use std::process::Output;
 
-use cli_common::{TempDir, vitrum};
-use gpu_common::gpu_available;
+use support::cli::{TempDir, vitrum};
+use support::gpu::gpu_available;
 use vitrum::Image;
 
 fn text(bytes: &[u8]) -> String {

@@ -1,15 +1,14 @@
 //! The `vitrum` binary end to end: each test runs it in a fresh temporary
 //! folder and checks exit codes, messages and the files it leaves.
 
-mod cli_common;
-mod gpu_common;
+mod support;
 
 use std::path::Path;
 use std::process::{Output, Stdio};
 use std::time::{Duration, Instant};
 
-use cli_common::{TINY_BALL, TempDir, command, vitrum};
-use gpu_common::gpu_available;
+use support::cli::{TINY_BALL, TempDir, command, vitrum};
+use support::gpu::gpu_available;
 
 fn stdout(o: &Output) -> String {
     String::from_utf8(o.stdout.clone()).unwrap()

@@ -2,15 +2,14 @@
 //! paths checked before any work, inputs never overwritten, the thread
 //! limit, notes that `--quiet` keeps, and the progress bar on a terminal.
 
-mod cli_common;
-mod gpu_common;
+mod support;
 
 use std::io::{BufRead, BufReader};
 use std::process::{Child, Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-use cli_common::{TINY_BALL, TempDir, command, vitrum};
-use gpu_common::gpu_available;
+use support::cli::{TINY_BALL, TempDir, command, vitrum};
+use support::gpu::gpu_available;
 
 fn text(bytes: &[u8]) -> String {
     String::from_utf8_lossy(bytes).into_owned()

@@ -1,7 +1,7 @@
 //! The GPU tracer (f32 WGSL) against the CPU reference (f64), one function
 //! per scene: the built-ins and one small scene per feature. Every scene must
 //! keep 99.5% of its pixels within 2/255 on every channel (see
-//! `gpu_common::compare`); each test also bounds the largest single-pixel
+//! `support::gpu::compare`); each test also bounds the largest single-pixel
 //! error, with a comment on what causes it, and checks the ray counts.
 //!
 //! Where f32 and f64 legitimately part: a ray that grazes a silhouette or
@@ -11,11 +11,11 @@
 //! Smooth shading, highlights included (`cos^150` in f32 has a relative
 //! error of about 150 * 2^-24), stays within a level.
 
-mod common;
-mod gpu_common;
+mod support;
 
 use glam::DVec3;
-use gpu_common::{assert_rays_close, builtin, compare, gpu_available, scene};
+use support::gpu::{assert_rays_close, builtin, compare, gpu_available};
+use support::scene;
 use vitrum::Scene;
 
 /// Every test renders at this size (lavapipe is a software GPU: keep it small).
@@ -213,7 +213,7 @@ fn spheres() {
 #[test]
 fn glass_scaled_down() {
     // Same bound and reasons as `glass`; measured 61 (0.052% over 2/255).
-    let s = common::scale_scene(&builtin("glass", SIZE, SIZE), 1e-3);
+    let s = support::known::scale_scene(&builtin("glass", SIZE, SIZE), 1e-3);
     check("glass_scaled_down", &s, 128);
 }
 
@@ -224,7 +224,7 @@ fn glass_scaled_down() {
 #[test]
 fn glass_scaled_up() {
     // Same bound and reasons as `glass`; measured 57.
-    let s = common::scale_scene(&builtin("glass", SIZE, SIZE), 1e4);
+    let s = support::known::scale_scene(&builtin("glass", SIZE, SIZE), 1e4);
     check("glass_scaled_up", &s, 128);
 }
 
@@ -237,7 +237,7 @@ fn glass_far_from_origin() {
     // The encoder makes positions relative to the eye in f64, so a scene
     // far from the origin keeps its f32 precision; measured 57.
     let offset = DVec3::new(1e3, -2e3, 5e2);
-    let s = common::translate_scene(&builtin("glass", SIZE, SIZE), offset);
+    let s = support::known::translate_scene(&builtin("glass", SIZE, SIZE), offset);
     check("glass_far_from_origin", &s, 128);
 }
 

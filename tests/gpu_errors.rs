@@ -1,9 +1,9 @@
 //! The GPU path's failures are typed (`GpuError`), and `vitrum shader`
 //! prints the exact WGSL a render compiles, which validates under naga.
 
-mod cli_common;
+mod support;
 
-use cli_common::{TempDir, vitrum};
+use support::cli::{TempDir, vitrum};
 use vitrum::gpu::{self, GpuError, GpuOptions, Variant};
 use vitrum::{Error, Scene};
 

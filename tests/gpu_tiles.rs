@@ -3,9 +3,9 @@
 //! and bottom edges for every tile size, and samples = 2 exercises the
 //! sample-major layout within a tile.
 
-mod gpu_common;
+mod support;
 
-use gpu_common::{builtin, gpu_available, gpu_render};
+use support::gpu::{builtin, gpu_available, gpu_render};
 
 /// Tile sides: smaller than, close to and larger than the image; 256 is
 /// `DEFAULT_TILE`, one tile for the whole image. (A tile of 1 would take

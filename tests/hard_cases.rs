@@ -15,7 +15,5 @@
 //! glass body magnifies it. So each bound allows a small share of pixels
 //! over 2/255 and a maximum set by the scene's largest contrast.
 
-mod common;
-mod gpu_common;
 mod hard;
-mod hard_common;
+mod support;

@@ -1,17 +1,18 @@
 //! Known answers for the CPU reference: tiny scenes whose pixel values follow
 //! from docs/model.md §2–§8 by hand. Every expectation is worked out here in f64 from
 //! the model's formulas (docs/model.md) (never by calling the tracer's internals), and pixels
-//! are compared exactly: `common::quantize` refuses expectations that sit
+//! are compared exactly: `support::known::quantize` refuses expectations that sit
 //! within 1e-6 of a rounding boundary, so exact equality is not fragile.
 //!
 //! Cameras are placed so the ray of interest is known exactly: the centre
 //! pixel of an odd-size image (a 1x1 image included) looks straight along
 //! `look_at - eye`.
 
-mod common;
+mod support;
 
-use common::{assert_pixel, camera_ray, quantize, render, rgb8, scene};
 use glam::DVec3;
+use support::known::{assert_pixel, camera_ray, quantize, render, rgb8};
+use support::scene;
 use vitrum::cpu::fresnel;
 
 fn v(x: f64, y: f64, z: f64) -> DVec3 {

@@ -1,7 +1,7 @@
 //! Per-pixel extras on both backends: unclamped (HDR) colour, rays traced
 //! and the deepest generation, and the CLI outputs built on them.
 
-mod gpu_common;
+mod support;
 
 use vitrum::cpu::{self, CpuOptions};
 use vitrum::gpu::{self, GpuOptions};
@@ -95,7 +95,7 @@ fn cpu_pixel_rays_sum_to_the_totals_on_glass() {
 )]
 #[test]
 fn gpu_pixel_data_agrees_with_cpu() {
-    if !gpu_common::gpu_available("gpu_pixel_data_agrees_with_cpu") {
+    if !support::gpu::gpu_available("gpu_pixel_data_agrees_with_cpu") {
         return;
     }
     let mut scene = builtin("glass").unwrap().load().unwrap();
@@ -149,7 +149,7 @@ fn gpu_pixel_data_agrees_with_cpu() {
 )]
 #[test]
 fn gpu_hdr_is_unclamped() {
-    if !gpu_common::gpu_available("gpu_hdr_is_unclamped") {
+    if !support::gpu::gpu_available("gpu_hdr_is_unclamped") {
         return;
     }
     let scene = vitrum::Scene::from_toml_str(BRIGHT, ".").unwrap();

@@ -19,8 +19,7 @@
 //! and the GPU half is skipped with a printed SKIP line (a failure when
 //! `CI=true`).
 
-mod gpu_common;
-mod hard_common;
+mod support;
 
 use std::fmt::Write as _;
 
@@ -361,21 +360,21 @@ impl RandomScene {
 /// Whether the GPU half runs: asked once, so the SKIP line prints once.
 fn gpu_on() -> bool {
     static ON: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
-    *ON.get_or_init(|| gpu_common::gpu_available("random_scenes"))
+    *ON.get_or_init(|| support::gpu::gpu_available("random_scenes"))
 }
 
 fn check(scene: &RandomScene) -> Result<(), TestCaseError> {
     let text = scene.toml();
     let s = vitrum::Scene::from_toml_str(&text, ".")
         .map_err(|e| TestCaseError::fail(format!("the generator made an invalid scene: {e}")))?;
-    let c = hard_common::cpu(&s);
-    hard_common::assert_finite("random scene", "cpu", &c);
+    let c = support::hard::cpu(&s);
+    support::hard::assert_finite("random scene", "cpu", &c);
     if !gpu_on() {
         return Ok(());
     }
-    let g = hard_common::gpu(&s);
-    hard_common::assert_finite("random scene", "gpu", &g);
-    let beyond = hard_common::beyond_neighbourhood(&c.image, &g.image, 2);
+    let g = support::hard::gpu(&s);
+    support::hard::assert_finite("random scene", "gpu", &g);
+    let beyond = support::hard::beyond_neighbourhood(&c.image, &g.image, 2);
     let pixels = (s.render.width * s.render.height) as usize;
     let allowed = MAX_BEYOND.max((MAX_BEYOND_SHARE * pixels as f64) as usize);
     let d = vitrum::image::difference(&c.image, &g.image).expect("same size");
@@ -390,8 +389,8 @@ fn check(scene: &RandomScene) -> Result<(), TestCaseError> {
         d.flip_mean
     );
     if beyond.len() > allowed {
-        let n = hard_common::save(&c.image, "random-cpu");
-        hard_common::save(&g.image, "random-gpu");
+        let n = support::hard::save(&c.image, "random-cpu");
+        support::hard::save(&g.image, "random-gpu");
         return Err(TestCaseError::fail(format!(
             "{} of {pixels} GPU pixels lie beyond the CPU's 3x3 range (allowed {allowed}), e.g. {:?}; images next to {}",
             beyond.len(),

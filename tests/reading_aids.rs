@@ -1,13 +1,12 @@
 //! What makes an image readable: a heat map's legend and printed maximum,
 //! `check`'s amplified diff, and a preview that looks like the final image.
 
-mod cli_common;
-mod gpu_common;
+mod support;
 
 use std::process::Output;
 
-use cli_common::{TempDir, vitrum};
-use gpu_common::{builtin, gpu_available};
+use support::cli::{TempDir, vitrum};
+use support::gpu::{builtin, gpu_available};
 use vitrum::Image;
 use vitrum::cpu::{self, CpuOptions};
 use vitrum::image::difference;

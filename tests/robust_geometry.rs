@@ -6,10 +6,11 @@
 //! by the tracer's own `Hit::spawn_ray`, never find their own surface again
 //! near t = 0, and rays into a closed ellipsoid first hit its far side.
 
-mod gpu_common;
+mod support;
 
 use glam::DVec3;
-use gpu_common::{gpu_available, gpu_render, scene};
+use support::gpu::{gpu_available, gpu_render};
+use support::scene;
 use vitrum::Scene;
 use vitrum::cpu::{Geometry, Hit, Ray};
 use vitrum::scene::{Object, Shape, builtin};

@@ -3,10 +3,10 @@
 //! scene, scaled by 1e-3, 1e3 and (the model's own example, docs/model.md §3) 1e4, or moved by 1e3,
 //! must render (nearly) the unscaled image.
 
-mod common;
+mod support;
 
-use common::{agreement, render, scale_scene, translate_scene};
 use glam::DVec3;
+use support::known::{agreement, render, scale_scene, translate_scene};
 use vitrum::Scene;
 use vitrum::scene::builtin;
 
@@ -22,7 +22,7 @@ fn glass() -> Scene {
 }
 
 /// Renders `changed` and compares it with `base`, printing the agreement.
-fn compare(base: &vitrum::Image, changed: &Scene, what: &str) -> common::Agreement {
+fn compare(base: &vitrum::Image, changed: &Scene, what: &str) -> support::known::Agreement {
     let out = render(changed);
     let a = agreement(base, &out.image);
     println!(

@@ -2,9 +2,10 @@
 //! that naga accepts, the size limits that send a scene back to the loops,
 //! and on the GPU the same images as the loops and the CPU reference.
 
-mod gpu_common;
+mod support;
 
-use gpu_common::{builtin, compare, gpu_available, gpu_render_with, scene};
+use support::gpu::{builtin, compare, gpu_available, gpu_render_with};
+use support::scene;
 use vitrum::Scene;
 use vitrum::gpu::lists::{MAX_LIST_CROSSINGS, MAX_LIST_OBJECTS, SceneLists};
 use vitrum::gpu::{self, GpuOptions, Variant, shader};

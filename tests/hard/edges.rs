@@ -198,7 +198,7 @@ fn point_exactly_at_a_clip_plane() {
     // impact parameter of a horizontal ray from (0, -4, 0) is 4 |d.x|.
     let columns: Vec<u32> = (0..n)
         .filter(|&i| {
-            4.0 * common::camera_ray(&scene, DVec3::Z, i, row, 0.5, 0.5)
+            4.0 * support::known::camera_ray(&scene, DVec3::Z, i, row, 0.5, 0.5)
                 .x
                 .abs()
                 < 0.95

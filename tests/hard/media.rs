@@ -31,13 +31,13 @@ fn camera_and_light_inside_glass() {
         (DVec3::ZERO, DVec3::new(1.0, 0.3, 0.2), DVec3::Z, 50.0),
         "medium = \"glass\"",
     ) + &light(DVec3::ZERO, intensity)
-        + &hard_common::material("glass", &GLASS)
+        + &support::hard::material("glass", &GLASS)
         + &ellipsoid(DVec3::ZERO, DVec3::splat(r), "glass", "");
     let scene = parse(&toml);
     let model = Axis {
         surfaces: axis::concentric(0.0, &[r], &[GLASS]),
         lights: vec![axis::Light { s: 0.0, intensity }],
-        ambient: hard_common::AMBIENT,
+        ambient: support::hard::AMBIENT,
         background: SKY,
         max_depth: 8,
         cutoff: 0.001,
@@ -84,7 +84,7 @@ fn light_inside_glass() {
     let (center, radius) = (DVec3::new(0.0, 0.0, 0.9), 0.6);
     let (px, py) = (40, 112);
     let eye = scene.camera.eye;
-    let d = common::camera_ray(&scene, DVec3::Z, px, py, 0.5, 0.5);
+    let d = support::known::camera_ray(&scene, DVec3::Z, px, py, 0.5, 0.5);
     assert!(
         ball_roots(eye, d, center, radius).is_none(),
         "the chosen pixel must see the floor directly"
@@ -152,8 +152,8 @@ fn water_inside_glass_formula() {
         ),
         "",
     ) + &light(DVec3::new(0.0, -eye_distance - 2.0, 0.0), intensity)
-        + &hard_common::material("glass", &GLASS)
-        + &hard_common::material("water", &WATER)
+        + &support::hard::material("glass", &GLASS)
+        + &support::hard::material("water", &WATER)
         + &ellipsoid(DVec3::ZERO, DVec3::splat(radii[0]), "glass", "")
         + &ellipsoid(
             DVec3::ZERO,
@@ -173,7 +173,7 @@ fn water_inside_glass_formula() {
     }
     let wrong = wrong.pixel(None);
     println!("{case}: middle pixel by the line model {want:?}; with water against air {wrong:?}");
-    assert_ne!(common::rgb8(want), common::rgb8(wrong));
+    assert_ne!(support::known::rgb8(want), support::known::rgb8(wrong));
     let at = middle(&scene);
     let check = |backend: &str, r: &Render| assert_formula(case, backend, r, at, want);
     both(case, &scene, NESTED_BALLS, &check);

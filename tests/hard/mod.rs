@@ -8,14 +8,15 @@ mod quadrics;
 mod reflection;
 mod scale;
 
-use crate::gpu_common::gpu_available;
-use crate::hard_common::axis::{self, Axis, Mat, Surface};
-use crate::hard_common::{
+use crate::support;
+use crate::support::gpu::gpu_available;
+use crate::support::hard::axis::{self, Axis, Mat, Surface};
+use crate::support::hard::{
     Bound, MAGENTA, assert_agree, assert_cpu_gpu, assert_finite, cpu, data, ellipsoid, gpu,
-    gpu_unchecked, head, hyperboloid, light, load, mean_pixel, middle, parse, pixel_diff,
-    pixels_equal, rectangle, save,
+    gpu_unchecked, head, hyperboloid, light, load, mean_pixel, middle, pixel_diff, pixels_equal,
+    rectangle, save,
 };
-use crate::{common, hard_common};
+use crate::support::scene as parse;
 use glam::DVec3;
 use vitrum::Render;
 use vitrum::Scene;
@@ -58,12 +59,12 @@ fn assert_no_background(case: &str, backend: &str, render: &Render) {
 }
 
 /// Asserts that the pixel equals the 8-bit value of `want` exactly on the
-/// CPU (f64 follows the formula to far below a level; `common::quantize`
+/// CPU (f64 follows the formula to far below a level; `support::known::quantize`
 /// refuses inputs near a rounding step) and within one level on the GPU
 /// (f32 rounding can cross one step).
 fn assert_formula(case: &str, backend: &str, render: &Render, (x, y): (u32, u32), want: DVec3) {
     let got = render.image.pixel(x, y);
-    let want8 = common::rgb8(want);
+    let want8 = support::known::rgb8(want);
     let allowed = if backend == "cpu" { 0 } else { 1 };
     assert!(
         pixel_diff(got, want8) <= allowed,
@@ -92,7 +93,7 @@ fn balls_model(eye_distance: f64, radii: &[f64], mats: &[Mat], intensity: DVec3)
     Axis {
         surfaces: axis::concentric(eye_distance, radii, mats),
         lights: vec![axis::Light { s: -2.0, intensity }],
-        ambient: hard_common::AMBIENT,
+        ambient: support::hard::AMBIENT,
         background: SKY,
         max_depth: 8,
         cutoff: 0.001,

@@ -21,7 +21,7 @@ fn grazing_rays_at_silhouettes() {
     let Some(g) = g else { return };
     // Every difference must be an edge moved by less than a pixel: the GPU
     // pixel lies within what the CPU shows around it.
-    let far = hard_common::beyond_neighbourhood(&c.image, &g.image, 2);
+    let far = support::hard::beyond_neighbourhood(&c.image, &g.image, 2);
     println!("{case}: {} pixel(s) beyond the CPU's 3x3 range", far.len());
     assert!(
         far.len() <= 4,
@@ -80,7 +80,7 @@ fn hyperboloid_ray_parallel_to_asymptote() {
     let l = (lamp - p).normalize();
     let mirrored = d - 2.0 * d.dot(n) * n;
     let (kd, ks, color) = (1.0, 0.3, DVec3::new(0.9, 0.3, 0.2));
-    let want = hard_common::AMBIENT * kd * color
+    let want = support::hard::AMBIENT * kd * color
         + intensity * (kd * color * n.dot(l) + ks * mirrored.dot(l).max(0.0).powf(20.0));
     assert!(n.dot(l) > 0.0, "the lamp lights the hit side");
     println!("{case}: middle pixel by the formula {want:?}");

@@ -165,7 +165,7 @@ fn critical_angle_same_branch() {
         "max_depth = 1\ncutoff = 0.0\nshadows = \"none\"",
         (eye, eye + forward, DVec3::Z, 0.1146),
         "medium = \"glass\"",
-    ) + &hard_common::material("glass", &glass)
+    ) + &support::hard::material("glass", &glass)
         + "[[objects]]\ntype = \"disk\"\ncenter = [0.0, 0.0, 0.0]\nradius = 100.0\nmaterial = \"glass\"\n";
     let scene = parse(&toml);
     let branches = |r: &Render| -> Vec<u32> { (0..65).map(|j| branch_rays(r, 4, j)).collect() };
@@ -174,7 +174,7 @@ fn critical_angle_same_branch() {
     let cb = branches(&c);
     // The CPU's branch is the f64 formula's for its own camera rays.
     for (j, &b) in cb.iter().enumerate() {
-        let d = common::camera_ray(&scene, DVec3::Z, 4, j as u32, 0.5, 0.5);
+        let d = support::known::camera_ray(&scene, DVec3::Z, 4, j as u32, 0.5, 0.5);
         let (_, t) = vitrum::cpu::fresnel(d, DVec3::new(0.0, 0.0, -1.0), 1.0 / 1.5);
         assert_eq!(b, 2 + u32::from(t.is_some()), "{case}: row {j} on the CPU");
     }
@@ -216,7 +216,7 @@ fn grazing_incidence_same_branch() {
         "max_depth = 1\ncutoff = 0.0\nshadows = \"none\"",
         (eye, DVec3::ZERO, DVec3::Z, 5.7e-6),
         "",
-    ) + &hard_common::material("glass", &GLASS)
+    ) + &support::hard::material("glass", &GLASS)
         + "[[objects]]\ntype = \"disk\"\ncenter = [0.0, 0.0, 0.0]\nradius = 100.0\nmaterial = \"glass\"\n";
     let scene = parse(&toml);
     let check = |backend: &str, r: &Render| {

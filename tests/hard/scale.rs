@@ -62,17 +62,20 @@ fn same_image_when_moved(case: &str, moved: &Scene) {
 #[test]
 fn translated_1e4() {
     let offset = DVec3::new(1e4, -1e4, 1e4);
-    same_image_when_moved("translated_1e4", &common::translate_scene(&glass(), offset));
+    same_image_when_moved(
+        "translated_1e4",
+        &support::known::translate_scene(&glass(), offset),
+    );
 }
 
 #[test]
 fn scaled_1e_minus_3() {
-    same_image_when_moved("scaled_1e-3", &common::scale_scene(&glass(), 1e-3));
+    same_image_when_moved("scaled_1e-3", &support::known::scale_scene(&glass(), 1e-3));
 }
 
 #[test]
 fn scaled_1e4() {
-    same_image_when_moved("scaled_1e4", &common::scale_scene(&glass(), 1e4));
+    same_image_when_moved("scaled_1e4", &support::known::scale_scene(&glass(), 1e4));
 }
 
 // ---- very thin and very thick glass
@@ -95,7 +98,7 @@ fn hollow_model(eye_distance: f64, outer: f64, inner: f64, glass: Mat, intensity
             surface(eye_distance + outer, false),
         ],
         lights: vec![axis::Light { s: -2.0, intensity }],
-        ambient: hard_common::AMBIENT,
+        ambient: support::hard::AMBIENT,
         background: SKY,
         max_depth: 8,
         cutoff: 0.001,
@@ -135,7 +138,7 @@ fn very_thin_glass_wall() {
         ),
         "",
     ) + &light(DVec3::new(0.0, -eye_distance - 2.0, 0.0), intensity)
-        + &hard_common::material("glass", &thin)
+        + &support::hard::material("glass", &thin)
         + &ellipsoid(DVec3::ZERO, DVec3::splat(outer), "glass", "")
         + &ellipsoid(
             DVec3::ZERO,
@@ -183,8 +186,8 @@ fn very_thick_glass() {
         ),
         "",
     ) + &light(DVec3::new(0.0, -eye_distance - 2.0, 0.0), intensity)
-        + &hard_common::material("glass", &thick)
-        + &hard_common::material("core", &core)
+        + &support::hard::material("glass", &thick)
+        + &support::hard::material("core", &core)
         + &ellipsoid(DVec3::ZERO, DVec3::splat(radii[0]), "glass", "")
         + &ellipsoid(
             DVec3::ZERO,
@@ -222,17 +225,17 @@ fn tiny_balls() -> Scene {
         "",
     ) + &light(DVec3::new(-2e3, -1e4, 5e3), DVec3::splat(0.8))
         + MATTE
-        + &hard_common::material("glass", &GLASS)
+        + &support::hard::material("glass", &GLASS)
         + "[materials.card]\nkd = 1.0\ntexture = { checker = [[0.9, 0.9, 0.8], [0.2, 0.2, 0.3]], repeat = [6, 6] }\n\n"
         + &ellipsoid(DVec3::new(-1.6e-3, 0.0, 0.0), DVec3::splat(r), "matte", "")
         + &ellipsoid(DVec3::new(1.6e-3, 0.0, 0.0), DVec3::splat(r), "glass", "")
-        + &hard_common::triangle(
+        + &support::hard::triangle(
             DVec3::new(0.0, 4e-3, -2e-3),
             DVec3::new(4e-3, 4e-3, -2e-3),
             DVec3::new(4e-3, 4e-3, 2e-3),
             "card",
         )
-        + &hard_common::triangle(
+        + &support::hard::triangle(
             DVec3::new(0.0, 4e-3, -2e-3),
             DVec3::new(4e-3, 4e-3, 2e-3),
             DVec3::new(0.0, 4e-3, 2e-3),
@@ -344,8 +347,8 @@ fn ellipsoid_with_axes_1e3_1_1e_minus_3() {
         (eye, DVec3::ZERO, DVec3::Y, 50.0),
         "",
     ) + &light(DVec3::new(0.0, 0.0, height + 2.0), intensity)
-        + &hard_common::material("glass", &blade)
-        + &hard_common::material("floor", &floor)
+        + &support::hard::material("glass", &blade)
+        + &support::hard::material("floor", &floor)
         + &ellipsoid(
             DVec3::new(0.0, 0.0, c),
             DVec3::new(1e3, 1.0, half),
@@ -367,7 +370,7 @@ fn ellipsoid_with_axes_1e3_1_1e_minus_3() {
             surface(0.0, floor, true),
         ],
         lights: vec![axis::Light { s: -2.0, intensity }],
-        ambient: hard_common::AMBIENT,
+        ambient: support::hard::AMBIENT,
         background: SKY,
         max_depth: 8,
         cutoff: 0.001,
@@ -416,8 +419,8 @@ fn slab_thinner_than_a_naive_offset() {
         (eye, DVec3::ZERO, DVec3::Y, 60.0),
         "",
     ) + &light(DVec3::new(0.0, 0.0, height + 2.0), intensity)
-        + &hard_common::material("glass", &slab)
-        + &hard_common::material("floor", &floor)
+        + &support::hard::material("glass", &slab)
+        + &support::hard::material("floor", &floor)
         + &rectangle((-2.3, -2.1), (2.7, 2.6), bottom + thickness, true, "glass")
         + &rectangle((-2.3, -2.1), (2.7, 2.6), bottom, false, "glass")
         + &rectangle((-6.0, -6.5), (7.0, 5.5), 0.0, true, "floor");
@@ -435,7 +438,7 @@ fn slab_thinner_than_a_naive_offset() {
             surface(0.0, floor, true),
         ],
         lights: vec![axis::Light { s: -2.0, intensity }],
-        ambient: hard_common::AMBIENT,
+        ambient: support::hard::AMBIENT,
         background: SKY,
         max_depth: 8,
         cutoff: 0.001,

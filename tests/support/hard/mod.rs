@@ -3,11 +3,6 @@
 //! prints the figures `docs/accuracy.md` records and leaves PNGs under
 //! `target/hard/`, and small scene builders for the constructed cases.
 
-#![allow(
-    dead_code,
-    reason = "each test crate uses its own subset of these helpers"
-)]
-
 pub mod axis;
 
 use std::path::PathBuf;
@@ -27,11 +22,6 @@ pub const MAGENTA: [u8; 3] = [255, 0, 255];
 pub fn load(name: &str) -> Scene {
     let path = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join(format!("scenes/hard/{name}.toml"));
     Scene::load(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()))
-}
-
-/// Parses scene TOML that names no files.
-pub fn parse(toml: &str) -> Scene {
-    Scene::from_toml_str(toml, ".").unwrap_or_else(|e| panic!("test scene is invalid: {e}\n{toml}"))
 }
 
 /// A CPU render with its per-pixel data (unclamped colour, rays, depth).

@@ -2,11 +2,6 @@
 //! (a failure when CI requires the GPU), GPU and CPU renders, and the
 //! CPU-vs-GPU comparison that leaves PNGs under `target/` when it fails.
 
-#![allow(
-    dead_code,
-    reason = "each test crate uses its own subset of these helpers"
-)]
-
 use std::path::PathBuf;
 
 use vitrum::Scene;
@@ -38,16 +33,6 @@ pub fn gpu_available(test: &str) -> bool {
         gpu::NO_ADAPTER_HELP
     );
     false
-}
-
-/// Parses scene TOML; `base_dir` resolves texture files.
-pub fn scene_in(toml: &str, base_dir: &str) -> Scene {
-    Scene::from_toml_str(toml, base_dir).unwrap_or_else(|e| panic!("test scene is invalid: {e}"))
-}
-
-/// Parses scene TOML that names no files.
-pub fn scene(toml: &str) -> Scene {
-    scene_in(toml, ".")
 }
 
 /// A built-in scene at `width` x `height`.

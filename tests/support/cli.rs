@@ -1,11 +1,6 @@
 //! Helpers shared by the tests that run the `vitrum` binary: a fresh
 //! temporary folder per test.
 
-#![allow(
-    dead_code,
-    reason = "each test crate uses its own subset of these helpers"
-)]
-
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 

@@ -2,20 +2,10 @@
 //! scenes from TOML text, single-threaded renders, hand-side quantisation, and
 //! scaled or translated copies of a scene.
 
-#![allow(
-    dead_code,
-    reason = "each test crate uses its own subset of these helpers"
-)]
-
 use glam::DVec3;
 use vitrum::Render;
 use vitrum::cpu::{self, CpuOptions};
 use vitrum::scene::{Scene, Shape};
-
-/// Parses and validates scene TOML (no texture files are involved).
-pub fn scene(toml: &str) -> Scene {
-    Scene::from_toml_str(toml, ".").unwrap_or_else(|e| panic!("test scene is invalid: {e}"))
-}
 
 /// Renders on one thread, so a failure is reproducible by itself.
 pub fn render(scene: &Scene) -> Render {
