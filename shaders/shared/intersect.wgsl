@@ -23,6 +23,13 @@ struct Hit {
     offset: f32,
 }
 
+// A point with its componentwise rounding-error bound, as pbrt-v4's
+// Point3fi: the true point lies within p +- err. (BoundedPoint on the CPU.)
+struct BoundedPoint {
+    p: vec3<f32>,
+    err: vec3<f32>,
+}
+
 // 1/d with zero components replaced by a huge finite value, so the slab
 // test never computes 0 * inf.
 fn safe_inverse(d: vec3<f32>) -> vec3<f32> {
@@ -267,8 +274,9 @@ fn refine_hit(hit: ptr<function, Hit>, g: Geometry, kind: u32, o: vec3<f32>, d: 
         p = w0 + w1 + w2;
         err = gamma(12.0) * (abs(w0) + abs(w1) + abs(w2));
     } else if kind == KIND_DISK {
-        // In the plane exactly: no error along the normal.
-        p.z = center.z;
+        let b = disk_interaction(center, o, d, t);
+        p = b.p;
+        err = b.err;
     } else {
         // Radially in unit-sphere coordinates on an ellipsoid, horizontally
         // on a hyperboloid (see the CPU's reproject for the bounds).
@@ -383,24 +391,42 @@ fn try_quadric(f: ptr<function, Found>, i: u32, kind: u32, o: vec3<f32>, d: vec3
     }
 }
 
-// A disk's crossing distance, or -1.
-fn disk_crossing(i: u32, o: vec3<f32>, d: vec3<f32>, t_max: f32) -> f32 {
+// ---- Disk: a flat ring in the plane z = center.z (docs/model.md §3). The
+// same functions, in the same order, are in src/cpu/geometry.rs.
+
+// Disk, basic intersection: the plane crossing t in (0, t_max) when it lies
+// in the ring, or -1. A disk has one crossing, so its crossings along a
+// segment and its any-hit (disk_blocks) are this.
+fn disk_basic(i: u32, o: vec3<f32>, d: vec3<f32>, t_max: f32) -> f32 {
     if d.z == 0.0 {
         return -1.0;
     }
     let center = objects[i].origin.xyz;
     let t = (center.z - o.z) / d.z;
+    if !(t > 0.0 && t < t_max) {
+        return -1.0;
+    }
     let q = o + t * d - center;
     let rho2 = q.x * q.x + q.y * q.y;
     let radii = objects[i].axis_u.xy;
-    if t > 0.0 && t < t_max && rho2 <= radii.x && rho2 >= radii.y {
-        return t;
-    }
-    return -1.0;
+    return select(-1.0, t, rho2 <= radii.x && rho2 >= radii.y);
+}
+
+// Disk, any-hit: basic found.
+fn disk_blocks(i: u32, o: vec3<f32>, d: vec3<f32>, t_max: f32) -> bool {
+    return disk_basic(i, o, d, t_max) > 0.0;
+}
+
+// Disk, interaction at t: the point put in the plane exactly, so it has no
+// error along the normal (the only direction a spawn offset uses).
+fn disk_interaction(center: vec3<f32>, o: vec3<f32>, d: vec3<f32>, t: f32) -> BoundedPoint {
+    var p = o + t * d;
+    p.z = center.z;
+    return BoundedPoint(p, vec3<f32>(0.0));
 }
 
 fn try_disk(f: ptr<function, Found>, i: u32, o: vec3<f32>, d: vec3<f32>, after_t: f32, after_i: u32) {
-    let t = disk_crossing(i, o, d, (*f).t);
+    let t = disk_basic(i, o, d, (*f).t);
     if t > 0.0 && comes_after(t, i, after_t, after_i) {
         *f = Found(t, i, KIND_DISK, vec3<f32>(0.0));
     }

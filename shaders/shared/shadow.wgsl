@@ -29,10 +29,6 @@ fn blocks_quadric(i: u32, o: vec3<f32>, d: vec3<f32>, t_max: f32) -> bool {
     return c.x > 0.0 || c.y > 0.0;
 }
 
-fn blocks_disk(i: u32, o: vec3<f32>, d: vec3<f32>, t_max: f32) -> bool {
-    return disk_crossing(i, o, d, t_max) > 0.0;
-}
-
 // Whether anything at all lies in (0, t_max) along the ray (solid shadows).
 fn blocked(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> bool {
     if SCENE_LISTS {
@@ -61,7 +57,7 @@ fn blocked(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> bool {
     }
     if HAS_DISKS {
         for (var i = params.first_disk; i < params.num_objects; i++) {
-            if blocks_disk(i, o, d, t_max) {
+            if disk_blocks(i, o, d, t_max) {
                 return true;
             }
         }
@@ -174,7 +170,7 @@ fn collect_crossings(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> Crossings {
     }
     if HAS_DISKS {
         for (var i = params.first_disk; i < params.num_objects; i++) {
-            let t = disk_crossing(i, o, d, t_max);
+            let t = disk_basic(i, o, d, t_max);
             if t > 0.0 {
                 add_crossing(&c, t, i);
             }

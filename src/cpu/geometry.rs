@@ -372,16 +372,7 @@ impl Prepared {
                 }
             }
             Prim::Disk { center, r2, inner2 } => {
-                if ray.dir.z == 0.0 {
-                    return;
-                }
-                let t = (center.z - ray.origin.z) / ray.dir.z;
-                if !(t > 0.0 && t < t_max) {
-                    return;
-                }
-                let p = ray.at(t);
-                let rho2 = (p.x - center.x).powi(2) + (p.y - center.y).powi(2);
-                if rho2 <= r2 && rho2 >= inner2 {
+                if let Some(t) = disk_basic(center, r2, inner2, ray, t_max) {
                     f(t, DVec3::new(0.0, 0.0, self.flip), DVec3::ZERO);
                 }
             }
@@ -418,10 +409,8 @@ impl Prepared {
                 (p, n, spawn_offset(n, p, err + gamma(1) * p.abs(), extra))
             }
             Prim::Disk { center, .. } => {
-                // In the plane exactly: no error along the normal.
-                let mut p = ray.at(t);
-                p.z = center.z;
-                (p, n, spawn_offset(n, p, DVec3::ZERO, 0.0))
+                let b = disk_interaction(center, ray, t);
+                (b.p, n, spawn_offset(n, b.p, b.err, 0.0))
             }
         };
         Hit {
@@ -432,6 +421,45 @@ impl Prepared {
             p,
             offset,
         }
+    }
+}
+
+/// A point with its componentwise rounding-error bound, as pbrt-v4's
+/// `Point3fi`: the true point lies within `p ± err`. (`BoundedPoint` in
+/// the WGSL.)
+#[derive(Clone, Copy, Debug)]
+pub struct BoundedPoint {
+    pub p: DVec3,
+    pub err: DVec3,
+}
+
+// ---- Disk: a flat ring in the plane z = center.z (docs/model.md §3). The
+// same functions, in the same order, are in shaders/shared/intersect.wgsl.
+
+/// Disk, basic intersection: the plane crossing `t` in `(0, t_max)` when it
+/// lies in the ring `inner2 <= rho^2 <= r2`. A disk has one crossing, so its
+/// crossings along a segment and its any-hit are this.
+fn disk_basic(center: DVec3, r2: f64, inner2: f64, ray: &Ray, t_max: f64) -> Option<f64> {
+    if ray.dir.z == 0.0 {
+        return None;
+    }
+    let t = (center.z - ray.origin.z) / ray.dir.z;
+    if !(t > 0.0 && t < t_max) {
+        return None;
+    }
+    let q = ray.at(t) - center;
+    let rho2 = q.x * q.x + q.y * q.y;
+    (rho2 <= r2 && rho2 >= inner2).then_some(t)
+}
+
+/// Disk, interaction at `t`: the point put in the plane exactly, so it has
+/// no error along the normal (the only direction a spawn offset uses).
+fn disk_interaction(center: DVec3, ray: &Ray, t: f64) -> BoundedPoint {
+    let mut p = ray.at(t);
+    p.z = center.z;
+    BoundedPoint {
+        p,
+        err: DVec3::ZERO,
     }
 }
 

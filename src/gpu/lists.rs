@@ -145,7 +145,7 @@ impl SceneLists {
             "    return b;\n}\n",
             &|i, k| match k {
                 Kind::Triangle => format!("    b = b | blocks_triangle({i}u, o, sh, t_max);\n"),
-                Kind::Disk => format!("    b = b | blocks_disk({i}u, o, d, t_max);\n"),
+                Kind::Disk => format!("    b = b | disk_blocks({i}u, o, d, t_max);\n"),
                 _ => format!("    b = b | blocks_quadric({i}u, o, d, t_max);\n"),
             },
         );
@@ -176,7 +176,7 @@ impl SceneLists {
                             )
                         }
                         Kind::Disk => {
-                            writeln!(c, "    opaque = opaque | blocks_disk({i}u, o, l, dist);")
+                            writeln!(c, "    opaque = opaque | disk_blocks({i}u, o, l, dist);")
                         }
                         _ => writeln!(c, "    opaque = opaque | blocks_quadric({i}u, o, l, dist);"),
                     };
@@ -209,7 +209,7 @@ impl SceneLists {
                         slot += 1;
                     }
                     Kind::Disk => {
-                        let _ = writeln!(c, "    let t{i} = disk_crossing({i}u, o, l, dist);");
+                        let _ = writeln!(c, "    let t{i} = disk_basic({i}u, o, l, dist);");
                         let _ = writeln!(
                             c,
                             "    var c{slot} = vec2<f32>(t{i}, {});",
