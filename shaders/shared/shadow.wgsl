@@ -8,11 +8,6 @@ fn shadow_mode() -> u32 {
 }
 
 // Per-object any-hit tests in (0, t_max): no normal, no material.
-fn blocks_triangle(i: u32, o: vec3<f32>, sh: Sheared, t_max: f32) -> bool {
-    let t = triangle_hit_sheared(i, o, sh, t_max).x;
-    return t > 0.0 && t < t_max;
-}
-
 // A quadric's crossings in (0, t_max) within its clip range, ascending;
 // -1 where there is none (a double root counts once).
 fn quadric_crossings(i: u32, o: vec3<f32>, d: vec3<f32>, t_max: f32) -> vec2<f32> {
@@ -38,7 +33,7 @@ fn blocked(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> bool {
     if HAS_TRIANGLES {
         let sh = shear_ray(d);
         for (var i = 0u; i < params.first_ellipsoid; i++) {
-            if blocks_triangle(i, o, sh, t_max) {
+            if triangle_blocks(i, o, sh, t_max) {
                 return true;
             }
         }
@@ -146,7 +141,7 @@ fn collect_crossings(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> Crossings {
     if HAS_TRIANGLES {
         let sh = shear_ray(d);
         for (var i = 0u; i < params.first_ellipsoid; i++) {
-            let t = triangle_hit_sheared(i, o, sh, t_max).x;
+            let t = triangle_basic(i, o, sh, t_max).x;
             if t > 0.0 && t < t_max {
                 add_crossing(&c, t, i);
             }

@@ -222,7 +222,14 @@ impl Sheared {
     }
 }
 
-/// The 2D edge function `a.x b.y - a.y b.x` of two sheared vertices.
+// ---- Triangle: watertight (Woop, Benthin, Wald 2013, as pbrt-v4). The
+// same functions, in the same order, are in shaders/shared/intersect.wgsl.
+
+/// The 2D edge function `a.x b.y - a.y b.x` of two sheared vertices. (The
+/// WGSL's `edge` snaps values within their rounding bound to 0 instead of
+/// falling back to [`edge_exact`]: f32 has no wider type, and a driver may
+/// fuse a product into the subtraction, which would break the exact
+/// antisymmetry this side relies on.)
 #[inline]
 fn edge(a: DVec3, b: DVec3) -> f64 {
     a.x * b.y - a.y * b.x
@@ -244,8 +251,10 @@ fn edge_exact(a: DVec3, b: DVec3) -> f64 {
 /// Two triangles sharing an edge compute that edge's function from the same
 /// sheared vertices with the arguments swapped, which negates it exactly, so
 /// a ray through the edge is inside one, the other or (at 0) both.
+/// This is the triangle's basic intersection; its crossings along a segment
+/// and its any-hit are this too (one crossing).
 #[inline]
-fn triangle_hit(p: &[DVec3; 3], ray: &Ray, sh: &Sheared, t_max: f64) -> Option<(f64, DVec3)> {
+fn triangle_basic(p: &[DVec3; 3], ray: &Ray, sh: &Sheared, t_max: f64) -> Option<(f64, DVec3)> {
     let q = p.map(|v| sh.vertex(v, ray.origin));
     let mut e = DVec3::new(edge(q[1], q[2]), edge(q[2], q[0]), edge(q[0], q[1]));
     if e.cmpeq(DVec3::ZERO).any() {
@@ -299,6 +308,18 @@ fn triangle_hit(p: &[DVec3; 3], ray: &Ray, sh: &Sheared, t_max: f64) -> Option<(
     Some((t, e * inv_det))
 }
 
+/// Triangle, interaction: the point from the barycentric weights `b`,
+/// within `gamma(7) sum |b_i p_i|` of the plane whatever the ray's length,
+/// where `o + t d` would carry t's error as well (pbrt-v4, 6.8.5). (The
+/// WGSL counts twelve roundings: its `1 / det` is good to 2.5 ulp, not 0.5.)
+fn triangle_interaction(v: &[DVec3; 3], b: DVec3) -> BoundedPoint {
+    let terms = [b.x * v[0], b.y * v[1], b.z * v[2]];
+    BoundedPoint {
+        p: terms[0] + terms[1] + terms[2],
+        err: gamma(7) * (terms[0].abs() + terms[1].abs() + terms[2].abs()),
+    }
+}
+
 /// The up-to-two roots of a quadric along the ray, in increasing order,
 /// by the numerically stable formulation relative to the centre.
 fn quadric_roots(center: DVec3, inv_axes: DVec3, sign: DVec3, ray: &Ray) -> Option<(f64, f64)> {
@@ -341,7 +362,7 @@ impl Prepared {
     ) {
         match self.prim {
             Prim::Triangle { p, n } => {
-                if let Some((t, b)) = triangle_hit(&p, ray, sh, t_max) {
+                if let Some((t, b)) = triangle_basic(&p, ray, sh, t_max) {
                     f(t, n, b);
                 }
             }
@@ -384,13 +405,8 @@ impl Prepared {
     fn hit(&self, object: usize, ray: &Ray, t: f64, n: DVec3, b: DVec3) -> Hit {
         let (p, n, offset) = match self.prim {
             Prim::Triangle { p: v, .. } => {
-                // pbrt-v4 (6.8.5): the point from the barycentrics lies within
-                // gamma(7) sum |b_i p_i| of the plane, whatever the ray's
-                // length, where o + t d would carry t's error as well.
-                let terms = [b.x * v[0], b.y * v[1], b.z * v[2]];
-                let p = terms[0] + terms[1] + terms[2];
-                let err = gamma(7) * (terms[0].abs() + terms[1].abs() + terms[2].abs());
-                (p, n, spawn_offset(n, p, err, 0.0))
+                let q = triangle_interaction(&v, b);
+                (q.p, n, spawn_offset(n, q.p, q.err, 0.0))
             }
             Prim::Quadric {
                 center,

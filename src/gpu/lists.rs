@@ -144,7 +144,7 @@ impl SceneLists {
             "    var b = false;\n",
             "    return b;\n}\n",
             &|i, k| match k {
-                Kind::Triangle => format!("    b = b | blocks_triangle({i}u, o, sh, t_max);\n"),
+                Kind::Triangle => format!("    b = b | triangle_blocks({i}u, o, sh, t_max);\n"),
                 Kind::Disk => format!("    b = b | disk_blocks({i}u, o, d, t_max);\n"),
                 _ => format!("    b = b | blocks_quadric({i}u, o, d, t_max);\n"),
             },
@@ -172,7 +172,7 @@ impl SceneLists {
                         Kind::Triangle => {
                             writeln!(
                                 c,
-                                "    opaque = opaque | blocks_triangle({i}u, o, sh, dist);"
+                                "    opaque = opaque | triangle_blocks({i}u, o, sh, dist);"
                             )
                         }
                         Kind::Disk => {
@@ -193,10 +193,7 @@ impl SceneLists {
                 };
                 match k {
                     Kind::Triangle => {
-                        let _ = writeln!(
-                            c,
-                            "    let h{i} = triangle_hit_sheared({i}u, o, sh, dist).x;"
-                        );
+                        let _ = writeln!(c, "    let h{i} = triangle_basic({i}u, o, sh, dist).x;");
                         let _ = writeln!(
                             c,
                             "    let t{i} = select(-1.0, h{i}, h{i} > 0.0 && h{i} < dist);"
