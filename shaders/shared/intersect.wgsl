@@ -184,9 +184,13 @@ fn triangle_interaction(v0: vec3<f32>, v1: vec3<f32>, v2: vec3<f32>, bary: vec3<
     return BoundedPoint(w0 + w1 + w2, gamma(12.0) * (abs(w0) + abs(w1) + abs(w2)));
 }
 
-// Roots of a quadric (ellipsoid or hyperboloid) along the ray, ascending,
-// by the numerically stable formulation relative to the centre; a miss
-// returns negative roots, which every caller rejects (t > 0).
+// ---- Quadric: an ellipsoid or a one-sheet hyperboloid, z-clipped
+// (docs/model.md §3). The same functions, in the same order, are in
+// src/cpu/geometry.rs.
+
+// Quadric, basic intersection: the roots along the ray, ascending, by the
+// numerically stable formulation relative to the centre; a miss returns
+// negative roots, which every caller rejects (t > 0).
 fn quadric_roots(i: u32, o: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     let sgn = objects[i].normal.xyz;
     let inv_axes = objects[i].axis_u.xyz;
@@ -206,7 +210,9 @@ fn quadric_roots(i: u32, o: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     // b^2 - a c by Lagrange's identity, a - sum s_i s_j (oc x dc)_k^2: the
     // textbook form cancels two terms of size |oc|^2 |dc|^2 and, for a ray
     // from far away, leaves the root too imprecise in f32 for a small spawn
-    // offset (the surface's own crossings came back as acne).
+    // offset (the surface's own crossings came back as acne). The CPU keeps
+    // the textbook form: f64 has 29 more bits than that cancellation takes
+    // at the scales the model allows.
     let cr = cross(oc, dc);
     let disc = a - dot(sgn.yzx * sgn.zxy, cr * cr);
     if disc < 0.0 {
@@ -219,6 +225,23 @@ fn quadric_roots(i: u32, o: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     let t0 = q / a;
     let t1 = c / q;
     return vec2<f32>(min(t0, t1), max(t0, t1));
+}
+
+// Quadric, crossings along the segment (0, t_max): the roots within the clip
+// range, ascending; -1 where there is none (a double root counts once).
+fn quadric_crossings(i: u32, o: vec3<f32>, d: vec3<f32>, t_max: f32) -> vec2<f32> {
+    let r = quadric_roots(i, o, d);
+    let clip = objects[i].axis_v.xy;
+    let z = vec2<f32>(o.z) + r * d.z;
+    let inside = (r > vec2<f32>(0.0)) & (r < vec2<f32>(t_max)) & (z >= vec2<f32>(clip.x)) & (z <= vec2<f32>(clip.y));
+    let single = vec2<bool>(true, r.y != r.x);
+    return select(vec2<f32>(-1.0), r, inside & single);
+}
+
+// Quadric, any-hit: a crossing found.
+fn quadric_blocks(i: u32, o: vec3<f32>, d: vec3<f32>, t_max: f32) -> bool {
+    let c = quadric_crossings(i, o, d, t_max);
+    return c.x > 0.0 || c.y > 0.0;
 }
 
 // An object's geometry fields, read once per shaded hit for surface_at and
@@ -287,67 +310,91 @@ fn refine_hit(hit: ptr<function, Hit>, g: Geometry, kind: u32, o: vec3<f32>, d: 
         p = b.p;
         err = b.err;
     } else {
-        // Radially in unit-sphere coordinates on an ellipsoid, horizontally
-        // on a hyperboloid (see the CPU's reproject for the bounds).
-        let inv = g.axis_u;
-        let sgn = g.normal;
-        var l = (o - center) + t * d;
-        // (o - c) + t d cancels two long vectors when the ray starts far
-        // away: t ~ |o - c| carries u |o - c| of rounding, all of it along
-        // the ray, which for a small body seen from afar is its whole depth.
-        // In unit coordinates, split the hit instead into the ray's midpoint
-        // between the roots, oc - (b/a) dc = (S dc) x (oc x dc) / a (the
-        // vector form of the Lagrange identity the discriminant uses), and
-        // the root's step from it, sqrt(disc) / |a|. The cross product's
-        // rounding moves the point sideways, as a slightly different ray
-        // would, consistently with the discriminant that decided the hit.
-        // Near a hyperboloid's asymptotic cone (a ~ 0) both parts grow long
-        // and cancel in turn: the split is used only where its parts are
-        // no longer than those of (o - c) + t d.
-        let oc = (o - center) * inv;
-        let dc = d * inv;
-        let a = dot(sgn * dc, dc);
-        if a != 0.0 {
-            let cr = cross(oc, dc);
-            let disc = max(a - dot(sgn.yzx * sgn.zxy, cr * cr), 0.0);
-            let step = select(-1.0, 1.0, bary.x > 0.5) * sqrt(disc) / abs(a);
-            let mid = cross(sgn * dc, cr) / a;
-            let along = step * dc;
-            let by_t = abs(oc) + abs(t * dc);
-            let by_mid = abs(mid) + abs(along);
-            if max(max(by_mid.x, by_mid.y), by_mid.z) <= max(max(by_t.x, by_t.y), by_t.z) {
-                l = (mid + along) / inv;
-            }
-        }
-        let u = l * inv;
-        var refined = l / length(u);
-        if sgn.z < 0.0 {
-            let s = sqrt((1.0 + u.z * u.z) / (u.x * u.x + u.y * u.y));
-            refined = vec3<f32>(l.xy * s, l.z);
-        }
-        // Keeps l where the refinement is not finite (a point on the axis).
-        if all(abs(refined) <= vec3<f32>(3.4028234e38)) {
-            l = refined;
-        }
-        let grad_l = l * inv * inv * sgn;
-        let g_len = length(grad_l);
-        if g_len > 0.0 {
-            n = g.flip * grad_l / g_len;
-        }
-        let ul = l * inv;
-        let grad = 2.0 * length(ul * inv);
-        // The CPU's eight roundings, with WGSL's sqrt and division: twenty.
-        err = gamma(20.0) * abs(l);
-        if grad > 0.0 {
-            extra = gamma(6.0) * (dot(ul, ul) + 1.0) / grad;
-        }
-        // Adding the centre back rounds once more, at |p|'s scale.
-        p = center + l;
-        err += gamma(1.0) * abs(p);
+        let q = quadric_interaction(g, o, d, t, bary.x, n);
+        p = q.point.p;
+        err = q.point.err;
+        n = q.n;
+        extra = q.extra;
     }
     (*hit).p = p;
     (*hit).n_out = n;
     (*hit).offset = SPAWN_SAFETY * (dot(abs(n), err + gamma(1.0) * abs(p)) + extra);
+}
+
+// Quadric, interaction at t: the hit moved onto the surface, its normal there
+// (`n_fallback` where the gradient vanishes), its error bound, and `extra`,
+// the distance the next ray's root test needs (see the CPU's reproject for
+// the bounds). `root` is which root was hit: 0 the smaller, 1 the larger.
+struct QuadricInteraction {
+    point: BoundedPoint,
+    n: vec3<f32>,
+    extra: f32,
+}
+
+fn quadric_interaction(g: Geometry, o: vec3<f32>, d: vec3<f32>, t: f32, root: f32, n_fallback: vec3<f32>) -> QuadricInteraction {
+    let center = g.origin;
+    var n = n_fallback;
+    var extra = 0.0;
+    // Radially in unit-sphere coordinates on an ellipsoid, horizontally
+    // on a hyperboloid (see the CPU's reproject for the bounds).
+    let inv = g.axis_u;
+    let sgn = g.normal;
+    var l = (o - center) + t * d;
+    // (o - c) + t d cancels two long vectors when the ray starts far
+    // away: t ~ |o - c| carries u |o - c| of rounding, all of it along
+    // the ray, which for a small body seen from afar is its whole depth.
+    // In unit coordinates, split the hit instead into the ray's midpoint
+    // between the roots, oc - (b/a) dc = (S dc) x (oc x dc) / a (the
+    // vector form of the Lagrange identity the discriminant uses), and
+    // the root's step from it, sqrt(disc) / |a|. The cross product's
+    // rounding moves the point sideways, as a slightly different ray
+    // would, consistently with the discriminant that decided the hit.
+    // (The CPU has no such split: in f64 the cancellation leaves error far
+    // below its spawn offset at the scales the model allows.)
+    // Near a hyperboloid's asymptotic cone (a ~ 0) both parts grow long
+    // and cancel in turn: the split is used only where its parts are
+    // no longer than those of (o - c) + t d.
+    let oc = (o - center) * inv;
+    let dc = d * inv;
+    let a = dot(sgn * dc, dc);
+    if a != 0.0 {
+        let cr = cross(oc, dc);
+        let disc = max(a - dot(sgn.yzx * sgn.zxy, cr * cr), 0.0);
+        let step = select(-1.0, 1.0, root > 0.5) * sqrt(disc) / abs(a);
+        let mid = cross(sgn * dc, cr) / a;
+        let along = step * dc;
+        let by_t = abs(oc) + abs(t * dc);
+        let by_mid = abs(mid) + abs(along);
+        if max(max(by_mid.x, by_mid.y), by_mid.z) <= max(max(by_t.x, by_t.y), by_t.z) {
+            l = (mid + along) / inv;
+        }
+    }
+    let u = l * inv;
+    var refined = l / length(u);
+    if sgn.z < 0.0 {
+        let s = sqrt((1.0 + u.z * u.z) / (u.x * u.x + u.y * u.y));
+        refined = vec3<f32>(l.xy * s, l.z);
+    }
+    // Keeps l where the refinement is not finite (a point on the axis).
+    if all(abs(refined) <= vec3<f32>(3.4028234e38)) {
+        l = refined;
+    }
+    let grad_l = l * inv * inv * sgn;
+    let g_len = length(grad_l);
+    if g_len > 0.0 {
+        n = g.flip * grad_l / g_len;
+    }
+    let ul = l * inv;
+    let grad = 2.0 * length(ul * inv);
+    // The CPU's eight roundings, with WGSL's sqrt and division: twenty.
+    var err = gamma(20.0) * abs(l);
+    if grad > 0.0 {
+        extra = gamma(6.0) * (dot(ul, ul) + 1.0) / grad;
+    }
+    // Adding the centre back rounds once more, at |p|'s scale.
+    let p = center + l;
+    err += gamma(1.0) * abs(p);
+    return QuadricInteraction(BoundedPoint(p, err), n, extra);
 }
 
 fn miss(t_max: f32) -> Hit {
@@ -383,20 +430,14 @@ fn try_quadric(f: ptr<function, Found>, i: u32, kind: u32, o: vec3<f32>, d: vec3
     if boxed && !hits_box(objects[i].lo.xyz, objects[i].hi.xyz, o, inv, (*f).t) {
         return;
     }
-    let r = quadric_roots(i, o, d);
-    let clip = objects[i].axis_v.xy;
+    let c = quadric_crossings(i, o, d, (*f).t);
     for (var k = 0u; k < 2u; k++) {
-        let t = select(r.y, r.x, k == 0u);
-        if (k == 1u && r.y == r.x) || !(t > 0.0 && t < (*f).t) {
-            continue;
+        let t = select(c.y, c.x, k == 0u);
+        if t > 0.0 && comes_after(t, i, after_t, after_i) {
+            // Which root: quadric_interaction steps from the roots' midpoint.
+            *f = Found(t, i, kind, vec3<f32>(f32(k), 0.0, 0.0));
+            break;
         }
-        let z = o.z + t * d.z;
-        if z < clip.x || z > clip.y || !comes_after(t, i, after_t, after_i) {
-            continue;
-        }
-        // Which root: refine_hit steps from the roots' midpoint.
-        *f = Found(t, i, kind, vec3<f32>(f32(k), 0.0, 0.0));
-        break;
     }
 }
 

@@ -7,23 +7,6 @@ fn shadow_mode() -> u32 {
     return SHADOW_MODE;
 }
 
-// Per-object any-hit tests in (0, t_max): no normal, no material.
-// A quadric's crossings in (0, t_max) within its clip range, ascending;
-// -1 where there is none (a double root counts once).
-fn quadric_crossings(i: u32, o: vec3<f32>, d: vec3<f32>, t_max: f32) -> vec2<f32> {
-    let r = quadric_roots(i, o, d);
-    let clip = objects[i].axis_v.xy;
-    let z = vec2<f32>(o.z) + r * d.z;
-    let inside = (r > vec2<f32>(0.0)) & (r < vec2<f32>(t_max)) & (z >= vec2<f32>(clip.x)) & (z <= vec2<f32>(clip.y));
-    let single = vec2<bool>(true, r.y != r.x);
-    return select(vec2<f32>(-1.0), r, inside & single);
-}
-
-fn blocks_quadric(i: u32, o: vec3<f32>, d: vec3<f32>, t_max: f32) -> bool {
-    let c = quadric_crossings(i, o, d, t_max);
-    return c.x > 0.0 || c.y > 0.0;
-}
-
 // Whether anything at all lies in (0, t_max) along the ray (solid shadows).
 fn blocked(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> bool {
     if SCENE_LISTS {
@@ -45,7 +28,7 @@ fn blocked(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> bool {
             if objects[i].lo.w != 0.0 && !hits_box(objects[i].lo.xyz, objects[i].hi.xyz, o, inv, t_max) {
                 continue;
             }
-            if blocks_quadric(i, o, d, t_max) {
+            if quadric_blocks(i, o, d, t_max) {
                 return true;
             }
         }

@@ -320,8 +320,15 @@ fn triangle_interaction(v: &[DVec3; 3], b: DVec3) -> BoundedPoint {
     }
 }
 
-/// The up-to-two roots of a quadric along the ray, in increasing order,
-/// by the numerically stable formulation relative to the centre.
+// ---- Quadric: an ellipsoid or a one-sheet hyperboloid, z-clipped
+// (docs/model.md §3). The same functions, in the same order, are in
+// shaders/shared/intersect.wgsl.
+
+/// Quadric, basic intersection: the up-to-two roots along the ray, in
+/// increasing order, by the numerically stable formulation relative to the
+/// centre. (The WGSL takes `b^2 - a c` by Lagrange's identity, which f32
+/// needs for rays from far away; f64 has 29 more bits than that
+/// cancellation takes at the scales the model allows.)
 fn quadric_roots(center: DVec3, inv_axes: DVec3, sign: DVec3, ray: &Ray) -> Option<(f64, f64)> {
     let o = (ray.origin - center) * inv_axes;
     let d = ray.dir * inv_axes;
@@ -348,6 +355,59 @@ fn quadric_roots(center: DVec3, inv_axes: DVec3, sign: DVec3, ray: &Ray) -> Opti
     Some(if t0 <= t1 { (t0, t1) } else { (t1, t0) })
 }
 
+/// Quadric, crossings along the segment `(0, t_max)`: the roots within the
+/// clip range, ascending; -1 where there is none (a double root counts
+/// once). Its any-hit is "a crossing found".
+fn quadric_crossings(
+    center: DVec3,
+    inv_axes: DVec3,
+    sign: DVec3,
+    z_range: [f64; 2],
+    ray: &Ray,
+    t_max: f64,
+) -> [f64; 2] {
+    let Some((t0, t1)) = quadric_roots(center, inv_axes, sign, ray) else {
+        return [-1.0; 2];
+    };
+    let keep = |t: f64| {
+        let z = ray.origin.z + t * ray.dir.z;
+        t > 0.0 && t < t_max && z >= z_range[0] && z <= z_range[1]
+    };
+    [
+        if keep(t0) { t0 } else { -1.0 },
+        if t1 != t0 && keep(t1) { t1 } else { -1.0 },
+    ]
+}
+
+/// Quadric, interaction at `t`: the hit moved onto the surface by
+/// [`reproject`], with its error bound, the normal there (`n` where the
+/// gradient vanishes) and the extra distance the next ray's root test
+/// needs. (The WGSL also splits the hit into the roots' midpoint and a step
+/// from it, which f32 needs for a small body seen from far away.)
+fn quadric_interaction(
+    center: DVec3,
+    inv_axes: DVec3,
+    sign: DVec3,
+    flip: f64,
+    ray: &Ray,
+    t: f64,
+    n: DVec3,
+) -> (BoundedPoint, DVec3, f64) {
+    let (l, err, extra) = reproject(ray.origin - center + t * ray.dir, inv_axes, sign);
+    let grad = l * inv_axes * inv_axes * sign;
+    let n = match grad.try_normalize() {
+        Some(g) => flip * g,
+        None => n,
+    };
+    // Adding the centre back rounds once more, at |p|'s scale.
+    let p = center + l;
+    let point = BoundedPoint {
+        p,
+        err: err + gamma(1) * p.abs(),
+    };
+    (point, n, extra)
+}
+
 impl Prepared {
     /// Calls `f(t, n_out, bary)` for every crossing with `0 < t < t_max`,
     /// nearest first; `bary` holds a triangle's three barycentric weights.
@@ -372,20 +432,11 @@ impl Prepared {
                 sign,
                 z_range,
             } => {
-                let Some((t0, t1)) = quadric_roots(center, inv_axes, sign, ray) else {
-                    return;
-                };
-                for (k, t) in [t0, t1].into_iter().enumerate() {
-                    if k == 1 && t1 == t0 {
-                        break;
-                    }
-                    if !(t > 0.0 && t < t_max) {
+                for t in quadric_crossings(center, inv_axes, sign, z_range, ray, t_max) {
+                    if t <= 0.0 {
                         continue;
                     }
                     let p = ray.at(t);
-                    if p.z < z_range[0] || p.z > z_range[1] {
-                        continue;
-                    }
                     let n = (p - center) * inv_axes * inv_axes * sign;
                     if !f(t, self.flip * n.normalize(), DVec3::ZERO) {
                         return;
@@ -414,15 +465,9 @@ impl Prepared {
                 sign,
                 ..
             } => {
-                let (l, err, extra) = reproject(ray.origin - center + t * ray.dir, inv_axes, sign);
-                let grad = l * inv_axes * inv_axes * sign;
-                let n = match grad.try_normalize() {
-                    Some(g) => self.flip * g,
-                    None => n,
-                };
-                // Adding the centre back rounds once more, at |p|'s scale.
-                let p = center + l;
-                (p, n, spawn_offset(n, p, err + gamma(1) * p.abs(), extra))
+                let (q, n, extra) =
+                    quadric_interaction(center, inv_axes, sign, self.flip, ray, t, n);
+                (q.p, n, spawn_offset(n, q.p, q.err, extra))
             }
             Prim::Disk { center, .. } => {
                 let b = disk_interaction(center, ray, t);

@@ -146,7 +146,7 @@ impl SceneLists {
             &|i, k| match k {
                 Kind::Triangle => format!("    b = b | triangle_blocks({i}u, o, sh, t_max);\n"),
                 Kind::Disk => format!("    b = b | disk_blocks({i}u, o, d, t_max);\n"),
-                _ => format!("    b = b | blocks_quadric({i}u, o, d, t_max);\n"),
+                _ => format!("    b = b | quadric_blocks({i}u, o, d, t_max);\n"),
             },
         );
 
@@ -178,7 +178,7 @@ impl SceneLists {
                         Kind::Disk => {
                             writeln!(c, "    opaque = opaque | disk_blocks({i}u, o, l, dist);")
                         }
-                        _ => writeln!(c, "    opaque = opaque | blocks_quadric({i}u, o, l, dist);"),
+                        _ => writeln!(c, "    opaque = opaque | quadric_blocks({i}u, o, l, dist);"),
                     };
                     continue;
                 }
