@@ -21,6 +21,22 @@ var<private> deepest: u32 = 0u;
 // pushes the reflected one, so the stack holds one pending ray per
 // generation at most (max_depth + 1 entries bound it) and half the rays
 // never touch it: a per-lane-indexed array is slow on a software GPU.
+// A secondary ray from a hit and the medium it travels in, as pbrt-v4's
+// SpawnRay (the CPU's Hit::spawn). `n` is the normal facing the arriving
+// ray, which travelled in `here`. A reflection (`across` false) leaves on
+// n's side and stays in `here`; a refraction leaves on the other side, into
+// `beyond`.
+struct Spawned {
+    origin: vec3<f32>,
+    dir: vec3<f32>,
+    medium: u32,
+}
+
+fn spawn(hit: Hit, n: vec3<f32>, across: bool, dir: vec3<f32>, here: u32, beyond: u32) -> Spawned {
+    let side = select(n, -n, across);
+    return Spawned(hit.p + hit.offset * side, dir, select(here, beyond, across));
+}
+
 fn trace_ray(dir0: vec3<f32>) -> vec3<f32> {
     var stack: array<Entry, STACK_SIZE>;
     var sp = 0u;
@@ -64,8 +80,8 @@ fn trace_ray(dir0: vec3<f32>) -> vec3<f32> {
         let p = hit.p;
         let entering = dot(e.dir, hit.n_out) < 0.0;
         let n = select(-hit.n_out, hit.n_out, entering);
-        // Reflected and shadow rays leave on the incoming side, refracted
-        // rays on the other, each off the surface by the hit's error bound.
+        // Shadow rays leave on the incoming side, off the surface by the
+        // hit's error bound, as reflected rays do (spawn).
         let above = p + hit.offset * n;
 
         let reflected = e.dir - 2.0 * dot(e.dir, n) * n;
@@ -110,7 +126,10 @@ fn trace_ray(dir0: vec3<f32>) -> vec3<f32> {
             let w_t = e.weight * share * (1.0 - f.r);
             let reflect = w_r >= params.cutoff;
             let refract = f.has_t && w_t >= params.cutoff;
-            let child = Entry(above, w_r, normalize(reflected), mult * share * f.r, e.generation + 1u, e.medium);
+            // The medium across the surface: the body when entering it.
+            let beyond = select(outside_medium, material, entering);
+            let r_ray = spawn(hit, n, false, normalize(reflected), e.medium, beyond);
+            let child = Entry(r_ray.origin, w_r, r_ray.dir, mult * share * f.r, e.generation + 1u, r_ray.medium);
             if refract {
                 if reflect && sp < STACK_SIZE {
                     count_secondary += 1u;
@@ -118,8 +137,8 @@ fn trace_ray(dir0: vec3<f32>) -> vec3<f32> {
                     sp += 1u;
                 }
                 count_secondary += 1u;
-                let into = select(outside_medium, material, entering);
-                e = Entry(p - hit.offset * n, w_t, f.t, mult * share * (1.0 - f.r), e.generation + 1u, into);
+                let t_ray = spawn(hit, n, true, f.t, e.medium, beyond);
+                e = Entry(t_ray.origin, w_t, t_ray.dir, mult * share * (1.0 - f.r), e.generation + 1u, t_ray.medium);
                 have = true;
             } else if reflect {
                 count_secondary += 1u;

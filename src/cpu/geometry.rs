@@ -56,6 +56,27 @@ impl Hit {
             dir,
         }
     }
+
+    /// A secondary ray from the hit and the medium it travels in, as
+    /// pbrt-v4's `SpawnRay` (the WGSL's `spawn`). `n` is the normal facing
+    /// the arriving ray, which travelled in `here`. A reflection (`across`
+    /// false) leaves on `n`'s side and stays in `here`; a refraction leaves
+    /// on the other side, into `beyond`.
+    pub fn spawn(
+        &self,
+        n: DVec3,
+        across: bool,
+        dir: DVec3,
+        here: Option<usize>,
+        beyond: Option<usize>,
+    ) -> (Ray, Option<usize>) {
+        let side = if across { -n } else { n };
+        let ray = Ray {
+            origin: self.spawn_point(side),
+            dir,
+        };
+        (ray, if across { beyond } else { here })
+    }
 }
 
 /// Unit roundoff of f64: half an ulp of 1.

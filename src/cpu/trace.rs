@@ -151,8 +151,8 @@ impl<'s> Tracer<'s> {
         let p = hit.p;
         let entering = ray.dir.dot(hit.n_out) < 0.0;
         let n = if entering { hit.n_out } else { -hit.n_out };
-        // Reflected and shadow rays leave on the incoming side, refracted
-        // rays on the other, each off the surface by the hit's error bound.
+        // Shadow rays leave on the incoming side, off the surface by the
+        // hit's error bound, as reflected rays do (`Hit::spawn`).
         let above = hit.spawn_point(n);
 
         let c = match &mat.texture {
@@ -195,29 +195,24 @@ impl<'s> Tracer<'s> {
             };
             let cutoff = scene.render.cutoff;
             let w_r = weight * share * r;
+            // The medium across the surface: the body when entering it.
+            let beyond = if entering {
+                Some(object.material)
+            } else {
+                object.outside
+            };
             if w_r >= cutoff {
                 counts.secondary += 1;
-                let child = Ray {
-                    origin: above,
-                    dir: reflected.normalize(),
-                };
-                color += share * r * self.trace(child, medium, generation + 1, w_r, counts);
+                let (child, m) = hit.spawn(n, false, reflected.normalize(), medium, beyond);
+                color += share * r * self.trace(child, m, generation + 1, w_r, counts);
             }
             let w_t = weight * share * (1.0 - r);
             if let Some(t_dir) = t_dir
                 && w_t >= cutoff
             {
                 counts.secondary += 1;
-                let into = if entering {
-                    Some(object.material)
-                } else {
-                    object.outside
-                };
-                let child = Ray {
-                    origin: hit.spawn_point(-n),
-                    dir: t_dir,
-                };
-                color += share * (1.0 - r) * self.trace(child, into, generation + 1, w_t, counts);
+                let (child, m) = hit.spawn(n, true, t_dir, medium, beyond);
+                color += share * (1.0 - r) * self.trace(child, m, generation + 1, w_t, counts);
             }
         }
         color * fade
