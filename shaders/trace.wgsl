@@ -64,7 +64,7 @@ fn trace_ray(dir0: vec3<f32>) -> vec3<f32> {
         }
         var fade = 1.0;
         if absorb > 0.0 {
-            fade = max(0.0, 1.0 - hit.t / absorb);
+            fade = medium_fade(hit.t, absorb);
         }
         if fade <= 0.0 {
             continue;

@@ -227,6 +227,12 @@ fn quadric_roots(i: u32, o: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     return vec2<f32>(min(t0, t1), max(t0, t1));
 }
 
+// Quadric, outward gradient (unnormalised) at l = p - center, from the
+// inverse semi-axes and the signs of the axes (docs/model.md §3).
+fn quadric_gradient(l: vec3<f32>, inv: vec3<f32>, sgn: vec3<f32>) -> vec3<f32> {
+    return l * inv * inv * sgn;
+}
+
 // Quadric, crossings along the segment (0, t_max): the roots within the clip
 // range, ascending; -1 where there is none (a double root counts once).
 fn quadric_crossings(i: u32, o: vec3<f32>, d: vec3<f32>, t_max: f32) -> vec2<f32> {
@@ -271,7 +277,7 @@ fn surface_with(i: u32, g: Geometry, kind: u32, t: f32, p: vec3<f32>, bary: vec2
     if kind == KIND_TRIANGLE {
         n = g.normal;
     } else if kind != KIND_DISK {
-        n = normalize((p - g.origin) * g.axis_u * g.axis_u * g.normal);
+        n = normalize(quadric_gradient(p - g.origin, g.axis_u, g.normal));
     }
     var hit = Hit(t, i, n * g.flip, objects[i].material, objects[i].outside, objects[i].surface, vec3<f32>(0.0), p, 0.0);
     if shade {
@@ -379,7 +385,7 @@ fn quadric_interaction(g: Geometry, o: vec3<f32>, d: vec3<f32>, t: f32, root: f3
     if all(abs(refined) <= vec3<f32>(3.4028234e38)) {
         l = refined;
     }
-    let grad_l = l * inv * inv * sgn;
+    let grad_l = quadric_gradient(l, inv, sgn);
     let g_len = length(grad_l);
     if g_len > 0.0 {
         n = g.flip * grad_l / g_len;

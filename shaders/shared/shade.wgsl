@@ -50,6 +50,12 @@ fn texture_color(index: u32, uv: vec2<f32>) -> vec3<f32> {
     return vec3<f32>(0.0);
 }
 
+// What is left of light after `dist` in a medium whose attenuation
+// distance is `d` (docs/model.md §5.6). (The CPU's medium_fade.)
+fn medium_fade(dist: f32, d: f32) -> f32 {
+    return max(0.0, 1.0 - dist / d);
+}
+
 fn attenuation_of(medium: u32) -> f32 {
     if medium == NONE {
         return 0.0;

@@ -53,7 +53,7 @@ fn left_attenuation(i: u32, kind: u32, t: f32, o: vec3<f32>, l: vec3<f32>, insid
         n = objects[i].normal.xyz;
     } else if kind != KIND_DISK {
         let inv = objects[i].axis_u.xyz;
-        n = normalize((o + t * l - objects[i].origin.xyz) * inv * inv * objects[i].normal.xyz);
+        n = normalize(quadric_gradient(o + t * l - objects[i].origin.xyz, inv, objects[i].normal.xyz));
     }
     let exiting = dot(l, n * objects[i].flip) >= 0.0;
     return select(outside, inside, exiting);
@@ -65,7 +65,7 @@ fn left_attenuation(i: u32, kind: u32, t: f32, o: vec3<f32>, l: vec3<f32>, insid
 fn pass_crossing(vis: ptr<function, f32>, prev: ptr<function, f32>, c: vec2<f32>) {
     if c.x > 0.0 {
         if c.y > 0.0 {
-            *vis *= max(0.0, 1.0 - (c.x - *prev) / c.y);
+            *vis *= medium_fade(c.x - *prev, c.y);
         }
         *prev = c.x;
     }
@@ -187,7 +187,7 @@ fn visibility(origin: vec3<f32>, l: vec3<f32>, dist: f32) -> f32 {
         let exiting = dot(l, h.n_out) >= 0.0;
         let left_d = attenuation_of(select(h.outside, h.material, exiting));
         if left_d > 0.0 {
-            vis *= max(0.0, 1.0 - (t - prev_t) / left_d);
+            vis *= medium_fade(t - prev_t, left_d);
         }
         prev_t = t;
     }
@@ -212,7 +212,7 @@ fn walk_crossings(origin: vec3<f32>, l: vec3<f32>, dist: f32) -> f32 {
         let exiting = dot(l, h.n_out) >= 0.0;
         let left_d = attenuation_of(select(h.outside, h.material, exiting));
         if left_d > 0.0 {
-            vis *= max(0.0, 1.0 - (h.t - prev_t) / left_d);
+            vis *= medium_fade(h.t - prev_t, left_d);
             if vis <= 0.0 {
                 return 0.0;
             }

@@ -376,6 +376,12 @@ fn quadric_roots(center: DVec3, inv_axes: DVec3, sign: DVec3, ray: &Ray) -> Opti
     Some(if t0 <= t1 { (t0, t1) } else { (t1, t0) })
 }
 
+/// Quadric, outward gradient (unnormalised) at `l = p - center`, from the
+/// inverse semi-axes and the signs of the axes (docs/model.md §3).
+fn quadric_gradient(l: DVec3, inv_axes: DVec3, sign: DVec3) -> DVec3 {
+    l * inv_axes * inv_axes * sign
+}
+
 /// Quadric, crossings along the segment `(0, t_max)`: the roots within the
 /// clip range, ascending; -1 where there is none (a double root counts
 /// once). Its any-hit is "a crossing found".
@@ -415,7 +421,7 @@ fn quadric_interaction(
     n: DVec3,
 ) -> (BoundedPoint, DVec3, f64) {
     let (l, err, extra) = reproject(ray.origin - center + t * ray.dir, inv_axes, sign);
-    let grad = l * inv_axes * inv_axes * sign;
+    let grad = quadric_gradient(l, inv_axes, sign);
     let n = match grad.try_normalize() {
         Some(g) => flip * g,
         None => n,
@@ -458,7 +464,7 @@ impl Prepared {
                         continue;
                     }
                     let p = ray.at(t);
-                    let n = (p - center) * inv_axes * inv_axes * sign;
+                    let n = quadric_gradient(p - center, inv_axes, sign);
                     if !f(t, self.flip * n.normalize(), DVec3::ZERO) {
                         return;
                     }

@@ -7,6 +7,12 @@ use super::geometry::{Geometry, Hit, Ray};
 use crate::render::RayCounts;
 use crate::scene::{Scene, ShadowMode, Shape};
 
+/// What is left of light after `dist` in a medium whose attenuation
+/// distance is `d` (docs/model.md §5.6). (The WGSL's `medium_fade`.)
+pub fn medium_fade(dist: f64, d: f64) -> f64 {
+    (1.0 - dist / d).max(0.0)
+}
+
 /// A scene with its intersection structure, ready to trace.
 pub struct Tracer<'s> {
     pub scene: &'s Scene,
@@ -111,7 +117,7 @@ impl<'s> Tracer<'s> {
         let mut prev = 0.0;
         for (t, d) in crossings {
             if d.is_finite() {
-                vis *= (1.0 - (t - prev) / d).max(0.0);
+                vis *= medium_fade(t - prev, d);
                 if vis == 0.0 {
                     return 0.0;
                 }
@@ -142,7 +148,7 @@ impl<'s> Tracer<'s> {
                 scene.background
             };
         };
-        let fade = absorb.map_or(1.0, |d| (1.0 - hit.t / d).max(0.0));
+        let fade = absorb.map_or(1.0, |d| medium_fade(hit.t, d));
         if fade == 0.0 {
             return DVec3::ZERO;
         }
