@@ -382,9 +382,12 @@ fn quadric_gradient(l: DVec3, inv_axes: DVec3, sign: DVec3) -> DVec3 {
     l * inv_axes * inv_axes * sign
 }
 
-/// Quadric, crossings along the segment `(0, t_max)`: the roots within the
-/// clip range, ascending; -1 where there is none (a double root counts
-/// once). Its any-hit is "a crossing found".
+/// Quadric, crossings along the segment `(0, t_max)`: calls `f` with each
+/// root within the clip range, ascending (a double root counts once), until
+/// it returns `false`. Its any-hit is "a crossing found". (The WGSL returns
+/// both roots, -1 for none; here the nearest search stops at the first
+/// crossing without testing the second root.)
+#[inline]
 fn quadric_crossings(
     center: DVec3,
     inv_axes: DVec3,
@@ -392,18 +395,23 @@ fn quadric_crossings(
     z_range: [f64; 2],
     ray: &Ray,
     t_max: f64,
-) -> [f64; 2] {
+    mut f: impl FnMut(f64) -> bool,
+) {
     let Some((t0, t1)) = quadric_roots(center, inv_axes, sign, ray) else {
-        return [-1.0; 2];
+        return;
     };
-    let keep = |t: f64| {
+    for (k, t) in [t0, t1].into_iter().enumerate() {
+        if k == 1 && t1 == t0 {
+            break;
+        }
         let z = ray.origin.z + t * ray.dir.z;
-        t > 0.0 && t < t_max && z >= z_range[0] && z <= z_range[1]
-    };
-    [
-        if keep(t0) { t0 } else { -1.0 },
-        if t1 != t0 && keep(t1) { t1 } else { -1.0 },
-    ]
+        if !(t > 0.0 && t < t_max && z >= z_range[0] && z <= z_range[1]) {
+            continue;
+        }
+        if !f(t) {
+            return;
+        }
+    }
 }
 
 /// Quadric, interaction at `t`: the hit moved onto the surface by
@@ -459,16 +467,11 @@ impl Prepared {
                 sign,
                 z_range,
             } => {
-                for t in quadric_crossings(center, inv_axes, sign, z_range, ray, t_max) {
-                    if t <= 0.0 {
-                        continue;
-                    }
+                quadric_crossings(center, inv_axes, sign, z_range, ray, t_max, |t| {
                     let p = ray.at(t);
                     let n = quadric_gradient(p - center, inv_axes, sign);
-                    if !f(t, self.flip * n.normalize(), DVec3::ZERO) {
-                        return;
-                    }
-                }
+                    f(t, self.flip * n.normalize(), DVec3::ZERO)
+                });
             }
             Prim::Disk { center, r2, inner2 } => {
                 if let Some(t) = disk_basic(center, r2, inner2, ray, t_max) {

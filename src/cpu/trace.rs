@@ -22,6 +22,7 @@ pub struct Tracer<'s> {
 /// Fresnel reflectance and refracted direction (docs/model.md §5), with `n` facing the
 /// incoming ray and `m = n2 / n1`; `None` for the direction under total
 /// internal reflection.
+#[inline]
 pub fn fresnel(d: DVec3, n: DVec3, m: f64) -> (f64, Option<DVec3>) {
     let cos_a = (-d.dot(n)).clamp(0.0, 1.0);
     let k = 1.0 - (1.0 - cos_a * cos_a) / (m * m);
