@@ -378,12 +378,13 @@ fn quadric_roots(center: DVec3, inv_axes: DVec3, sign: DVec3, ray: &Ray) -> Opti
 
 /// Quadric, outward gradient (unnormalised) at `l = p - center`, from the
 /// inverse semi-axes and the signs of the axes (docs/model.md §3).
+#[inline]
 fn quadric_gradient(l: DVec3, inv_axes: DVec3, sign: DVec3) -> DVec3 {
     l * inv_axes * inv_axes * sign
 }
 
 /// Quadric, crossings along the segment `(0, t_max)`: calls `f` with each
-/// root within the clip range, ascending (a double root counts once), until
+/// root within the clip range and its point, ascending (a double root counts once), until
 /// it returns `false`. Its any-hit is "a crossing found". (The WGSL returns
 /// both roots, -1 for none; here the nearest search stops at the first
 /// crossing without testing the second root.)
@@ -395,7 +396,7 @@ fn quadric_crossings(
     z_range: [f64; 2],
     ray: &Ray,
     t_max: f64,
-    mut f: impl FnMut(f64) -> bool,
+    mut f: impl FnMut(f64, DVec3) -> bool,
 ) {
     let Some((t0, t1)) = quadric_roots(center, inv_axes, sign, ray) else {
         return;
@@ -404,11 +405,14 @@ fn quadric_crossings(
         if k == 1 && t1 == t0 {
             break;
         }
-        let z = ray.origin.z + t * ray.dir.z;
-        if !(t > 0.0 && t < t_max && z >= z_range[0] && z <= z_range[1]) {
+        if !(t > 0.0 && t < t_max) {
             continue;
         }
-        if !f(t) {
+        let p = ray.at(t);
+        if p.z < z_range[0] || p.z > z_range[1] {
+            continue;
+        }
+        if !f(t, p) {
             return;
         }
     }
@@ -419,6 +423,7 @@ fn quadric_crossings(
 /// gradient vanishes) and the extra distance the next ray's root test
 /// needs. (The WGSL also splits the hit into the roots' midpoint and a step
 /// from it, which f32 needs for a small body seen from far away.)
+#[inline]
 fn quadric_interaction(
     center: DVec3,
     inv_axes: DVec3,
@@ -467,8 +472,7 @@ impl Prepared {
                 sign,
                 z_range,
             } => {
-                quadric_crossings(center, inv_axes, sign, z_range, ray, t_max, |t| {
-                    let p = ray.at(t);
+                quadric_crossings(center, inv_axes, sign, z_range, ray, t_max, |t, p| {
                     let n = quadric_gradient(p - center, inv_axes, sign);
                     f(t, self.flip * n.normalize(), DVec3::ZERO)
                 });
