@@ -646,3 +646,241 @@ impl Geometry {
         }
     }
 }
+
+/// Literal regression rays for each kind's primitives, on both backends:
+/// the CPU functions here, their WGSL twins through `GpuRenderer::probe`.
+/// The cases are those the hard-case suite found delicate: a ray on a
+/// disk's rims, through a shared triangle edge and a vertex, in a
+/// triangle's plane, tangent to a sphere, from far away at a small ball,
+/// from inside, and a root just on a clip plane.
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::gpu::{GpuOptions, GpuRenderer, ProbeRay};
+
+    fn scene(objects: &str) -> Scene {
+        let toml = format!(
+            "[camera]\nlook_at = [0, 0, 0]\nradius = 5\nazimuth = -90\nelevation = 20\nfov = 40\n\
+             [materials.m]\nkd = 1\n{objects}"
+        );
+        Scene::from_toml_str(&toml, ".").unwrap()
+    }
+
+    fn ray(origin: [f64; 3], dir: [f64; 3]) -> Ray {
+        Ray {
+            origin: DVec3::from_array(origin),
+            dir: DVec3::from_array(dir).normalize(),
+        }
+    }
+
+    /// The far end of every test segment (finite: the GPU's f32 may be
+    /// compiled without infinities).
+    const FAR: f64 = 1e30;
+
+    /// The scene's GPU twin, or `None` (with a printed skip) without an
+    /// adapter; CI must have one.
+    fn gpu(scene: &Scene) -> Option<GpuRenderer> {
+        if crate::gpu::adapters().is_empty() {
+            assert!(
+                std::env::var("CI").map_or(true, |v| v != "true"),
+                "CI=true requires a GPU adapter"
+            );
+            use std::io::Write;
+            let _ = writeln!(std::io::stderr(), "SKIPPED (GPU part): no GPU adapter");
+            return None;
+        }
+        Some(GpuRenderer::for_probes(scene, &GpuOptions::default()).unwrap())
+    }
+
+    fn probe(g: &GpuRenderer, expr: &str, rays: &[Ray]) -> Vec<[f32; 4]> {
+        let rays: Vec<ProbeRay> = rays
+            .iter()
+            .map(|r| ProbeRay {
+                origin: r.origin,
+                dir: r.dir,
+                t_max: FAR,
+            })
+            .collect();
+        g.probe(expr, &rays).unwrap()
+    }
+
+    fn prim(scene: &Scene, i: usize) -> Prim {
+        Geometry::new(scene).objects[i].prim
+    }
+
+    #[test]
+    fn disk_basic_takes_both_rims_and_refuses_the_hole_and_parallel_rays() {
+        let s = scene(
+            "[[objects]]\ntype = \"disk\"\ncenter = [0, 0, 0]\nradius = 1\ninner_radius = 0.5\nmaterial = \"m\"\n",
+        );
+        let Prim::Disk { center, r2, inner2 } = prim(&s, 0) else {
+            panic!("a disk")
+        };
+        let down = [0.0, 0.0, -1.0];
+        let cases = [
+            (ray([0.75, 0.0, 1.0], down), Some(1.0)),
+            (ray([1.0, 0.0, 1.0], down), Some(1.0)), // the outer rim, inclusive
+            (ray([0.5, 0.0, 1.0], down), Some(1.0)), // the inner rim, inclusive
+            (ray([0.25, 0.0, 1.0], down), None),     // the hole
+            (ray([0.75, 0.0, 1.0], [1.0, 0.0, 0.0]), None), // parallel to the plane
+        ];
+        for (r, want) in &cases {
+            assert_eq!(disk_basic(center, r2, inner2, r, FAR), *want, "{r:?}");
+        }
+        let Some(g) = gpu(&s) else { return };
+        let rays: Vec<Ray> = cases.iter().map(|c| c.0).collect();
+        let out = probe(
+            &g,
+            "vec4<f32>(disk_basic(0u, o, d, t_max), 0.0, 0.0, 0.0)",
+            &rays,
+        );
+        for ((r, want), got) in cases.iter().zip(&out) {
+            let got = (got[0] > 0.0).then_some(f64::from(got[0]));
+            assert_eq!(got, *want, "GPU {r:?}");
+        }
+    }
+
+    #[test]
+    fn triangle_basic_is_watertight_on_a_shared_edge_and_takes_a_vertex() {
+        let s = scene(
+            "[[objects]]\ntype = \"triangle\"\nvertices = [[0, 0, 0], [1, 0, 0], [0, 1, 0]]\nmaterial = \"m\"\n\
+             [[objects]]\ntype = \"triangle\"\nvertices = [[1, 0, 0], [1, 1, 0], [0, 1, 0]]\nmaterial = \"m\"\n",
+        );
+        let tris = [0, 1].map(|i| match prim(&s, i) {
+            Prim::Triangle { p, .. } => p,
+            _ => panic!("a triangle"),
+        });
+        let down = [0.0, 0.0, -1.0];
+        let edge = ray([0.5, 0.5, 1.0], down);
+        let vertex = ray([0.0, 0.0, 1.0], down);
+        let in_plane = ray([-1.0, 0.25, 0.0], [1.0, 0.0, 0.0]);
+        let cpu = |r: &Ray| {
+            tris.map(|p| triangle_basic(&p, r, &Sheared::new(r.dir), FAR).map(|(t, _)| t))
+        };
+        // Through the shared edge: at least one of the two, at t = 1.
+        let e = cpu(&edge);
+        assert!(e.contains(&Some(1.0)), "{e:?}");
+        assert_eq!(cpu(&vertex)[0], Some(1.0));
+        assert_eq!(cpu(&in_plane), [None, None]);
+
+        let Some(g) = gpu(&s) else { return };
+        let expr = "vec4<f32>(triangle_basic(0u, o, shear_ray(d), t_max).x, \
+                    triangle_basic(1u, o, shear_ray(d), t_max).x, 0.0, 0.0)";
+        let out = probe(&g, expr, &[edge, vertex, in_plane]);
+        assert!(
+            out[0][0] == 1.0 || out[0][1] == 1.0,
+            "GPU shared edge: {:?}",
+            out[0]
+        );
+        assert_eq!(out[1][0], 1.0, "GPU vertex");
+        assert!(
+            out[2][0] < 0.0 && out[2][1] < 0.0,
+            "GPU in plane: {:?}",
+            out[2]
+        );
+    }
+
+    /// The crossings the CPU's `quadric_crossings` reports for object 0.
+    fn crossings(s: &Scene, r: &Ray) -> Vec<f64> {
+        let Prim::Quadric {
+            center,
+            inv_axes,
+            sign,
+            z_range,
+        } = prim(s, 0)
+        else {
+            panic!("a quadric")
+        };
+        let mut out = Vec::new();
+        quadric_crossings(center, inv_axes, sign, z_range, r, FAR, |t, _| {
+            out.push(t);
+            true
+        });
+        out
+    }
+
+    /// The GPU's crossings of object 0, without the -1 of none.
+    fn gpu_crossings(s: &Scene, rays: &[Ray]) -> Option<Vec<Vec<f64>>> {
+        let g = gpu(s)?;
+        let out = probe(
+            &g,
+            "vec4<f32>(quadric_crossings(0u, o, d, t_max), 0.0, 0.0)",
+            rays,
+        );
+        Some(
+            out.iter()
+                .map(|c| {
+                    c[..2]
+                        .iter()
+                        .filter(|t| **t > 0.0)
+                        .map(|t| f64::from(*t))
+                        .collect()
+                })
+                .collect(),
+        )
+    }
+
+    #[test]
+    fn quadric_crossings_count_a_tangent_once_and_skip_roots_behind() {
+        let s = scene(
+            "[[objects]]\ntype = \"ellipsoid\"\ncenter = [0, 0, 0]\naxes = [1, 1, 1]\nmaterial = \"m\"\n",
+        );
+        let tangent = ray([1.0, -5.0, 0.0], [0.0, 1.0, 0.0]);
+        let inside = ray([0.0, 0.0, 0.0], [1.0, 0.0, 0.0]);
+        assert_eq!(crossings(&s, &tangent), [5.0], "a double root counts once");
+        assert_eq!(
+            crossings(&s, &inside),
+            [1.0],
+            "the root behind is not a crossing"
+        );
+        if let Some(g) = gpu_crossings(&s, &[tangent, inside]) {
+            assert_eq!(g[0], [5.0], "GPU tangent");
+            assert_eq!(g[1], [1.0], "GPU from inside");
+        }
+    }
+
+    #[test]
+    fn quadric_crossings_keep_a_root_on_the_clip_plane() {
+        let s = scene(
+            "[[objects]]\ntype = \"ellipsoid\"\ncenter = [0, 0, 0]\naxes = [1, 1, 1]\nz_range = [0, 1]\nmaterial = \"m\"\n",
+        );
+        // Roots at z = -1 (clipped away) and z = 1, on the bound: inclusive.
+        let up = ray([0.0, 0.0, -5.0], [0.0, 0.0, 1.0]);
+        assert_eq!(crossings(&s, &up), [6.0]);
+        // The GPU compares z relative to the eye in f32, where a root exactly
+        // on the bound may round to either side (this one rounds out): it
+        // must keep the root once the bound is beyond that rounding, and
+        // still clip the one at z = -1.
+        if let Some(g) = gpu_crossings(&s, &[up]) {
+            assert!(g[0].is_empty() || g[0] == [6.0], "GPU: {:?}", g[0]);
+        }
+        let s = scene(
+            "[[objects]]\ntype = \"ellipsoid\"\ncenter = [0, 0, 0]\naxes = [1, 1, 1]\nz_range = [0, 1.00001]\nmaterial = \"m\"\n",
+        );
+        if let Some(g) = gpu_crossings(&s, &[up]) {
+            assert_eq!(g[0], [6.0], "GPU, bound 1e-5 beyond the root");
+        }
+    }
+
+    #[test]
+    fn quadric_crossings_find_a_small_ball_from_far_away() {
+        let s = scene(
+            "[[objects]]\ntype = \"ellipsoid\"\ncenter = [0, 0, 0]\naxes = [0.01, 0.01, 0.01]\nmaterial = \"m\"\n",
+        );
+        let far = ray([0.0, -1e4, 0.0], [0.0, 1.0, 0.0]);
+        let c = crossings(&s, &far);
+        assert_eq!(c.len(), 2);
+        assert!(
+            (c[0] - (1e4 - 0.01)).abs() < 1e-9 && (c[1] - (1e4 + 0.01)).abs() < 1e-9,
+            "{c:?}"
+        );
+        if let Some(g) = gpu_crossings(&s, &[far]) {
+            // f32 resolves 1e4 to about 1e-3: both walls are found, in order.
+            assert_eq!(g[0].len(), 2, "GPU: {:?}", g[0]);
+            for (gpu, cpu) in g[0].iter().zip(&c) {
+                assert!((gpu - cpu).abs() < 4e-3, "GPU {gpu} against {cpu}");
+            }
+            assert!(g[0][0] < g[0][1]);
+        }
+    }
+}

@@ -7,6 +7,8 @@ mod error;
 pub mod layout;
 pub mod lists;
 mod precision;
+mod probe;
+pub use probe::ProbeRay;
 mod render;
 mod setup;
 pub mod shader;

@@ -43,10 +43,12 @@ pub struct GpuOptions<'a> {
 
 /// A scene uploaded with its pipelines, ready to render (and re-render).
 pub struct GpuRenderer {
-    gpu: Gpu,
+    pub(super) gpu: Gpu,
     encoded: Encoded,
-    pipelines: Pipelines,
-    buffers: Buffers,
+    pub(super) pipelines: Pipelines,
+    pub(super) buffers: Buffers,
+    /// The camera's eye: the GPU's positions are relative to it.
+    pub(super) eye: glam::DVec3,
     tile: u32,
     /// Seconds spent choosing the adapter, compiling and uploading.
     pub setup_seconds: f64,
@@ -62,9 +64,20 @@ impl GpuRenderer {
     /// compiles the scene's shader variant (`Pipelines`) and uploads the
     /// scene (`Buffers`).
     pub fn new(scene: &Scene, options: &GpuOptions) -> Result<Self, Error> {
+        Self::build(scene, options, 0)
+    }
+
+    /// As [`GpuRenderer::new`], with the device holding the two extra
+    /// storage bindings that [`GpuRenderer::probe`] needs.
+    pub fn for_probes(scene: &Scene, options: &GpuOptions) -> Result<Self, Error> {
+        Self::build(scene, options, super::probe::PROBE_BINDINGS)
+    }
+
+    fn build(scene: &Scene, options: &GpuOptions, extra_bindings: u32) -> Result<Self, Error> {
         let start = Instant::now();
         let encoded = encode(scene);
-        let plan = Plan::new(scene, &encoded, options);
+        let mut plan = Plan::new(scene, &encoded, options);
+        plan.needs.storage_buffers += extra_bindings;
         let gpu = Gpu::open(select_adapter(options.adapter)?, &plan.needs)?;
         let variant = options.variant.unwrap_or_else(|| Variant::for_scene(scene));
         let pipelines = Pipelines::compile(&gpu, &variant, plan.lists.as_ref())?;
@@ -75,6 +88,7 @@ impl GpuRenderer {
             encoded,
             pipelines,
             buffers,
+            eye: scene.camera.eye,
             tile: plan.tile,
             setup_seconds: 0.0,
         };
@@ -105,7 +119,7 @@ impl GpuRenderer {
     }
 
     /// Maps `buffer`, copies its first `len` bytes out and unmaps it.
-    fn read(&self, buffer: &wgpu::Buffer, len: u64) -> Result<Vec<u8>, Error> {
+    pub(super) fn read(&self, buffer: &wgpu::Buffer, len: u64) -> Result<Vec<u8>, Error> {
         let (tx, rx) = std::sync::mpsc::channel();
         buffer.map_async(wgpu::MapMode::Read, ..len, move |r| {
             let _ = tx.send(r);

@@ -129,6 +129,8 @@ impl Plan {
 
 /// The compiled entry points and the bind group layout they share.
 pub struct Pipelines {
+    /// The composed WGSL they were built from (the probe adds to it).
+    pub source: String,
     pub bind_group_layout: wgpu::BindGroupLayout,
     pub trace: wgpu::ComputePipeline,
     pub resolve: wgpu::ComputePipeline,
@@ -205,6 +207,7 @@ impl Pipelines {
             return Err(compile_error(&e.to_string(), &source).into());
         }
         Ok(Self {
+            source,
             bind_group_layout,
             trace,
             resolve,
