@@ -383,39 +383,16 @@ fn quadric_gradient(l: DVec3, inv_axes: DVec3, sign: DVec3) -> DVec3 {
     l * inv_axes * inv_axes * sign
 }
 
-/// Quadric, crossings along the segment `(0, t_max)`: calls `f` with each
-/// root within the clip range and its point, ascending (a double root counts once), until
-/// it returns `false`. Its any-hit is "a crossing found". (The WGSL returns
-/// both roots, -1 for none; here the nearest search stops at the first
-/// crossing without testing the second root.)
+/// Quadric, crossings along the segment `(0, t_max)`: whether a root `t`
+/// (its point at height `z`) is one, inside the clip range. `Prepared::crossings`
+/// walks the roots with it, nearest first, and stops where its caller says;
+/// the WGSL's `quadric_crossings` returns both at once, -1 for none. (As a
+/// function taking the caller's closure, the walk cost the nearest search 5 %
+/// more instructions: callgrind, glass 200x200, one thread.) Its any-hit is
+/// "a crossing found".
 #[inline]
-fn quadric_crossings(
-    center: DVec3,
-    inv_axes: DVec3,
-    sign: DVec3,
-    z_range: [f64; 2],
-    ray: &Ray,
-    t_max: f64,
-    mut f: impl FnMut(f64, DVec3) -> bool,
-) {
-    let Some((t0, t1)) = quadric_roots(center, inv_axes, sign, ray) else {
-        return;
-    };
-    for (k, t) in [t0, t1].into_iter().enumerate() {
-        if k == 1 && t1 == t0 {
-            break;
-        }
-        if !(t > 0.0 && t < t_max) {
-            continue;
-        }
-        let p = ray.at(t);
-        if p.z < z_range[0] || p.z > z_range[1] {
-            continue;
-        }
-        if !f(t, p) {
-            return;
-        }
-    }
+fn quadric_in_segment(t: f64, z: f64, z_range: [f64; 2], t_max: f64) -> bool {
+    t > 0.0 && t < t_max && z >= z_range[0] && z <= z_range[1]
 }
 
 /// Quadric, interaction at `t`: the hit moved onto the surface by
@@ -472,10 +449,23 @@ impl Prepared {
                 sign,
                 z_range,
             } => {
-                quadric_crossings(center, inv_axes, sign, z_range, ray, t_max, |t, p| {
+                // The quadric's crossings, nearest first (a double root once).
+                let Some((t0, t1)) = quadric_roots(center, inv_axes, sign, ray) else {
+                    return;
+                };
+                for (k, t) in [t0, t1].into_iter().enumerate() {
+                    if k == 1 && t1 == t0 {
+                        break;
+                    }
+                    let p = ray.at(t);
+                    if !quadric_in_segment(t, p.z, z_range, t_max) {
+                        continue;
+                    }
                     let n = quadric_gradient(p - center, inv_axes, sign);
-                    f(t, self.flip * n.normalize(), DVec3::ZERO)
-                });
+                    if !f(t, self.flip * n.normalize(), DVec3::ZERO) {
+                        return;
+                    }
+                }
             }
             Prim::Disk { center, r2, inner2 } => {
                 if let Some(t) = disk_basic(center, r2, inner2, ray, t_max) {
@@ -780,19 +770,11 @@ mod tests {
         );
     }
 
-    /// The crossings the CPU's `quadric_crossings` reports for object 0.
+    /// The crossings the CPU reports for object 0, nearest first.
     fn crossings(s: &Scene, r: &Ray) -> Vec<f64> {
-        let Prim::Quadric {
-            center,
-            inv_axes,
-            sign,
-            z_range,
-        } = prim(s, 0)
-        else {
-            panic!("a quadric")
-        };
+        let g = Geometry::new(s);
         let mut out = Vec::new();
-        quadric_crossings(center, inv_axes, sign, z_range, r, FAR, |t, _| {
+        g.objects[0].crossings(r, &Sheared::new(r.dir), FAR, &mut |t, _, _| {
             out.push(t);
             true
         });
