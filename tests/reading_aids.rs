@@ -71,7 +71,7 @@ fn a_rays_heat_map_prints_its_maximum_and_writes_a_legend() {
     for label in [
         "rays traced per pixel".to_string(),
         "0".to_string(),
-        format!("{max} or more"),
+        format!("{max}"),
     ] {
         assert!(
             texts.contains(&label),
@@ -124,7 +124,7 @@ fn a_depth_heat_map_is_scaled_to_max_depth_and_says_the_deepest_reached() {
     let texts = svg_texts(&svg);
     assert!(
         texts.contains(&"deepest generation per pixel".to_string())
-            && texts.contains(&"5 or more".to_string()),
+            && texts.contains(&"5".to_string()),
         "{texts:?}"
     );
 }

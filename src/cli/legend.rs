@@ -62,11 +62,9 @@ pub fn svg(title: &str, full: f64) -> Result<String, Error> {
             .map_err(|e| fail(e.to_string()))?;
         for (at, value) in [(0.0, 0.0), (0.5, full / 2.0), (1.0, full)] {
             let x = x0 + (at * f64::from(x1 - x0)) as i32;
-            let text = if at == 1.0 {
-                format!("{} or more", label(value))
-            } else {
-                label(value)
-            };
+            // Nothing exceeds white: a rays map's full scale is its busiest
+            // pixel, a depth map's is max_depth.
+            let text = label(value);
             let h = match at {
                 0.0 => HPos::Left,
                 1.0 => HPos::Right,
