@@ -770,6 +770,53 @@ mod tests {
         );
     }
 
+    #[test]
+    fn triangle_basic_finds_a_small_far_triangle_and_a_grazing_hit() {
+        // A 1e-2 triangle 1e4 away: with pbrt's 3 max |z_i| in the t bound,
+        // f32 rejected every hit of it (docs/accuracy.md).
+        let s = scene(
+            "[[objects]]\ntype = \"triangle\"\nvertices = [[-0.01, 1e4, -0.01], [0.01, 1e4, -0.01], [0, 1e4, 0.01]]\nmaterial = \"m\"\n\
+             [[objects]]\ntype = \"triangle\"\nvertices = [[0, 0, 0], [10, 0, 0], [0, 10, 0]]\nmaterial = \"m\"\n",
+        );
+        let tris = [0, 1].map(|i| match prim(&s, i) {
+            Prim::Triangle { p, .. } => p,
+            _ => panic!("a triangle"),
+        });
+        let far = ray([0.0, 0.0, 0.0], [0.0, 1.0, 0.0]);
+        // 1e-3 above the big triangle, descending at 1e-3 rad: it meets the
+        // plane at t = 1e-3 / sin(1e-3), about 1.
+        let a: f64 = 1e-3;
+        let grazing = ray([0.5, 1.0, 1e-3], [a.cos(), 0.0, -a.sin()]);
+        let hit = |k: usize, r: &Ray| {
+            triangle_basic(&tris[k], r, &Sheared::new(r.dir), FAR).map(|(t, _)| t)
+        };
+        let t_far = hit(0, &far).expect("the far triangle is hit");
+        assert!((t_far - 1e4).abs() < 1e-9, "{t_far}");
+        let t_graze = hit(1, &grazing).expect("the grazing ray hits the big triangle");
+        let want = 1e-3 / a.sin();
+        assert!(
+            (t_graze - want).abs() < 1e-9 * want,
+            "{t_graze} against {want}"
+        );
+
+        let Some(g) = gpu(&s) else { return };
+        let expr = "vec4<f32>(triangle_basic(0u, o, shear_ray(d), t_max).x, \
+                    triangle_basic(1u, o, shear_ray(d), t_max).x, 0.0, 0.0)";
+        let out = probe(&g, expr, &[far, grazing]);
+        // f32 relative to the eye: 1e4 to about 1e-3, a grazing t to its
+        // ulps times 1/sin.
+        assert!(
+            (f64::from(out[0][0]) - 1e4).abs() < 2e-3,
+            "GPU far: {:?}",
+            out[0]
+        );
+        assert!(
+            (f64::from(out[1][1]) - want).abs() < 1e-3 * want,
+            "GPU grazing: {:?} against {want}",
+            out[1]
+        );
+    }
+
     /// The crossings the CPU reports for object 0, nearest first.
     fn crossings(s: &Scene, r: &Ray) -> Vec<f64> {
         let g = Geometry::new(s);
