@@ -157,6 +157,15 @@ fn collect_crossings(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> Crossings {
     return c;
 }
 
+// The attenuation distance of the medium a shadow ray along l leaves where it
+// crosses the surface of h: the body's when it goes out through the outward
+// normal, the outside medium's otherwise (docs/model.md §6). The generated
+// lists' left_attenuation is the same rule with the media's distances as
+// constants.
+fn left_attenuation_at(h: Hit, l: vec3<f32>) -> f32 {
+    return attenuation_of(select(h.outside, h.material, dot(l, h.n_out) >= 0.0));
+}
+
 // Visibility of a light at distance dist along unit l from origin.
 fn visibility(origin: vec3<f32>, l: vec3<f32>, dist: f32) -> f32 {
     let mode = shadow_mode();
@@ -184,8 +193,7 @@ fn visibility(origin: vec3<f32>, l: vec3<f32>, dist: f32) -> f32 {
         let t = c.t[k];
         let i = c.object[k];
         let h = surface_at(i, kind_of(i), t, origin + t * l, vec2<f32>(0.0), false);
-        let exiting = dot(l, h.n_out) >= 0.0;
-        let left_d = attenuation_of(select(h.outside, h.material, exiting));
+        let left_d = left_attenuation_at(h, l);
         if left_d > 0.0 {
             vis *= medium_fade(t - prev_t, left_d);
         }
@@ -209,8 +217,7 @@ fn walk_crossings(origin: vec3<f32>, l: vec3<f32>, dist: f32) -> f32 {
         if h.surface.w <= 0.0 {
             return 0.0;
         }
-        let exiting = dot(l, h.n_out) >= 0.0;
-        let left_d = attenuation_of(select(h.outside, h.material, exiting));
+        let left_d = left_attenuation_at(h, l);
         if left_d > 0.0 {
             vis *= medium_fade(h.t - prev_t, left_d);
             if vis <= 0.0 {
