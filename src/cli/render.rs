@@ -123,10 +123,7 @@ pub fn load_scene(file: &Option<PathBuf>, name: &Option<String>) -> Result<(Scen
 }
 
 /// Depth a preview keeps at most: enough for light to cross a glass's walls,
-/// its thick base and what is behind. Measured on the glass scene at 100x100
-/// against its depth-8 render: depth 4 leaves the base and the lower glass
-/// dark (RMSE 0.047, 27% of pixels off by more than 4/255), depth 6 is close
-/// (RMSE 0.0086, 4.8%); depth 1 without shadows, the old preview, 0.21.
+/// its thick base and what is behind (measured in docs/cli.md, "--preview").
 pub const PREVIEW_DEPTH: u32 = 6;
 
 /// Applies --preview and the explicit overrides, validated like the scene

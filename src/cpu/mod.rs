@@ -18,8 +18,8 @@ use crate::render::{PixelData, RayCounts, Render};
 use crate::scene::Scene;
 
 /// Most worker threads a render may ask for. More than the largest CPUs
-/// have cores buys nothing and costs start-up time: 1024 threads took
-/// 0.64 s to start for a 32x32 image on a 2-core machine, 256 took 0.05 s.
+/// have cores buys nothing and costs start-up time (measured in
+/// docs/cli.md, `--threads`).
 pub const MAX_THREADS: usize = 256;
 
 /// How to run the CPU tracer.
