@@ -589,18 +589,18 @@ fn check_spawns(
         let ray = hit.spawn_ray(dir);
         tally.rays += 1;
         let again = g.nearest(&ray);
-        let star = other_crossing(shape, hit.p, dir).filter(|&t| t > 0.0);
+        let star = other_crossing(shape, hit.point.p, dir).filter(|&t| t > 0.0);
         let what = || {
             format!(
                 "{shape:?}: from p {:?} (offset {:e}, n_out {:?}) along {dir:?} ({}): again {again:?}, t* {star:?}",
-                hit.p,
+                hit.point.p,
                 hit.offset,
                 hit.n_out,
                 if k % 2 == 0 { "outward" } else { "inward" }
             )
         };
         let clear = |t: f64| {
-            let z = hit.p.z + t * dir.z;
+            let z = hit.point.p.z + t * dir.z;
             t > 1e-3 * size && z > zmin + 1e-6 * size && z < zmax - 1e-6 * size
         };
         match again {

@@ -28,11 +28,14 @@ pub struct Hit {
     pub n_out: DVec3,
     /// Barycentric (b, c) weights on a triangle; unused elsewhere.
     pub bary: DVec2,
-    /// The hit point, refined per kind: from the barycentrics on a triangle,
-    /// reprojected onto the surface on a quadric, in the plane on a disk.
-    pub p: DVec3,
+    /// The hit point with its error bound, refined per kind: from the
+    /// barycentrics on a triangle, reprojected onto the surface on a
+    /// quadric, in the plane on a disk. (The WGSL's `Hit` keeps only the
+    /// point and the offset: a vec3 more per live hit costs registers in
+    /// its trace loop.)
+    pub point: BoundedPoint,
     /// How far a spawned ray's origin moves off the surface along `±n_out`:
-    /// beyond the floating-point error of `p` (see [`Hit::spawn_point`]).
+    /// beyond `point`'s error (see [`Hit::spawn_point`]).
     pub offset: f64,
 }
 
@@ -46,7 +49,7 @@ impl Hit {
         } else {
             1.0
         };
-        self.p + (side * self.offset) * self.n_out
+        self.point.p + (side * self.offset) * self.n_out
     }
 
     /// A ray from the hit in direction `dir`, starting on `dir`'s side.
@@ -478,32 +481,23 @@ impl Prepared {
     /// The hit of `ray` at `t` found by `crossings` (normal `n`, weights `b`),
     /// with its point refined and that point's spawn offset.
     fn hit(&self, object: usize, ray: &Ray, t: f64, n: DVec3, b: DVec3) -> Hit {
-        let (p, n, offset) = match self.prim {
-            Prim::Triangle { p: v, .. } => {
-                let q = triangle_interaction(&v, b);
-                (q.p, n, spawn_offset(n, q.p, q.err, 0.0))
-            }
+        let (point, n, extra) = match self.prim {
+            Prim::Triangle { p: v, .. } => (triangle_interaction(&v, b), n, 0.0),
             Prim::Quadric {
                 center,
                 inv_axes,
                 sign,
                 ..
-            } => {
-                let (q, n, extra) =
-                    quadric_interaction(center, inv_axes, sign, self.flip, ray, t, n);
-                (q.p, n, spawn_offset(n, q.p, q.err, extra))
-            }
-            Prim::Disk { center, .. } => {
-                let b = disk_interaction(center, ray, t);
-                (b.p, n, spawn_offset(n, b.p, b.err, 0.0))
-            }
+            } => quadric_interaction(center, inv_axes, sign, self.flip, ray, t, n),
+            Prim::Disk { center, .. } => (disk_interaction(center, ray, t), n, 0.0),
         };
+        let offset = spawn_offset(n, point.p, point.err, extra);
         Hit {
             t,
             object,
             n_out: n,
             bary: DVec2::new(b.y, b.z),
-            p,
+            point,
             offset,
         }
     }

@@ -9,7 +9,7 @@ use std::time::Instant;
 use glam::DVec3;
 use rayon::prelude::*;
 
-pub use geometry::{Geometry, Hit, Ray, SPAWN_SAFETY};
+pub use geometry::{BoundedPoint, Geometry, Hit, Ray, SPAWN_SAFETY};
 pub use trace::{Tracer, fresnel};
 
 use crate::Error;

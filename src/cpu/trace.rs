@@ -155,7 +155,7 @@ impl<'s> Tracer<'s> {
         }
         let object = &scene.objects[hit.object];
         let mat = &scene.materials[object.material];
-        let p = hit.p;
+        let p = hit.point.p;
         let entering = ray.dir.dot(hit.n_out) < 0.0;
         let n = if entering { hit.n_out } else { -hit.n_out };
         // Shadow rays leave on the incoming side, off the surface by the
