@@ -16,7 +16,7 @@ struct Hit {
     // C: the material colour or its texture's colour at the hit (only when
     // the search was asked to shade).
     color: vec3<f32>,
-    // Only when shaded (see refine_hit): the hit point, refined per kind,
+    // Only when shaded (see interaction): the hit point, refined per kind,
     // and how far a spawned ray's origin moves off the surface along
     // +-n_out, beyond the point's floating-point error.
     p: vec3<f32>,
@@ -251,7 +251,7 @@ fn quadric_blocks(i: u32, o: vec3<f32>, d: vec3<f32>, t_max: f32) -> bool {
 }
 
 // An object's geometry fields, read once per shaded hit for surface_at and
-// refine_hit (each field read by a lane-varying index costs a gather on a
+// interaction (each field read by a lane-varying index costs a gather on a
 // software GPU, so only these are read, never the whole record).
 struct Geometry {
     origin: vec3<f32>,
@@ -291,16 +291,17 @@ fn surface_with(i: u32, g: Geometry, kind: u32, t: f32, p: vec3<f32>, bary: vec2
     return hit;
 }
 
-// Prepares a shaded hit for spawning rays, as the CPU's Prepared::hit does:
-// the point from the barycentrics on a triangle, reprojected onto the surface
-// on a quadric (with the normal there), in the plane on a disk; and the spawn
+// The interaction step of a shaded hit, the CPU's Prepared::interaction: the
+// kind's interaction function gives the point from the barycentrics on a
+// triangle, reprojected onto the surface on a quadric (with the normal there),
+// in the plane on a disk; then the spawn
 // offset SPAWN_SAFETY (dot(|n|, err + u |p|) + extra) from that point's
 // componentwise error bound err. The rounding counts allow for WGSL's
 // accuracy: 2.5 ulp for a division and about 4.5 for sqrt (1 / inverseSqrt),
 // where IEEE f64 on the CPU has 0.5.
 // `bary` holds a triangle's three barycentric weights; for a quadric, its x
 // is which root was hit (0 the smaller, 1 the larger).
-fn refine_hit(hit: ptr<function, Hit>, g: Geometry, kind: u32, o: vec3<f32>, d: vec3<f32>, bary: vec3<f32>) {
+fn interaction(hit: ptr<function, Hit>, g: Geometry, kind: u32, o: vec3<f32>, d: vec3<f32>, bary: vec3<f32>) {
     let center = g.origin;
     let t = (*hit).t;
     var p = o + t * d;
@@ -408,7 +409,7 @@ fn miss(t_max: f32) -> Hit {
 }
 
 // The nearest crossing found so far: distance, object, kind and what
-// refine_hit needs (a triangle's barycentrics, which root of a quadric).
+// interaction needs (a triangle's barycentrics, which root of a quadric).
 struct Found {
     t: f32,
     object: u32,
@@ -534,7 +535,7 @@ fn hit_of(f: Found, o: vec3<f32>, d: vec3<f32>, t_max: f32, shade: bool) -> Hit 
     let g = geometry_of(f.object);
     var hit = surface_with(f.object, g, f.kind, f.t, o + f.t * d, f.bary.yz, shade);
     if shade {
-        refine_hit(&hit, g, f.kind, o, d, f.bary);
+        interaction(&hit, g, f.kind, o, d, f.bary);
     }
     return hit;
 }

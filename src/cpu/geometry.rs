@@ -478,9 +478,11 @@ impl Prepared {
         }
     }
 
-    /// The hit of `ray` at `t` found by `crossings` (normal `n`, weights `b`),
-    /// with its point refined and that point's spawn offset.
-    fn hit(&self, object: usize, ray: &Ray, t: f64, n: DVec3, b: DVec3) -> Hit {
+    /// The interaction step (the WGSL's `interaction`): the hit of `ray` at
+    /// `t` found by `crossings` (normal `n`, weights `b`), with its point
+    /// refined by the kind's interaction function and that point's spawn
+    /// offset.
+    fn interaction(&self, object: usize, ray: &Ray, t: f64, n: DVec3, b: DVec3) -> Hit {
         let (point, n, extra) = match self.prim {
             Prim::Triangle { p: v, .. } => (triangle_interaction(&v, b), n, 0.0),
             Prim::Quadric {
@@ -602,7 +604,7 @@ impl Geometry {
                 false
             });
         }
-        best.map(|(i, t, n, b)| self.objects[i].hit(i, ray, t, n, b))
+        best.map(|(i, t, n, b)| self.objects[i].interaction(i, ray, t, n, b))
     }
 
     /// Calls `f(t, object, n_out)` for every crossing in `(0, t_max)`, in no

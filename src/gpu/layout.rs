@@ -38,7 +38,7 @@ pub const MAX_SHADOW_CROSSINGS: u32 = 4096;
 pub const F32_ROUNDOFF: f32 = f32::EPSILON / 2.0;
 
 /// Safety factor on the f32 spawn offset, the hit point's error bound along
-/// the normal (`refine_hit` in intersect.wgsl), as `cpu::SPAWN_SAFETY` is on
+/// the normal (`interaction` in intersect.wgsl), as `cpu::SPAWN_SAFETY` is on
 /// the CPU: the same factor, 8 times what lavapipe needs (docs/accuracy.md,
 /// "Spawn offsets").
 pub const SPAWN_SAFETY_F32: f32 = 2.0;
