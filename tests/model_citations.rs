@@ -121,13 +121,16 @@ fn every_link_into_the_model_names_a_heading() {
     }
 }
 
+/// The old contract's name, spelt so that this file does not match it.
+const OLD_CONTRACT: &str = concat!("SP", "EC");
+
 #[test]
 fn nothing_cites_the_old_contract() {
     for file in files() {
         let text = std::fs::read_to_string(&file).unwrap();
         for (i, line) in text.lines().enumerate() {
             assert!(
-                !line.contains("SPEC"),
+                !line.contains(OLD_CONTRACT),
                 "{}:{}: {line}",
                 file.display(),
                 i + 1
