@@ -172,7 +172,7 @@ refusals! {
         => "objects[0].centre", "unknown key; did you mean `center`?", Some("centre");
     elipsoid_suggests_ellipsoid: with_object(&BALL.replace("\"ellipsoid\"", "\"elipsoid\""))
         => "objects[0].type",
-           "unknown object type \"elipsoid\" (expected triangle, ellipsoid, hyperboloid, disk or mesh); did you mean `ellipsoid`?",
+           "unknown object type \"elipsoid\" (expected triangle, ellipsoid, hyperboloid, disk, sphere, quad or mesh); did you mean `ellipsoid`?",
            Some("elipsoid");
     misspelt_material_name_suggests_the_material: with_object(&BALL.replace("\"glass\"", "\"glas\""))
         => "objects[0].material", "unknown material \"glas\"; did you mean `glass`?", Some("\"glas\"");

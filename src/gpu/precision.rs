@@ -75,7 +75,8 @@ pub fn unresolved(scene: &Scene) -> Option<Unresolved> {
         let distance = (at - eye).length();
         // A degenerate object (zero extent) is missed by both tracers alike.
         (size > 0.0 && size < MIN_RESOLVED_RATIO * distance).then(|| Unresolved {
-            object: i,
+            // As the scene file numbers it (a quad is two triangles here).
+            object: scene.object_sources.get(i).copied().unwrap_or(i),
             kind: o.shape.kind_name(),
             size,
             distance,

@@ -155,19 +155,26 @@ fn read_scene(root: &Table, base_dir: &Path) -> Result<Scene, SceneError> {
             if items.len() > MAX_OBJECTS {
                 return Err(n.error(format!("at most {MAX_OBJECTS} objects are supported")));
             }
-            items
-                .iter()
-                .map(|item| read_object(&item.table()?, &lookup, &transparent))
-                .collect::<Result<_, _>>()?
+            let mut objects = Vec::with_capacity(items.len());
+            let mut sources = Vec::with_capacity(items.len());
+            for (k, item) in items.iter().enumerate() {
+                for o in read_object(&item.table()?, &lookup, &transparent)? {
+                    objects.push(o);
+                    sources.push(k);
+                }
+            }
+            (objects, sources)
         }
-        None => Vec::new(),
+        None => (Vec::new(), Vec::new()),
     };
+    let (objects, object_sources) = objects;
 
     Ok(Scene {
         ambient,
         background,
         render,
         camera,
+        object_sources,
         lights,
         materials,
         objects,
@@ -432,15 +439,50 @@ fn axes(t: &Table) -> Result<DVec3, SceneError> {
     Ok(a)
 }
 
-/// The object types a scene may name (`mesh` is reserved and refused).
-const OBJECT_TYPES: &[&str] = &["triangle", "ellipsoid", "hyperboloid", "disk"];
+/// The object types a scene may name (`mesh` is reserved and refused):
+/// the kinds, and the shorthands `sphere` (an ellipsoid) and `quad` (two
+/// triangles).
+const OBJECT_TYPES: &[&str] = &[
+    "triangle",
+    "ellipsoid",
+    "hyperboloid",
+    "disk",
+    "sphere",
+    "quad",
+];
+
+/// A quad's two triangles: corner `c`, edges `u` and `v`, uv (0, 0) at the
+/// corner, (1, 0) at `c + u`, (0, 1) at `c + v`; the outward normal is along
+/// `u x v`.
+fn quad(t: &Table) -> Result<[Shape; 2], SceneError> {
+    let c = vec3(&t.require("corner")?)?;
+    let u = vec3(&t.require("edge_u")?)?;
+    let vn = t.require("edge_v")?;
+    let v = vec3(&vn)?;
+    let area = u.cross(v).length();
+    if !area.is_finite() || area == 0.0 {
+        return Err(vn.error("edge_u and edge_v must span an area (not parallel, not zero)"));
+    }
+    let (a, b, d) = (DVec2::ZERO, DVec2::ONE, DVec2::X);
+    Ok([
+        Shape::Triangle {
+            vertices: [c, c + u, c + u + v],
+            uv: [a, d, b],
+        },
+        Shape::Triangle {
+            vertices: [c, c + u + v, c + v],
+            uv: [a, b, DVec2::Y],
+        },
+    ])
+}
 
 fn read_object(
     t: &Table,
     lookup: &dyn Fn(&Node) -> Result<usize, SceneError>,
     transparent: &dyn Fn(&Node) -> Result<usize, SceneError>,
-) -> Result<Object, SceneError> {
+) -> Result<Vec<Object>, SceneError> {
     let type_node = t.require("type")?;
+    let mut extra = None;
     let shape = match type_node.str()? {
         "triangle" => {
             let vn = t.require("vertices")?;
@@ -475,6 +517,16 @@ fn read_object(
             axes: axes(t)?,
             z_range: z_range(t)?,
         },
+        "sphere" => Shape::Ellipsoid {
+            center: vec3(&t.require("center")?)?,
+            axes: DVec3::splat(positive(&t.require("radius")?, "radius")?),
+            z_range: z_range(t)?,
+        },
+        "quad" => {
+            let [first, second] = quad(t)?;
+            extra = Some(second);
+            first
+        }
         "hyperboloid" => Shape::Hyperboloid {
             center: vec3(&t.require("center")?)?,
             axes: axes(t)?,
@@ -505,7 +557,7 @@ fn read_object(
         other => {
             let hint = suggest::did_you_mean(other, OBJECT_TYPES.iter().copied());
             return Err(type_node.error(format!(
-                "unknown object type \"{other}\" (expected triangle, ellipsoid, hyperboloid, disk or mesh){hint}"
+                "unknown object type \"{other}\" (expected triangle, ellipsoid, hyperboloid, disk, sphere, quad or mesh){hint}"
             )));
         }
     };
@@ -516,5 +568,9 @@ fn read_object(
         flip_normal: opt(t, "flip_normal", |n| n.bool())?.unwrap_or(false),
     };
     t.finish()?;
-    Ok(object)
+    let mut out = vec![object.clone()];
+    if let Some(shape) = extra {
+        out.push(Object { shape, ..object });
+    }
+    Ok(out)
 }

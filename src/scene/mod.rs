@@ -332,6 +332,9 @@ pub struct Scene {
     pub lights: Vec<Light>,
     pub materials: Vec<Material>,
     pub objects: Vec<Object>,
+    /// For each object, the index of the `[[objects]]` entry it came from
+    /// (a `quad` entry makes two triangles), for messages.
+    pub object_sources: Vec<usize>,
 }
 
 impl Scene {
