@@ -435,8 +435,9 @@ refusals! {
     mesh_is_not_supported_yet: with_object(
         "[[objects]]\ntype = \"mesh\"\nfile = \"bunny.obj\"\nmaterial = \"glass\"\n",
     ) => "objects[0].type", "\"mesh\" objects are not supported yet", Some("mesh");
-    unknown_object_type: with_object(&BALL.replace("ellipsoid", "sphere"))
-        => "objects[0].type", "unknown object type \"sphere\"", Some("sphere");
+    // (`sphere` was this test's unknown type until it became a shorthand.)
+    unknown_object_type: with_object(&BALL.replace("ellipsoid", "cube"))
+        => "objects[0].type", "unknown object type \"cube\"", Some("cube");
 }
 
 #[test]
