@@ -190,11 +190,10 @@ fn zoom_and_compare_never_overwrite_their_inputs() {
     assert_eq!(std::fs::read(dir.path().join("a.png")).unwrap(), before);
 }
 
-#[test]
-fn threads_above_the_limit_are_refused() {
-    let dir = TempDir::new("io-threads");
-    let err = fails(&vitrum(
-        &dir,
+/// A 32x32 CPU render with `--threads n`.
+fn render_with_threads(dir: &TempDir, n: &str) -> Output {
+    vitrum(
+        dir,
         &[
             "render",
             "--backend",
@@ -204,35 +203,25 @@ fn threads_above_the_limit_are_refused() {
             "--height",
             "32",
             "--threads",
-            "100000",
+            n,
             "-q",
             "-o",
             "t.png",
         ],
-    ));
+    )
+}
+
+#[test]
+fn threads_above_the_limit_are_refused() {
+    let dir = TempDir::new("io-threads");
+    let err = fails(&render_with_threads(&dir, "100000"));
     assert!(
         err.contains("--threads") && err.contains("1..=256") && err.contains("100000"),
         "{err}"
     );
     assert!(dir.entries().is_empty());
     // The limit itself is accepted.
-    let o = vitrum(
-        &dir,
-        &[
-            "render",
-            "--backend",
-            "cpu",
-            "--width",
-            "32",
-            "--height",
-            "32",
-            "--threads",
-            "256",
-            "-q",
-            "-o",
-            "t.png",
-        ],
-    );
+    let o = render_with_threads(&dir, "256");
     assert!(o.status.success(), "{}", text(&o.stderr));
 }
 

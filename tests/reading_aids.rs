@@ -17,6 +17,15 @@ fn succeeds(o: &Output) -> String {
     String::from_utf8_lossy(&o.stdout).into_owned()
 }
 
+/// The CPU reference's per-pixel rays and depths for `scene`.
+fn pixel_data(scene: &vitrum::Scene) -> vitrum::PixelData {
+    let options = CpuOptions {
+        pixel_data: true,
+        ..Default::default()
+    };
+    cpu::render(scene, &options).unwrap().pixels.unwrap()
+}
+
 /// The text of every `<text>` element of an SVG, trimmed.
 fn svg_texts(svg: &str) -> Vec<String> {
     svg.split("<text")
@@ -48,13 +57,11 @@ fn a_rays_heat_map_prints_its_maximum_and_writes_a_legend() {
         ],
     ));
     // The busiest pixel, from the library's own per-pixel counts.
-    let scene = builtin("glass", 40, 40);
-    let options = CpuOptions {
-        pixel_data: true,
-        ..Default::default()
-    };
-    let data = cpu::render(&scene, &options).unwrap().pixels.unwrap();
-    let max = *data.rays.iter().max().unwrap();
+    let max = *pixel_data(&builtin("glass", 40, 40))
+        .rays
+        .iter()
+        .max()
+        .unwrap();
     assert!(max > 1, "the glass traces more than one ray somewhere");
     assert!(
         out.contains(&format!("white {max}; maximum {max}")),
@@ -104,18 +111,7 @@ fn a_depth_heat_map_is_scaled_to_max_depth_and_says_the_deepest_reached() {
     ));
     let mut scene = builtin("glass", 40, 40);
     scene.render.max_depth = 5;
-    let options = CpuOptions {
-        pixel_data: true,
-        ..Default::default()
-    };
-    let deepest = *cpu::render(&scene, &options)
-        .unwrap()
-        .pixels
-        .unwrap()
-        .deepest
-        .iter()
-        .max()
-        .unwrap();
+    let deepest = *pixel_data(&scene).deepest.iter().max().unwrap();
     assert!(
         out.contains(&format!("white 5; maximum {deepest}")),
         "{out}"
