@@ -80,11 +80,14 @@ fn trace_ray(dir0: vec3<f32>) -> vec3<f32> {
         let p = hit.p;
         let entering = dot(e.dir, hit.n_out) < 0.0;
         let n = select(-hit.n_out, hit.n_out, entering);
+        // The shading normal, on the arriving side like n (docs/model.md §3.6).
+        let shaded_smooth = HAS_SMOOTH && any(hit.shading != hit.n_out);
+        let ns = select(-hit.shading, hit.shading, entering);
         // Shadow rays leave on the incoming side, off the surface by the
         // hit's error bound, as reflected rays do (spawn).
         let above = p + hit.offset * n;
 
-        let reflected = e.dir - 2.0 * dot(e.dir, n) * n;
+        var reflected = e.dir - 2.0 * dot(e.dir, ns) * ns;
         var local = params.ambient.xyz * kd * c;
         for (var li = 0u; li < params.num_lights; li++) {
             let to_light = lights[li].position.xyz - p;
@@ -93,8 +96,10 @@ fn trace_ray(dir0: vec3<f32>) -> vec3<f32> {
                 continue;
             }
             let l = to_light / dist;
-            let cos_a = dot(n, l);
-            if cos_a <= 0.0 {
+            let cos_a = dot(ns, l);
+            // A light below the geometric surface is hidden by it whatever
+            // the shading normal says.
+            if cos_a <= 0.0 || (shaded_smooth && dot(n, l) <= 0.0) {
                 continue;
             }
             if shadow_mode() != SHADOW_NONE {
@@ -117,10 +122,21 @@ fn trace_ray(dir0: vec3<f32>) -> vec3<f32> {
         if kd < 1.0 && e.generation < params.max_depth {
             let share = 1.0 - kd;
             var f = Fresnel(1.0, vec3<f32>(0.0), false);
+            var m = 1.0;
             if ior > 0.0 {
                 let outside = ior_of(outside_medium);
-                let m = select(outside / ior, ior / outside, entering);
-                f = fresnel(e.dir, n, m);
+                m = select(outside / ior, ior / outside, entering);
+                f = fresnel(e.dir, ns, m);
+            }
+            // Smooth shading must not send a ray through the surface it
+            // reflects from, nor keep a refracted one on the arriving side:
+            // where either would, this hit reflects and refracts about the
+            // geometric normal instead (the CPU's trace, docs/model.md §3.6).
+            if shaded_smooth && (dot(reflected, n) <= 0.0 || (f.has_t && dot(f.t, n) >= 0.0)) {
+                reflected = e.dir - 2.0 * dot(e.dir, n) * n;
+                if ior > 0.0 {
+                    f = fresnel(e.dir, n, m);
+                }
             }
             let w_r = e.weight * share * f.r;
             let w_t = e.weight * share * (1.0 - f.r);

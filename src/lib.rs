@@ -13,6 +13,7 @@
 //! # Ok::<(), vitrum::Error>(())
 //! ```
 
+pub mod accel;
 pub mod cpu;
 mod error;
 pub mod gpu;

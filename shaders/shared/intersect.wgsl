@@ -21,6 +21,46 @@ struct Hit {
     // +-n_out, beyond the point's floating-point error.
     p: vec3<f32>,
     offset: f32,
+    // The shading normal, outward and on n_out's side: interpolated on a
+    // smooth mesh, n_out elsewhere (docs/model.md §3.6).
+    shading: vec3<f32>,
+}
+
+// ---- Frames: a quadric or a disk is intersected in its own frame,
+// l = R^T v (docs/model.md §3.5); an unrotated object (frame_z.w == 0)
+// skips the products, so its arithmetic is exactly that of the world frame.
+
+fn rotated(i: u32) -> bool {
+    return objects[i].frame_z.w != 0.0;
+}
+
+fn to_local(i: u32, v: vec3<f32>) -> vec3<f32> {
+    if !rotated(i) {
+        return v;
+    }
+    return vec3<f32>(dot(objects[i].frame_x.xyz, v), dot(objects[i].frame_y.xyz, v), dot(objects[i].frame_z.xyz, v));
+}
+
+fn to_world(i: u32, l: vec3<f32>) -> vec3<f32> {
+    if !rotated(i) {
+        return l;
+    }
+    return objects[i].frame_x.xyz * l.x + objects[i].frame_y.xyz * l.y + objects[i].frame_z.xyz * l.z;
+}
+
+// The error bound of R l given l's bound err: err carried through |R| plus
+// R l's own rounding (pbrt-v4's Transform of a Point3fi, with WGSL's fused
+// or unfused products alike within gamma(3)); err itself unrotated.
+fn to_world_error(i: u32, l: vec3<f32>, err: vec3<f32>) -> vec3<f32> {
+    if !rotated(i) {
+        return err;
+    }
+    let ax = abs(objects[i].frame_x.xyz);
+    let ay = abs(objects[i].frame_y.xyz);
+    let az = abs(objects[i].frame_z.xyz);
+    let carried = ax * err.x + ay * err.y + az * err.z;
+    let own = ax * abs(l.x) + ay * abs(l.y) + az * abs(l.z);
+    return carried * (1.0 + gamma(3.0)) + gamma(3.0) * own;
 }
 
 // A point with its componentwise rounding-error bound, as pbrt-v4's
@@ -121,10 +161,15 @@ fn edge(a: vec3<f32>, b: vec3<f32>) -> f32 {
 // The vertices are stored as such (not as edges), so a shared vertex is the
 // same f32 in both triangles. Only the fields a test needs are loaded.
 fn triangle_basic(i: u32, o: vec3<f32>, sh: Sheared, t_max: f32) -> vec4<f32> {
+    return triangle_test(objects[i].origin.xyz, objects[i].axis_u.xyz, objects[i].axis_v.xyz, o, sh, t_max);
+}
+
+// The watertight test on three vertices: a triangle object's or a mesh's.
+fn triangle_test(v0: vec3<f32>, v1: vec3<f32>, v2: vec3<f32>, o: vec3<f32>, sh: Sheared, t_max: f32) -> vec4<f32> {
     let no = vec4<f32>(-1.0);
-    let q0 = sheared_vertex(objects[i].origin.xyz, o, sh);
-    let q1 = sheared_vertex(objects[i].axis_u.xyz, o, sh);
-    let q2 = sheared_vertex(objects[i].axis_v.xyz, o, sh);
+    let q0 = sheared_vertex(v0, o, sh);
+    let q1 = sheared_vertex(v1, o, sh);
+    let q2 = sheared_vertex(v2, o, sh);
     let e = vec3<f32>(edge(q1, q2), edge(q2, q0), edge(q0, q1));
     if any(e < vec3<f32>(0.0)) && any(e > vec3<f32>(0.0)) {
         return no;
@@ -194,8 +239,8 @@ fn triangle_interaction(v0: vec3<f32>, v1: vec3<f32>, v2: vec3<f32>, bary: vec3<
 fn quadric_roots(i: u32, o: vec3<f32>, d: vec3<f32>) -> vec2<f32> {
     let sgn = objects[i].normal.xyz;
     let inv_axes = objects[i].axis_u.xyz;
-    let oc = (o - objects[i].origin.xyz) * inv_axes;
-    let dc = d * inv_axes;
+    let oc = to_local(i, o - objects[i].origin.xyz) * inv_axes;
+    let dc = to_local(i, d) * inv_axes;
     let a = dot(sgn * dc, dc);
     let b = dot(sgn * oc, dc);
     let c = dot(sgn * oc, oc) - 1.0;
@@ -238,7 +283,14 @@ fn quadric_gradient(l: vec3<f32>, inv: vec3<f32>, sgn: vec3<f32>) -> vec3<f32> {
 fn quadric_crossings(i: u32, o: vec3<f32>, d: vec3<f32>, t_max: f32) -> vec2<f32> {
     let r = quadric_roots(i, o, d);
     let clip = objects[i].axis_v.xy;
-    let z = vec2<f32>(o.z) + r * d.z;
+    // q.z relative to the eye (o.z + r d.z unrotated), what the clip bounds.
+    var oz = o.z;
+    var dz = d.z;
+    if rotated(i) {
+        oz = dot(objects[i].frame_z.xyz, o);
+        dz = dot(objects[i].frame_z.xyz, d);
+    }
+    let z = vec2<f32>(oz) + r * dz;
     let inside = (r > vec2<f32>(0.0)) & (r < vec2<f32>(t_max)) & (z >= vec2<f32>(clip.x)) & (z <= vec2<f32>(clip.y));
     let single = vec2<bool>(true, r.y != r.x);
     return select(vec2<f32>(-1.0), r, inside & single);
@@ -259,10 +311,21 @@ struct Geometry {
     axis_v: vec3<f32>,
     normal: vec3<f32>,
     flip: f32,
+    // The object record (a mesh's, for a mesh triangle).
+    object: u32,
 }
 
 fn geometry_of(i: u32) -> Geometry {
-    return Geometry(objects[i].origin.xyz, objects[i].axis_u.xyz, objects[i].axis_v.xyz, objects[i].normal.xyz, objects[i].flip);
+    return Geometry(objects[i].origin.xyz, objects[i].axis_u.xyz, objects[i].axis_v.xyz, objects[i].normal.xyz, objects[i].flip, i);
+}
+
+// A mesh triangle's geometry, as a triangle object's: its vertices and unit
+// normal (from the f32 vertices), with its mesh's flip.
+fn mesh_geometry(k: u32, owner: u32) -> Geometry {
+    let v0 = vertices[prims[k].a].xyz;
+    let v1 = vertices[prims[k].b].xyz;
+    let v2 = vertices[prims[k].c].xyz;
+    return Geometry(v0, v1, v2, normalize(cross(v1 - v0, v2 - v0)), objects[owner].flip, owner);
 }
 
 // Everything shading needs about object i of `kind` at point p, read once
@@ -273,13 +336,17 @@ fn surface_at(i: u32, kind: u32, t: f32, p: vec3<f32>, bary: vec2<f32>, shade: b
 }
 
 fn surface_with(i: u32, g: Geometry, kind: u32, t: f32, p: vec3<f32>, bary: vec2<f32>, shade: bool) -> Hit {
-    var n = vec3<f32>(0.0, 0.0, 1.0);
+    var n = to_world(i, vec3<f32>(0.0, 0.0, 1.0));
     if kind == KIND_TRIANGLE {
         n = g.normal;
     } else if kind != KIND_DISK {
-        n = normalize(quadric_gradient(p - g.origin, g.axis_u, g.normal));
+        if rotated(i) {
+            n = normalize(to_world(i, quadric_gradient(to_local(i, p - g.origin), g.axis_u, g.normal)));
+        } else {
+            n = normalize(quadric_gradient(p - g.origin, g.axis_u, g.normal));
+        }
     }
-    var hit = Hit(t, i, n * g.flip, objects[i].material, objects[i].outside, objects[i].surface, vec3<f32>(0.0), p, 0.0);
+    var hit = Hit(t, i, n * g.flip, objects[i].material, objects[i].outside, objects[i].surface, vec3<f32>(0.0), p, 0.0, n * g.flip);
     if shade {
         let texture = objects[i].texture;
         if (HAS_CHECKER || HAS_IMAGE_TEXTURES) && texture != NONE {
@@ -313,7 +380,7 @@ fn interaction(hit: ptr<function, Hit>, g: Geometry, kind: u32, o: vec3<f32>, d:
         p = b.p;
         err = b.err;
     } else if kind == KIND_DISK {
-        let b = disk_interaction(center, o, d, t);
+        let b = disk_interaction(g.object, center, o, d, t);
         p = b.p;
         err = b.err;
     } else {
@@ -325,6 +392,7 @@ fn interaction(hit: ptr<function, Hit>, g: Geometry, kind: u32, o: vec3<f32>, d:
     }
     (*hit).p = p;
     (*hit).n_out = n;
+    (*hit).shading = n;
     (*hit).offset = SPAWN_SAFETY * (dot(abs(n), err + gamma(1.0) * abs(p)) + extra);
 }
 
@@ -346,7 +414,11 @@ fn quadric_interaction(g: Geometry, o: vec3<f32>, d: vec3<f32>, t: f32, root: f3
     // on a hyperboloid (see the CPU's reproject for the bounds).
     let inv = g.axis_u;
     let sgn = g.normal;
-    var l = (o - center) + t * d;
+    let i = g.object;
+    // In the quadric's own frame, relative to its centre.
+    let ol = to_local(i, o - center);
+    let dl = to_local(i, d);
+    var l = ol + t * dl;
     // (o - c) + t d cancels two long vectors when the ray starts far
     // away: t ~ |o - c| carries u |o - c| of rounding, all of it along
     // the ray, which for a small body seen from afar is its whole depth.
@@ -361,8 +433,8 @@ fn quadric_interaction(g: Geometry, o: vec3<f32>, d: vec3<f32>, t: f32, root: f3
     // Near a hyperboloid's asymptotic cone (a ~ 0) both parts grow long
     // and cancel in turn: the split is used only where its parts are
     // no longer than those of (o - c) + t d.
-    let oc = (o - center) * inv;
-    let dc = d * inv;
+    let oc = ol * inv;
+    let dc = dl * inv;
     let a = dot(sgn * dc, dc);
     if a != 0.0 {
         let cr = cross(oc, dc);
@@ -386,7 +458,7 @@ fn quadric_interaction(g: Geometry, o: vec3<f32>, d: vec3<f32>, t: f32, root: f3
     if all(abs(refined) <= vec3<f32>(3.4028234e38)) {
         l = refined;
     }
-    let grad_l = quadric_gradient(l, inv, sgn);
+    let grad_l = to_world(i, quadric_gradient(l, inv, sgn));
     let g_len = length(grad_l);
     if g_len > 0.0 {
         n = g.flip * grad_l / g_len;
@@ -398,14 +470,16 @@ fn quadric_interaction(g: Geometry, o: vec3<f32>, d: vec3<f32>, t: f32, root: f3
     if grad > 0.0 {
         extra = gamma(6.0) * (dot(ul, ul) + 1.0) / grad;
     }
-    // Adding the centre back rounds once more, at |p|'s scale.
-    let p = center + l;
+    // Back to the world through R; adding the centre back rounds once
+    // more, at |p|'s scale.
+    err = to_world_error(i, l, err);
+    let p = center + to_world(i, l);
     err += gamma(1.0) * abs(p);
     return QuadricInteraction(BoundedPoint(p, err), n, extra);
 }
 
 fn miss(t_max: f32) -> Hit {
-    return Hit(t_max, NONE, vec3<f32>(0.0), NONE, NONE, vec4<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0), 0.0);
+    return Hit(t_max, NONE, vec3<f32>(0.0), NONE, NONE, vec4<f32>(0.0), vec3<f32>(0.0), vec3<f32>(0.0), 0.0, vec3<f32>(0.0));
 }
 
 // The nearest crossing found so far: distance, object, kind and what
@@ -415,10 +489,12 @@ struct Found {
     object: u32,
     kind: u32,
     bary: vec3<f32>,
+    // The BVH primitive of a mesh triangle (kind KIND_MESH); NONE otherwise.
+    prim: u32,
 }
 
 fn nothing_found(t_max: f32) -> Found {
-    return Found(t_max, NONE, KIND_TRIANGLE, vec3<f32>(0.0));
+    return Found(t_max, NONE, KIND_TRIANGLE, vec3<f32>(0.0), NONE);
 }
 
 // One object's candidate for the nearest crossing after (after_t, after_i),
@@ -427,7 +503,7 @@ fn nothing_found(t_max: f32) -> Found {
 fn try_triangle(f: ptr<function, Found>, i: u32, o: vec3<f32>, sh: Sheared, after_t: f32, after_i: u32) {
     let h = triangle_basic(i, o, sh, (*f).t);
     if h.x > 0.0 && h.x < (*f).t && comes_after(h.x, i, after_t, after_i) {
-        *f = Found(h.x, i, KIND_TRIANGLE, h.yzw);
+        *f = Found(h.x, i, KIND_TRIANGLE, h.yzw, NONE);
     }
 }
 
@@ -442,7 +518,7 @@ fn try_quadric(f: ptr<function, Found>, i: u32, kind: u32, o: vec3<f32>, d: vec3
         let t = select(c.y, c.x, k == 0u);
         if t > 0.0 && comes_after(t, i, after_t, after_i) {
             // Which root: quadric_interaction steps from the roots' midpoint.
-            *f = Found(t, i, kind, vec3<f32>(f32(k), 0.0, 0.0));
+            *f = Found(t, i, kind, vec3<f32>(f32(k), 0.0, 0.0), NONE);
             break;
         }
     }
@@ -455,15 +531,28 @@ fn try_quadric(f: ptr<function, Found>, i: u32, kind: u32, o: vec3<f32>, d: vec3
 // in the ring, or -1. A disk has one crossing, so its crossings along a
 // segment and its any-hit (disk_blocks) are this.
 fn disk_basic(i: u32, o: vec3<f32>, d: vec3<f32>, t_max: f32) -> f32 {
-    if d.z == 0.0 {
-        return -1.0;
-    }
     let center = objects[i].origin.xyz;
-    let t = (center.z - o.z) / d.z;
+    var q = vec3<f32>(0.0);
+    var t = -1.0;
+    if rotated(i) {
+        // In the disk's own frame, relative to its centre.
+        let ol = to_local(i, o - center);
+        let dl = to_local(i, d);
+        if dl.z == 0.0 {
+            return -1.0;
+        }
+        t = -ol.z / dl.z;
+        q = ol + t * dl;
+    } else {
+        if d.z == 0.0 {
+            return -1.0;
+        }
+        t = (center.z - o.z) / d.z;
+        q = o + t * d - center;
+    }
     if !(t > 0.0 && t < t_max) {
         return -1.0;
     }
-    let q = o + t * d - center;
     let rho2 = q.x * q.x + q.y * q.y;
     let radii = objects[i].axis_u.xy;
     return select(-1.0, t, rho2 <= radii.x && rho2 >= radii.y);
@@ -476,7 +565,14 @@ fn disk_blocks(i: u32, o: vec3<f32>, d: vec3<f32>, t_max: f32) -> bool {
 
 // Disk, interaction at t: the point put in the plane exactly, so it has no
 // error along the normal (the only direction a spawn offset uses).
-fn disk_interaction(center: vec3<f32>, o: vec3<f32>, d: vec3<f32>, t: f32) -> BoundedPoint {
+fn disk_interaction(i: u32, center: vec3<f32>, o: vec3<f32>, d: vec3<f32>, t: f32) -> BoundedPoint {
+    if rotated(i) {
+        // In the plane of the disk's own frame, then back through R.
+        var l = to_local(i, o - center) + t * to_local(i, d);
+        l.z = 0.0;
+        let p = center + to_world(i, l);
+        return BoundedPoint(p, to_world_error(i, l, vec3<f32>(0.0)) + gamma(1.0) * abs(p));
+    }
     var p = o + t * d;
     p.z = center.z;
     return BoundedPoint(p, vec3<f32>(0.0));
@@ -485,7 +581,7 @@ fn disk_interaction(center: vec3<f32>, o: vec3<f32>, d: vec3<f32>, t: f32) -> Bo
 fn try_disk(f: ptr<function, Found>, i: u32, o: vec3<f32>, d: vec3<f32>, after_t: f32, after_i: u32) {
     let t = disk_basic(i, o, d, (*f).t);
     if t > 0.0 && comes_after(t, i, after_t, after_i) {
-        *f = Found(t, i, KIND_DISK, vec3<f32>(0.0));
+        *f = Found(t, i, KIND_DISK, vec3<f32>(0.0), NONE);
     }
 }
 
@@ -503,6 +599,11 @@ fn kind_of(i: u32) -> u32 {
 // by one loop per kind over the object buffer.
 fn search_after(o: vec3<f32>, d: vec3<f32>, t_max: f32, after_t: f32, after_i: u32) -> Found {
     var f = nothing_found(t_max);
+    if SCENE_BVH {
+        var unused: Crossings;
+        bvh_walk(WALK_NEAREST, &f, &unused, o, d, t_max, after_t, after_i);
+        return f;
+    }
     let inv = safe_inverse(d);
     if HAS_TRIANGLES {
         let sh = shear_ray(d);
@@ -532,12 +633,179 @@ fn hit_of(f: Found, o: vec3<f32>, d: vec3<f32>, t_max: f32, shade: bool) -> Hit 
     if f.object == NONE {
         return miss(t_max);
     }
-    let g = geometry_of(f.object);
-    var hit = surface_with(f.object, g, f.kind, f.t, o + f.t * d, f.bary.yz, shade);
+    // A mesh triangle is shaded as a triangle object with its mesh's record.
+    var kind = f.kind;
+    var g: Geometry;
+    if HAS_MESHES && kind == KIND_MESH {
+        g = mesh_geometry(f.prim, f.object);
+        kind = KIND_TRIANGLE;
+    } else {
+        g = geometry_of(f.object);
+    }
+    var hit = surface_with(f.object, g, kind, f.t, o + f.t * d, f.bary.yz, shade);
     if shade {
-        interaction(&hit, g, f.kind, o, d, f.bary);
+        interaction(&hit, g, kind, o, d, f.bary);
+        if HAS_SMOOTH && f.kind == KIND_MESH && objects[f.object].normal.w != 0.0 {
+            hit.shading = smooth_normal(f.prim, f.bary, hit.n_out);
+        }
     }
     return hit;
+}
+
+// A smooth mesh's shading normal at barycentric weights b: the vertex
+// normals interpolated, normalised and turned to the side of the geometric
+// normal n (the CPU's smooth_normal); n where the interpolation vanishes.
+fn smooth_normal(k: u32, b: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
+    let s = b.x * normals[prims[k].a].xyz + b.y * normals[prims[k].b].xyz + b.z * normals[prims[k].c].xyz;
+    let len = length(s);
+    if !(len > 0.0) {
+        return n;
+    }
+    let u = s / len;
+    return select(u, -u, dot(u, n) < 0.0);
+}
+
+// ---- The BVH (docs/gpu.md, "BVH"): one walk for the three searches. The
+// mode is a constant at every call, so each caller's copy compiles to its
+// own loop. The CPU's Geometry::walk is the same traversal in f64.
+const WALK_NEAREST: u32 = 0u;
+const WALK_BLOCKED: u32 = 1u;
+const WALK_CROSSINGS: u32 = 2u;
+
+// The slab test of a node, its far distance enlarged by 1 + 2 gamma(3) so
+// that rounding never culls a ray that meets the box (pbrt-v4).
+fn hits_node(lo: vec3<f32>, hi: vec3<f32>, o: vec3<f32>, inv: vec3<f32>, t_max: f32) -> bool {
+    let t1 = (lo - o) * inv;
+    let t2 = (hi - o) * inv;
+    let tn = min(t1, t2);
+    let tf = max(t1, t2);
+    let t_near = max(max(max(tn.x, tn.y), tn.z), 0.0);
+    let t_far = min(min(tf.x, tf.y), tf.z) * (1.0 + 2.0 * gamma(3.0));
+    return t_near <= min(t_far, t_max);
+}
+
+// One object record met by a walk, by its kind: the nearest candidate, an
+// any-hit (returns true to stop), or its crossings added to the list.
+fn walk_object(mode: u32, f: ptr<function, Found>, c: ptr<function, Crossings>, i: u32, o: vec3<f32>, d: vec3<f32>, sh: Sheared, inv: vec3<f32>, t_max: f32, after_t: f32, after_i: u32) -> bool {
+    let kind = kind_of(i);
+    if HAS_TRIANGLES && kind == KIND_TRIANGLE {
+        if mode == WALK_NEAREST {
+            try_triangle(f, i, o, sh, after_t, after_i);
+        } else {
+            let t = triangle_basic(i, o, sh, t_max).x;
+            if t > 0.0 {
+                if mode == WALK_BLOCKED {
+                    return true;
+                }
+                add_crossing(c, t, i, left_attenuation_of(i, kind, t, o, d));
+            }
+        }
+    } else if HAS_DISKS && kind == KIND_DISK {
+        if mode == WALK_NEAREST {
+            try_disk(f, i, o, d, after_t, after_i);
+        } else {
+            let t = disk_basic(i, o, d, t_max);
+            if t > 0.0 {
+                if mode == WALK_BLOCKED {
+                    return true;
+                }
+                add_crossing(c, t, i, left_attenuation_of(i, kind, t, o, d));
+            }
+        }
+    } else if HAS_ELLIPSOIDS || HAS_HYPERBOLOIDS {
+        if mode == WALK_NEAREST {
+            try_quadric(f, i, kind, o, d, inv, false, after_t, after_i);
+        } else {
+            let r = quadric_crossings(i, o, d, t_max);
+            if mode == WALK_BLOCKED {
+                return r.x > 0.0 || r.y > 0.0;
+            }
+            if r.x > 0.0 {
+                add_crossing(c, r.x, i, left_attenuation_of(i, kind, r.x, o, d));
+            }
+            if r.y > 0.0 {
+                add_crossing(c, r.y, i, left_attenuation_of(i, kind, r.y, o, d));
+            }
+        }
+    }
+    return false;
+}
+
+// Primitive k of the tree: a mesh triangle, or an object record.
+fn walk_prim(mode: u32, f: ptr<function, Found>, c: ptr<function, Crossings>, k: u32, o: vec3<f32>, d: vec3<f32>, sh: Sheared, inv: vec3<f32>, t_max: f32, after_t: f32, after_i: u32) -> bool {
+    let prim = prims[k];
+    if HAS_MESHES && prim.a != NONE {
+        let v0 = vertices[prim.a].xyz;
+        let v1 = vertices[prim.b].xyz;
+        let v2 = vertices[prim.c].xyz;
+        let h = triangle_test(v0, v1, v2, o, sh, t_max);
+        if h.x > 0.0 {
+            if mode == WALK_BLOCKED {
+                return true;
+            }
+            if mode == WALK_CROSSINGS {
+                let i = prim.object;
+                let exiting = dot(d, cross(v1 - v0, v2 - v0) * objects[i].flip) >= 0.0;
+                add_crossing(c, h.x, i, attenuation_of(select(objects[i].outside, objects[i].material, exiting)));
+            } else if comes_after(h.x, prim.object, after_t, after_i) {
+                *f = Found(h.x, prim.object, KIND_MESH, h.yzw, k);
+            }
+        }
+        return false;
+    }
+    return walk_object(mode, f, c, prim.object, o, d, sh, inv, t_max, after_t, after_i);
+}
+
+// The walk: nodes whose box the ray meets in (0, t_max), the nearer child
+// first (by the ray's sign on the node's split axis), with a stack of
+// BVH_STACK entries (the build's depth limit: it never overflows); then the
+// unbounded hyperboloids. For the nearest search t_max is the nearest
+// crossing so far. Returns true when an any-hit walk found one.
+fn bvh_walk(mode: u32, f: ptr<function, Found>, c: ptr<function, Crossings>, o: vec3<f32>, d: vec3<f32>, t_max: f32, after_t: f32, after_i: u32) -> bool {
+    let inv = safe_inverse(d);
+    let sh = shear_ray(d);
+    let neg = d < vec3<f32>(0.0);
+    if params.num_nodes > 0u {
+        var stack: array<u32, BVH_STACK>;
+        var sp = 0u;
+        var node = 0u;
+        loop {
+            let limit = select(t_max, (*f).t, mode == WALK_NEAREST);
+            if hits_node(nodes[node].lo, nodes[node].hi, o, inv, limit) {
+                let info = nodes[node].info;
+                let offset = nodes[node].offset;
+                let count = info & NODE_COUNT_MASK;
+                if count == 0u {
+                    let far_first = select(neg.x, select(neg.y, neg.z, (info >> 30u) == 2u), (info >> 30u) != 0u);
+                    stack[sp] = select(offset, node + 1u, far_first);
+                    sp += 1u;
+                    node = select(node + 1u, offset, far_first);
+                    continue;
+                }
+                for (var k = offset; k < offset + count; k++) {
+                    let lim = select(t_max, (*f).t, mode == WALK_NEAREST);
+                    if walk_prim(mode, f, c, k, o, d, sh, inv, lim, after_t, after_i) {
+                        return true;
+                    }
+                }
+            }
+            if sp == 0u {
+                break;
+            }
+            sp -= 1u;
+            node = stack[sp];
+        }
+    }
+    if HAS_HYPERBOLOIDS {
+        let last = params.first_hyperboloid + params.num_unbounded;
+        for (var i = params.first_hyperboloid; i < last; i++) {
+            let lim = select(t_max, (*f).t, mode == WALK_NEAREST);
+            if walk_object(mode, f, c, i, o, d, sh, inv, lim, after_t, after_i) {
+                return true;
+            }
+        }
+    }
+    return false;
 }
 
 fn nearest_after(o: vec3<f32>, d: vec3<f32>, t_max: f32, after_t: f32, after_i: u32, shade: bool) -> Hit {

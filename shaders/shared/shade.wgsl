@@ -16,7 +16,8 @@ fn surface_uv(i: u32, g: Geometry, kind: u32, p: vec3<f32>, bary: vec2<f32>) -> 
         let ab = objects[i].uv_ab;
         return (1.0 - bary.x - bary.y) * ab.xy + bary.x * ab.zw + bary.y * objects[i].uv_c.xy;
     }
-    let q = p - g.origin;
+    // Quadrics and disks: in their own frame.
+    let q = to_local(i, p - g.origin);
     if kind == KIND_DISK {
         return vec2<f32>(turn(q.x, q.y), sqrt(q.x * q.x + q.y * q.y) / objects[i].axis_u.z);
     }

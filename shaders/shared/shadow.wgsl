@@ -12,6 +12,11 @@ fn blocked(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> bool {
     if SCENE_LISTS {
         return scene_blocked(o, d, t_max);
     }
+    if SCENE_BVH {
+        var f = nothing_found(t_max);
+        var unused: Crossings;
+        return bvh_walk(WALK_BLOCKED, &f, &unused, o, d, t_max, 0.0, NONE);
+    }
     let inv = safe_inverse(d);
     if HAS_TRIANGLES {
         let sh = shear_ray(d);
@@ -48,15 +53,21 @@ fn blocked(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> bool {
 // the ray goes out through the outward normal, its outside medium's
 // otherwise.
 fn left_attenuation(i: u32, kind: u32, t: f32, o: vec3<f32>, l: vec3<f32>, inside: f32, outside: f32) -> f32 {
-    var n = vec3<f32>(0.0, 0.0, 1.0);
+    var n = to_world(i, vec3<f32>(0.0, 0.0, 1.0));
     if kind == KIND_TRIANGLE {
         n = objects[i].normal.xyz;
     } else if kind != KIND_DISK {
         let inv = objects[i].axis_u.xyz;
-        n = normalize(quadric_gradient(o + t * l - objects[i].origin.xyz, inv, objects[i].normal.xyz));
+        let q = o + t * l - objects[i].origin.xyz;
+        n = normalize(to_world(i, quadric_gradient(to_local(i, q), inv, objects[i].normal.xyz)));
     }
     let exiting = dot(l, n * objects[i].flip) >= 0.0;
     return select(outside, inside, exiting);
+}
+
+// left_attenuation with the object's own media.
+fn left_attenuation_of(i: u32, kind: u32, t: f32, o: vec3<f32>, l: vec3<f32>) -> f32 {
+    return left_attenuation(i, kind, t, o, l, attenuation_of(objects[i].material), attenuation_of(objects[i].outside));
 }
 
 // How much of the light is left after the segment before a crossing c =
@@ -87,7 +98,8 @@ const SHADOW_LIST: u32 = 8u;
 
 struct Crossings {
     t: array<f32, SHADOW_LIST>,
-    object: array<u32, SHADOW_LIST>,
+    // The attenuation distance of the medium left at each crossing.
+    left: array<f32, SHADOW_LIST>,
     count: u32,
     // An opaque crossing was found: the light is hidden whatever the order.
     opaque: bool,
@@ -95,9 +107,10 @@ struct Crossings {
     overflow: bool,
 }
 
-// Adds a crossing, keeping the list sorted by distance (ties by object
-// index, the order objects are visited in).
-fn add_crossing(c: ptr<function, Crossings>, t: f32, i: u32) {
+// Adds a crossing of object i at t, leaving a medium of attenuation
+// distance `left`, keeping the list sorted by distance (ties in the order
+// they are visited).
+fn add_crossing(c: ptr<function, Crossings>, t: f32, i: u32, left: f32) {
     if objects[i].surface.w <= 0.0 {
         (*c).opaque = true;
         return;
@@ -109,24 +122,29 @@ fn add_crossing(c: ptr<function, Crossings>, t: f32, i: u32) {
     var k = (*c).count;
     while k > 0u && (*c).t[k - 1u] > t {
         (*c).t[k] = (*c).t[k - 1u];
-        (*c).object[k] = (*c).object[k - 1u];
+        (*c).left[k] = (*c).left[k - 1u];
         k -= 1u;
     }
     (*c).t[k] = t;
-    (*c).object[k] = i;
+    (*c).left[k] = left;
     (*c).count += 1u;
 }
 
 // Every crossing in (0, t_max), in one pass over the objects.
 fn collect_crossings(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> Crossings {
     var c: Crossings;
+    if SCENE_BVH {
+        var f = nothing_found(t_max);
+        bvh_walk(WALK_CROSSINGS, &f, &c, o, d, t_max, 0.0, NONE);
+        return c;
+    }
     let inv = safe_inverse(d);
     if HAS_TRIANGLES {
         let sh = shear_ray(d);
         for (var i = 0u; i < params.first_ellipsoid; i++) {
             let t = triangle_basic(i, o, sh, t_max).x;
             if t > 0.0 && t < t_max {
-                add_crossing(&c, t, i);
+                add_crossing(&c, t, i, left_attenuation_of(i, KIND_TRIANGLE, t, o, d));
             }
         }
     }
@@ -138,11 +156,12 @@ fn collect_crossings(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> Crossings {
                 continue;
             }
             let r = quadric_crossings(i, o, d, t_max);
+            let kind = kind_of(i);
             if r.x > 0.0 {
-                add_crossing(&c, r.x, i);
+                add_crossing(&c, r.x, i, left_attenuation_of(i, kind, r.x, o, d));
             }
             if r.y > 0.0 {
-                add_crossing(&c, r.y, i);
+                add_crossing(&c, r.y, i, left_attenuation_of(i, kind, r.y, o, d));
             }
         }
     }
@@ -150,7 +169,7 @@ fn collect_crossings(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> Crossings {
         for (var i = params.first_disk; i < params.num_objects; i++) {
             let t = disk_basic(i, o, d, t_max);
             if t > 0.0 {
-                add_crossing(&c, t, i);
+                add_crossing(&c, t, i, left_attenuation_of(i, KIND_DISK, t, o, d));
             }
         }
     }
@@ -191,9 +210,7 @@ fn visibility(origin: vec3<f32>, l: vec3<f32>, dist: f32) -> f32 {
     var prev_t = 0.0;
     for (var k = 0u; k < c.count; k++) {
         let t = c.t[k];
-        let i = c.object[k];
-        let h = surface_at(i, kind_of(i), t, origin + t * l, vec2<f32>(0.0), false);
-        let left_d = left_attenuation_at(h, l);
+        let left_d = c.left[k];
         if left_d > 0.0 {
             vis *= medium_fade(t - prev_t, left_d);
         }

@@ -27,10 +27,10 @@ struct GpuParams {
     aspect: f32,
     num_materials: u32,
     num_textures: u32,
+    first_mesh: u32,
+    num_nodes: u32,
+    num_unbounded: u32,
     _pad0: u32,
-    _pad1: u32,
-    _pad2: u32,
-    _pad3: u32,
 }
 
 struct GpuObject {
@@ -48,6 +48,23 @@ struct GpuObject {
     uv_c: vec4<f32>,
     lo: vec4<f32>,
     hi: vec4<f32>,
+    frame_x: vec4<f32>,
+    frame_y: vec4<f32>,
+    frame_z: vec4<f32>,
+}
+
+struct GpuNode {
+    lo: vec3<f32>,
+    offset: u32,
+    hi: vec3<f32>,
+    info: u32,
+}
+
+struct GpuPrim {
+    a: u32,
+    b: u32,
+    c: u32,
+    object: u32,
 }
 
 struct GpuMaterial {

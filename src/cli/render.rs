@@ -19,6 +19,68 @@ pub enum Backend {
     Cpu,
 }
 
+/// `--accel`: how both tracers find what a ray meets.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum AccelArg {
+    /// The BVH for meshes and scenes above the measured crossover, else the lists.
+    #[default]
+    Auto,
+    /// Always the BVH.
+    Bvh,
+    /// Every object for every ray (a scene with a mesh still takes the BVH).
+    List,
+}
+
+impl AccelArg {
+    pub fn accel(self) -> vitrum::accel::Accel {
+        match self {
+            AccelArg::Auto => vitrum::accel::Accel::Auto,
+            AccelArg::Bvh => vitrum::accel::Accel::Bvh,
+            AccelArg::List => vitrum::accel::Accel::List,
+        }
+    }
+}
+
+/// A progress bar for the BVH build that appears only once it has taken a
+/// second (most builds are done before then).
+pub struct BuildBar {
+    start: Instant,
+    quiet: bool,
+    bar: std::sync::OnceLock<Option<ProgressBar>>,
+}
+
+impl BuildBar {
+    pub fn new(quiet: bool) -> Self {
+        Self {
+            start: Instant::now(),
+            quiet,
+            bar: std::sync::OnceLock::new(),
+        }
+    }
+
+    pub fn tick(&self, placed: usize, total: usize) {
+        if self.start.elapsed().as_secs_f64() < 1.0 && self.bar.get().is_none() {
+            return;
+        }
+        let b = self.bar.get_or_init(|| {
+            let b = progress_bar(total as u64, self.quiet);
+            if let Some(b) = &b {
+                b.set_message(format!("bvh over {total} primitives"));
+            }
+            b
+        });
+        if let Some(b) = b {
+            b.set_position(placed as u64);
+        }
+    }
+
+    pub fn finish(&self) {
+        if let Some(Some(b)) = self.bar.get() {
+            b.finish_and_clear();
+        }
+    }
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Heatmap {
     Rays,
@@ -86,6 +148,9 @@ pub struct RenderArgs {
     /// as NAME.legend.svg.
     #[arg(long, value_enum)]
     pub heatmap: Option<Heatmap>,
+    /// How rays find surfaces: auto, bvh or list (docs/gpu.md, "BVH").
+    #[arg(long, value_enum, default_value_t = AccelArg::Auto)]
+    pub accel: AccelArg,
     /// No progress bar (notes and warnings still go to stderr).
     #[arg(short, long)]
     pub quiet: bool,
@@ -107,6 +172,17 @@ fn in_range(key: &str, v: u32, min: u32, max: u32) -> Result<u32, Error> {
 
 /// Loads the scene the arguments name, with its default output file name.
 pub fn load_scene(file: &Option<PathBuf>, name: &Option<String>) -> Result<(Scene, String), Error> {
+    let (scene, stem) = load_scene_quietly(file, name)?;
+    for w in &scene.warnings {
+        note!("warning: {w}");
+    }
+    Ok((scene, stem))
+}
+
+fn load_scene_quietly(
+    file: &Option<PathBuf>,
+    name: &Option<String>,
+) -> Result<(Scene, String), Error> {
     match file {
         Some(path) => {
             let stem = path
@@ -210,7 +286,12 @@ fn check_render_output(a: &RenderArgs, scene: &Scene, out: &Path) -> Result<(), 
     }
     image::check_output(out, image::Formats::ImageOrExr)?;
     let inputs = a.file.iter().map(PathBuf::as_path);
-    image::refuse_overwrite(out, inputs.chain(scene.texture_files()))
+    image::refuse_overwrite(
+        out,
+        inputs
+            .chain(scene.texture_files())
+            .chain(scene.mesh_files()),
+    )
 }
 
 /// Whether to render on the GPU, with the notes that explain the choice.
@@ -278,12 +359,16 @@ pub fn run(a: &RenderArgs) -> Result<(), Error> {
         let _ = bar.set(b);
     };
     let render = if use_gpu {
+        let build = BuildBar::new(a.quiet);
         let options = gpu::GpuOptions {
             adapter: a.adapter.as_deref(),
             tile: a.tile.unwrap_or(0),
+            accel: a.accel.accel(),
+            build_progress: Some(&|p, t| build.tick(p, t)),
             ..Default::default()
         };
         let renderer = gpu::GpuRenderer::new(&scene, &options)?;
+        build.finish();
         let setup_seconds = setup.elapsed().as_secs_f64();
         start_bar();
         let mut render = renderer.render_with(Some(&tick), pixel_data)?;
@@ -292,12 +377,17 @@ pub fn run(a: &RenderArgs) -> Result<(), Error> {
     } else {
         let probe = setup.elapsed().as_secs_f64();
         start_bar();
+        let build = BuildBar::new(a.quiet);
+        let build_tick = |p, t| build.tick(p, t);
         let options = cpu::CpuOptions {
             threads: a.threads,
             progress: Some(&tick),
             pixel_data,
+            accel: a.accel.accel(),
+            build_progress: Some(&build_tick),
         };
         let mut render = cpu::render(&scene, &options)?;
+        build.finish();
         render.setup_seconds += probe;
         render
     };

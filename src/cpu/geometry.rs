@@ -2,9 +2,12 @@
 //! quadrics with the far-root rule, and disks, each behind a bounding box; and
 //! where a ray spawned from a hit starts, from the hit point's error bound.
 
-use glam::{DVec2, DVec3, Vec3Swizzles};
+use std::sync::Arc;
 
-use crate::scene::{Object, Scene, Shape};
+use glam::{DMat3, DVec2, DVec3, Vec3Swizzles};
+
+use crate::accel::{Accel, CPU_LIST_MAX, Node, SceneBvh};
+use crate::scene::{Mesh, Object, Scene, Shape};
 
 /// A ray with a unit direction.
 #[derive(Clone, Copy, Debug)]
@@ -28,6 +31,11 @@ pub struct Hit {
     pub n_out: DVec3,
     /// Barycentric (b, c) weights on a triangle; unused elsewhere.
     pub bary: DVec2,
+    /// The triangle of a mesh; 0 elsewhere.
+    pub prim: u32,
+    /// The shading normal: outward, unit, on `n_out`'s side; interpolated
+    /// on a smooth mesh, `n_out` everywhere else (docs/model.md §3.6).
+    pub n_shade: DVec3,
     /// The hit point with its error bound, refined per kind: from the
     /// barycentrics on a triangle, reprojected onto the surface on a
     /// quadric, in the plane on a disk. (The WGSL's `Hit` keeps only the
@@ -111,25 +119,97 @@ fn spawn_offset(n: DVec3, p: DVec3, err: DVec3, extra: f64) -> f64 {
 enum Prim {
     /// Vertices as given, not edges: a vertex shared by two triangles is then
     /// the same number in both, which watertightness needs.
-    Triangle {
-        p: [DVec3; 3],
-        n: DVec3,
-    },
+    Triangle { p: [DVec3; 3], n: DVec3 },
     /// `sign` is `(1, 1, 1)` for an ellipsoid, `(1, 1, -1)` for a hyperboloid.
     Quadric {
         center: DVec3,
         inv_axes: DVec3,
         sign: DVec3,
         z_range: [f64; 2],
+        frame: Frame,
     },
     Disk {
         center: DVec3,
         r2: f64,
         inner2: f64,
+        frame: Frame,
     },
 }
 
-/// An object prepared for intersection: its primitive and bounding box.
+/// The rotation of a quadric's or a disk's own frame (docs/model.md §3.5):
+/// the surface is intersected in `l = R^T (p - center)` with the ray
+/// transformed (its direction stays unit: t is the same in both frames).
+#[derive(Clone, Copy, Debug)]
+struct Frame {
+    /// R; `None` is the identity, skipped so that an unrotated object's
+    /// arithmetic is what it was before frames existed.
+    rotation: Option<DMat3>,
+}
+
+impl Frame {
+    fn new(r: DMat3) -> Self {
+        Self {
+            rotation: (r != DMat3::IDENTITY).then_some(r),
+        }
+    }
+
+    /// A world vector in the frame.
+    #[inline]
+    fn local(&self, v: DVec3) -> DVec3 {
+        match self.rotation {
+            Some(r) => r.transpose().mul_vec3(v),
+            None => v,
+        }
+    }
+
+    /// A frame vector in the world.
+    #[inline]
+    fn world(&self, v: DVec3) -> DVec3 {
+        match self.rotation {
+            Some(r) => r.mul_vec3(v),
+            None => v,
+        }
+    }
+
+    /// `q.z` of a world point, what `z_range` clips (see `Shape`).
+    #[inline]
+    fn clip_z(&self, p: DVec3) -> f64 {
+        self.local(p).z
+    }
+
+    /// The ray relative to `center`, in the frame.
+    #[inline]
+    fn ray(&self, ray: &Ray, center: DVec3) -> Ray {
+        Ray {
+            origin: self.local(ray.origin - center),
+            dir: self.local(ray.dir),
+        }
+    }
+
+    /// A point of the frame (relative to `center`) in the world, with its
+    /// error bound: `err` carried through R plus R's own rounding (pbrt-v4's
+    /// `Transform` of a `Point3fi`), plus the rounding of adding `center`.
+    fn world_point(&self, center: DVec3, l: DVec3, err: DVec3) -> BoundedPoint {
+        let (q, e) = match self.rotation {
+            Some(r) => {
+                let abs = DMat3::from_cols(r.x_axis.abs(), r.y_axis.abs(), r.z_axis.abs());
+                (
+                    r.mul_vec3(l),
+                    abs.mul_vec3(err) * (1.0 + gamma(3)) + gamma(3) * abs.mul_vec3(l.abs()),
+                )
+            }
+            None => (l, err),
+        };
+        let p = center + q;
+        BoundedPoint {
+            p,
+            err: e + gamma(1) * p.abs(),
+        }
+    }
+}
+
+/// A surface prepared for intersection: its primitive, bounding box and
+/// where it came from.
 #[derive(Clone, Debug)]
 struct Prepared {
     prim: Prim,
@@ -138,49 +218,74 @@ struct Prepared {
     /// Whether the box test is worth doing (not for a single triangle).
     boxed: bool,
     flip: f64,
+    /// The scene object, and for a mesh which triangle.
+    object: u32,
+    index: u32,
 }
 
-/// The scene's objects in a form made for fast intersection.
+/// The scene's surfaces in a form made for fast intersection, with the
+/// BVH over them when the scene takes one (docs/gpu.md, "BVH").
 #[derive(Clone, Debug)]
 pub struct Geometry {
-    objects: Vec<Prepared>,
+    /// Every surface, in the tree's leaf order when there is a tree.
+    prims: Vec<Prepared>,
+    /// The tree's nodes; empty for the lists.
+    nodes: Vec<Node>,
+    /// Surfaces tested on every ray: all of them without a tree, the
+    /// unbounded ones with one.
+    always: Vec<u32>,
+    /// Per object: its mesh, for smooth normals.
+    meshes: Vec<Option<Arc<Mesh>>>,
 }
 
-fn prepare(o: &Object) -> Prepared {
+fn prepare(o: &Object, object: u32, index: u32) -> Prepared {
     let flip = if o.flip_normal { -1.0 } else { 1.0 };
     let prim = match o.shape {
         Shape::Triangle { vertices: v, .. } => Prim::Triangle {
             p: v,
             n: flip * (v[1] - v[0]).cross(v[2] - v[0]).normalize(),
         },
+        Shape::Mesh { ref mesh } => {
+            let v = mesh.vertices(index as usize);
+            Prim::Triangle {
+                p: v,
+                n: flip * (v[1] - v[0]).cross(v[2] - v[0]).normalize(),
+            }
+        }
         Shape::Ellipsoid {
             center,
             axes,
             z_range,
+            rotation,
         } => Prim::Quadric {
             center,
             inv_axes: axes.recip(),
             sign: DVec3::ONE,
             z_range,
+            frame: Frame::new(rotation),
         },
         Shape::Hyperboloid {
             center,
             axes,
             z_range,
+            rotation,
         } => Prim::Quadric {
             center,
             inv_axes: axes.recip(),
             sign: DVec3::new(1.0, 1.0, -1.0),
             z_range,
+            frame: Frame::new(rotation),
         },
         Shape::Disk {
             center,
             radius,
             inner_radius,
+            rotation,
         } => Prim::Disk {
             center,
             r2: radius * radius,
             inner2: inner_radius * inner_radius,
+            frame: Frame::new(rotation),
         },
     };
     let culling = o.shape.culling_box();
@@ -191,6 +296,8 @@ fn prepare(o: &Object) -> Prepared {
         hi,
         boxed: culling.is_some(),
         flip,
+        object,
+        index,
     }
 }
 
@@ -204,6 +311,20 @@ fn hits_box(lo: DVec3, hi: DVec3, ray: &Ray, inv: DVec3, t_max: f64) -> bool {
     let t_near = near.x.max(near.y).max(near.z).max(0.0);
     let t_far = far.x.min(far.y).min(far.z).min(t_max);
     t_near <= t_far
+}
+
+/// The BVH's slab test: as [`hits_box`], with the far distance enlarged by
+/// `1 + 2 gamma(3)` so that rounding in the six slab distances never culls a
+/// ray that meets the box (pbrt-v4's `Bounds3::IntersectP`).
+#[inline]
+fn hits_node(n: &Node, ray: &Ray, inv: DVec3, t_max: f64) -> bool {
+    let t1 = (n.lo - ray.origin) * inv;
+    let t2 = (n.hi - ray.origin) * inv;
+    let near = t1.min(t2);
+    let far = t1.max(t2);
+    let t_near = near.x.max(near.y).max(near.z).max(0.0);
+    let t_far = far.x.min(far.y).min(far.z) * (1.0 + 2.0 * gamma(3));
+    t_near <= t_far.min(t_max)
 }
 
 /// A ray in the coordinates of the watertight triangle test (Woop, Benthin,
@@ -404,28 +525,27 @@ fn quadric_in_segment(t: f64, z: f64, z_range: [f64; 2], t_max: f64) -> bool {
 /// needs. (The WGSL also splits the hit into the roots' midpoint and a step
 /// from it, which f32 needs for a small body seen from far away.)
 #[inline]
+#[expect(clippy::too_many_arguments, reason = "the WGSL twin's argument list")]
 fn quadric_interaction(
     center: DVec3,
     inv_axes: DVec3,
     sign: DVec3,
+    frame: &Frame,
     flip: f64,
     ray: &Ray,
     t: f64,
     n: DVec3,
 ) -> (BoundedPoint, DVec3, f64) {
-    let (l, err, extra) = reproject(ray.origin - center + t * ray.dir, inv_axes, sign);
-    let grad = quadric_gradient(l, inv_axes, sign);
+    let local = frame.ray(ray, center);
+    let (l, err, extra) = reproject(local.origin + t * local.dir, inv_axes, sign);
+    let grad = frame.world(quadric_gradient(l, inv_axes, sign));
     let n = match grad.try_normalize() {
         Some(g) => flip * g,
         None => n,
     };
-    // Adding the centre back rounds once more, at |p|'s scale.
-    let p = center + l;
-    let point = BoundedPoint {
-        p,
-        err: err + gamma(1) * p.abs(),
-    };
-    (point, n, extra)
+    // Back to the world through R, and adding the centre back rounds once
+    // more, at |p|'s scale.
+    (frame.world_point(center, l, err), n, extra)
 }
 
 impl Prepared {
@@ -451,9 +571,12 @@ impl Prepared {
                 inv_axes,
                 sign,
                 z_range,
+                frame,
             } => {
+                // In the quadric's own frame, relative to its centre.
+                let local = frame.ray(ray, center);
                 // The quadric's crossings, nearest first (a double root once).
-                let Some((t0, t1)) = quadric_roots(center, inv_axes, sign, ray) else {
+                let Some((t0, t1)) = quadric_roots(DVec3::ZERO, inv_axes, sign, &local) else {
                     return;
                 };
                 for (k, t) in [t0, t1].into_iter().enumerate() {
@@ -461,18 +584,30 @@ impl Prepared {
                         break;
                     }
                     let p = ray.at(t);
-                    if !quadric_in_segment(t, p.z, z_range, t_max) {
+                    if !quadric_in_segment(t, frame.clip_z(p), z_range, t_max) {
                         continue;
                     }
-                    let n = quadric_gradient(p - center, inv_axes, sign);
+                    let n = match frame.rotation {
+                        None => quadric_gradient(p - center, inv_axes, sign),
+                        Some(_) => frame.world(quadric_gradient(local.at(t), inv_axes, sign)),
+                    };
                     if !f(t, self.flip * n.normalize(), DVec3::ZERO) {
                         return;
                     }
                 }
             }
-            Prim::Disk { center, r2, inner2 } => {
-                if let Some(t) = disk_basic(center, r2, inner2, ray, t_max) {
-                    f(t, DVec3::new(0.0, 0.0, self.flip), DVec3::ZERO);
+            Prim::Disk {
+                center,
+                r2,
+                inner2,
+                frame,
+            } => {
+                let t = match frame.rotation {
+                    None => disk_basic(center, r2, inner2, ray, t_max),
+                    Some(_) => disk_basic(DVec3::ZERO, r2, inner2, &frame.ray(ray, center), t_max),
+                };
+                if let Some(t) = t {
+                    f(t, self.flip * frame.world(DVec3::Z), DVec3::ZERO);
                 }
             }
         }
@@ -482,26 +617,56 @@ impl Prepared {
     /// `t` found by `crossings` (normal `n`, weights `b`), with its point
     /// refined by the kind's interaction function and that point's spawn
     /// offset.
-    fn interaction(&self, object: usize, ray: &Ray, t: f64, n: DVec3, b: DVec3) -> Hit {
+    fn interaction(&self, ray: &Ray, t: f64, n: DVec3, b: DVec3, mesh: Option<&Mesh>) -> Hit {
         let (point, n, extra) = match self.prim {
             Prim::Triangle { p: v, .. } => (triangle_interaction(&v, b), n, 0.0),
             Prim::Quadric {
                 center,
                 inv_axes,
                 sign,
+                ref frame,
                 ..
-            } => quadric_interaction(center, inv_axes, sign, self.flip, ray, t, n),
-            Prim::Disk { center, .. } => (disk_interaction(center, ray, t), n, 0.0),
+            } => quadric_interaction(center, inv_axes, sign, frame, self.flip, ray, t, n),
+            Prim::Disk {
+                center, ref frame, ..
+            } => match frame.rotation {
+                None => (disk_interaction(center, ray, t), n, 0.0),
+                Some(_) => {
+                    let mut l = frame.ray(ray, center).at(t);
+                    l.z = 0.0;
+                    (frame.world_point(center, l, DVec3::ZERO), n, 0.0)
+                }
+            },
         };
         let offset = spawn_offset(n, point.p, point.err, extra);
+        let n_shade = match mesh.and_then(|m| m.normals.as_ref().map(|ns| (m, ns))) {
+            Some((m, ns)) => smooth_normal(ns, m.triangles[self.index as usize], b, n),
+            None => n,
+        };
         Hit {
             t,
-            object,
+            object: self.object as usize,
             n_out: n,
             bary: DVec2::new(b.y, b.z),
+            prim: self.index,
+            n_shade,
             point,
             offset,
         }
+    }
+}
+
+/// A smooth mesh's shading normal at barycentric weights `b`: the vertex
+/// normals interpolated, normalised, and turned to the side of the
+/// geometric normal `n` (after `flip_normal`), so that a file whose normals
+/// disagree with its winding shades the way its winding says
+/// (docs/model.md §3.6). `n` itself where the interpolation vanishes.
+fn smooth_normal(ns: &[DVec3], tri: [u32; 3], b: DVec3, n: DVec3) -> DVec3 {
+    let s = b.x * ns[tri[0] as usize] + b.y * ns[tri[1] as usize] + b.z * ns[tri[2] as usize];
+    match s.try_normalize() {
+        Some(s) if s.dot(n) < 0.0 => -s,
+        Some(s) => s,
+        None => n,
     }
 }
 
@@ -576,16 +741,125 @@ fn reproject(l: DVec3, inv_axes: DVec3, sign: DVec3) -> (DVec3, DVec3, f64) {
 }
 
 impl Geometry {
+    /// The scene prepared, with a BVH where [`Accel::Auto`] picks one.
     pub fn new(scene: &Scene) -> Self {
+        Self::with_accel(scene, Accel::Auto)
+    }
+
+    /// The scene prepared for the lists or the BVH, as `accel` says.
+    pub fn with_accel(scene: &Scene, accel: Accel) -> Self {
+        Self::build(scene, accel, &|_, _| {})
+    }
+
+    /// As [`Geometry::with_accel`], telling `progress` how the BVH build goes
+    /// (primitives placed, total).
+    pub fn build(scene: &Scene, accel: Accel, progress: &(dyn Fn(usize, usize) + Sync)) -> Self {
+        let meshes = scene
+            .objects
+            .iter()
+            .map(|o| match &o.shape {
+                Shape::Mesh { mesh } => Some(mesh.clone()),
+                _ => None,
+            })
+            .collect();
+        if !accel.use_bvh(scene, CPU_LIST_MAX) {
+            let prims: Vec<Prepared> = scene
+                .objects
+                .iter()
+                .enumerate()
+                .map(|(i, o)| prepare(o, i as u32, 0))
+                .collect();
+            return Self {
+                always: (0..prims.len() as u32).collect(),
+                prims,
+                nodes: Vec::new(),
+                meshes,
+            };
+        }
+        let tree = SceneBvh::new(scene, progress);
+        use rayon::prelude::*;
+        let mut prims: Vec<Prepared> = tree
+            .prims
+            .par_iter()
+            .map(|p| prepare(&scene.objects[p.object as usize], p.object, p.index))
+            .collect();
+        let first = prims.len() as u32;
+        prims.extend(
+            tree.unbounded
+                .iter()
+                .map(|&i| prepare(&scene.objects[i as usize], i, 0)),
+        );
         Self {
-            objects: scene.objects.iter().map(prepare).collect(),
+            always: (first..prims.len() as u32).collect(),
+            prims,
+            nodes: tree.bvh.nodes,
+            meshes,
         }
     }
 
-    /// The padded bounding box of object `i`, if it has a finite one worth testing.
+    /// Whether the BVH serves this geometry.
+    pub fn has_bvh(&self) -> bool {
+        !self.nodes.is_empty()
+    }
+
+    /// The padded bounding box of object `i` (of a scene traced with the
+    /// lists), if it has a finite one worth testing.
     pub fn bounds(&self, i: usize) -> Option<(DVec3, DVec3)> {
-        let o = &self.objects[i];
+        let o = &self.prims[i];
         o.boxed.then_some((o.lo, o.hi))
+    }
+
+    /// Calls `visit(k, t_max)` for every surface `k` the ray may meet in
+    /// `(0, t_max)`: the tree's leaves the ray's box test lets through,
+    /// nearest child first, then the surfaces always tested. `visit` may
+    /// shrink `t_max`, and returns `false` to stop.
+    #[inline]
+    fn walk(
+        &self,
+        ray: &Ray,
+        inv: DVec3,
+        mut t_max: f64,
+        visit: &mut impl FnMut(usize, &mut f64) -> bool,
+    ) {
+        if !self.nodes.is_empty() {
+            let neg = [inv.x < 0.0, inv.y < 0.0, inv.z < 0.0];
+            let mut stack = [0u32; crate::accel::MAX_DEPTH];
+            let mut sp = 0;
+            let mut node = 0usize;
+            loop {
+                let n = &self.nodes[node];
+                if hits_node(n, ray, inv, t_max) {
+                    if n.count > 0 {
+                        for k in n.offset..n.offset + n.count {
+                            if !visit(k as usize, &mut t_max) {
+                                return;
+                            }
+                        }
+                    } else {
+                        // The nearer child first; the other waits.
+                        let (near, far) = if neg[n.axis as usize] {
+                            (n.offset as usize, node + 1)
+                        } else {
+                            (node + 1, n.offset as usize)
+                        };
+                        stack[sp] = far as u32;
+                        sp += 1;
+                        node = near;
+                        continue;
+                    }
+                }
+                if sp == 0 {
+                    break;
+                }
+                sp -= 1;
+                node = stack[sp] as usize;
+            }
+        }
+        for &k in &self.always {
+            if !visit(k as usize, &mut t_max) {
+                return;
+            }
+        }
     }
 
     /// The nearest hit with `t > 0`.
@@ -593,18 +867,22 @@ impl Geometry {
         let inv = ray.dir.recip();
         let sh = Sheared::new(ray.dir);
         let mut best: Option<(usize, f64, DVec3, DVec3)> = None;
-        let mut t_max = f64::INFINITY;
-        for (i, o) in self.objects.iter().enumerate() {
-            if o.boxed && !hits_box(o.lo, o.hi, ray, inv, t_max) {
-                continue;
+        self.walk(ray, inv, f64::INFINITY, &mut |i, t_max| {
+            let o = &self.prims[i];
+            if o.boxed && !hits_box(o.lo, o.hi, ray, inv, *t_max) {
+                return true;
             }
-            o.crossings(ray, &sh, t_max, &mut |t, n, b| {
-                t_max = t;
+            o.crossings(ray, &sh, *t_max, &mut |t, n, b| {
+                *t_max = t;
                 best = Some((i, t, n, b));
                 false
             });
-        }
-        best.map(|(i, t, n, b)| self.objects[i].interaction(i, ray, t, n, b))
+            true
+        });
+        best.map(|(i, t, n, b)| {
+            let o = &self.prims[i];
+            o.interaction(ray, t, n, b, self.meshes[o.object as usize].as_deref())
+        })
     }
 
     /// Calls `f(t, object, n_out)` for every crossing in `(0, t_max)`, in no
@@ -617,19 +895,18 @@ impl Geometry {
     ) {
         let inv = ray.dir.recip();
         let sh = Sheared::new(ray.dir);
-        let mut go = true;
-        for (i, o) in self.objects.iter().enumerate() {
+        self.walk(ray, inv, t_max, &mut |i, _| {
+            let o = &self.prims[i];
             if o.boxed && !hits_box(o.lo, o.hi, ray, inv, t_max) {
-                continue;
+                return true;
             }
+            let mut go = true;
             o.crossings(ray, &sh, t_max, &mut |t, n, _| {
-                go = f(t, i, n);
+                go = f(t, o.object as usize, n);
                 go
             });
-            if !go {
-                return;
-            }
-        }
+            go
+        });
     }
 }
 
@@ -691,7 +968,7 @@ mod tests {
     }
 
     fn prim(scene: &Scene, i: usize) -> Prim {
-        Geometry::new(scene).objects[i].prim
+        Geometry::with_accel(scene, Accel::List).prims[i].prim
     }
 
     #[test]
@@ -699,7 +976,10 @@ mod tests {
         let s = scene(
             "[[objects]]\ntype = \"disk\"\ncenter = [0, 0, 0]\nradius = 1\ninner_radius = 0.5\nmaterial = \"m\"\n",
         );
-        let Prim::Disk { center, r2, inner2 } = prim(&s, 0) else {
+        let Prim::Disk {
+            center, r2, inner2, ..
+        } = prim(&s, 0)
+        else {
             panic!("a disk")
         };
         let down = [0.0, 0.0, -1.0];
@@ -817,7 +1097,7 @@ mod tests {
     fn crossings(s: &Scene, r: &Ray) -> Vec<f64> {
         let g = Geometry::new(s);
         let mut out = Vec::new();
-        g.objects[0].crossings(r, &Sheared::new(r.dir), FAR, &mut |t, _, _| {
+        g.prims[0].crossings(r, &Sheared::new(r.dir), FAR, &mut |t, _, _| {
             out.push(t);
             true
         });

@@ -13,6 +13,7 @@ pub use geometry::{BoundedPoint, Geometry, Hit, Ray, SPAWN_SAFETY};
 pub use trace::{Tracer, fresnel};
 
 use crate::Error;
+use crate::accel::Accel;
 use crate::image::Image;
 use crate::render::{PixelData, RayCounts, Render};
 use crate::scene::Scene;
@@ -33,6 +34,10 @@ pub struct CpuOptions<'a> {
     pub progress: Option<&'a (dyn Fn(u64) + Sync)>,
     /// Also keep [`PixelData`]: unclamped colour, rays and depth per pixel.
     pub pixel_data: bool,
+    /// The lists or the BVH (part of set-up).
+    pub accel: Accel,
+    /// Called during the BVH build with (primitives placed, total).
+    pub build_progress: Option<&'a (dyn Fn(usize, usize) + Sync)>,
 }
 
 /// Renders one pixel sample: the (unclamped) intensity of a primary ray.
@@ -104,12 +109,19 @@ pub fn render(scene: &Scene, options: &CpuOptions) -> Result<Render, Error> {
                 .map_err(|e| Error::Threads(e.to_string()))
         })
         .transpose()?;
+    let build = || {
+        let progress = options.build_progress.unwrap_or(&|_, _| {});
+        Tracer::with_geometry(scene, Geometry::build(scene, options.accel, progress))
+    };
+    let tracer = match &pool {
+        Some(pool) => pool.install(build),
+        None => build(),
+    };
     let setup_seconds = setup.elapsed().as_secs_f64();
     let start = Instant::now();
     let (w, h) = (scene.render.width, scene.render.height);
     let mut pixels = crate::image::blank_rgb8(w, h)?;
     let len = pixels.len();
-    let tracer = Tracer::new(scene);
     let mut data = options.pixel_data.then(|| PixelData::with_len(len / 3));
     let work = |pixels: &mut Vec<u8>, data: &mut Option<PixelData>| {
         let row_len = w as usize;

@@ -1,7 +1,7 @@
 //! The recursive Whitted algorithm of docs/model.md §4–§6: nearest hit, local
 //! intensity with shadows, Fresnel-weighted reflection and refraction.
 
-use glam::{DVec2, DVec3};
+use glam::{DMat3, DVec2, DVec3};
 
 use super::geometry::{Geometry, Hit, Ray};
 use crate::render::RayCounts;
@@ -11,6 +11,15 @@ use crate::scene::{Scene, ShadowMode, Shape};
 /// distance is `d` (docs/model.md §5.6). (The WGSL's `medium_fade`.)
 pub fn medium_fade(dist: f64, d: f64) -> f64 {
     (1.0 - dist / d).max(0.0)
+}
+
+/// A world vector in a frame rotated by `r` (exactly itself for the identity).
+fn local(r: &DMat3, v: DVec3) -> DVec3 {
+    if *r == DMat3::IDENTITY {
+        v
+    } else {
+        r.transpose().mul_vec3(v)
+    }
 }
 
 /// A scene with its intersection structure, ready to trace.
@@ -43,10 +52,11 @@ pub fn fresnel(d: DVec3, n: DVec3, m: f64) -> (f64, Option<DVec3>) {
 
 impl<'s> Tracer<'s> {
     pub fn new(scene: &'s Scene) -> Self {
-        Self {
-            scene,
-            geometry: Geometry::new(scene),
-        }
+        Self::with_geometry(scene, Geometry::new(scene))
+    }
+
+    pub fn with_geometry(scene: &'s Scene, geometry: Geometry) -> Self {
+        Self { scene, geometry }
     }
 
     /// Texture coordinates of a hit (docs/model.md §8).
@@ -61,16 +71,34 @@ impl<'s> Tracer<'s> {
                 let (b, c) = (hit.bary.x, hit.bary.y);
                 (1.0 - b - c) * uv[0] + b * uv[1] + c * uv[2]
             }
-            Shape::Ellipsoid { center, axes, .. } => {
-                let q = p - *center;
+            // A mesh's uv are the barycentrics (b, c) (docs/model.md §8).
+            Shape::Mesh { .. } => hit.bary,
+            // Quadrics and disks: in their own frame.
+            Shape::Ellipsoid {
+                center,
+                axes,
+                rotation,
+                ..
+            } => {
+                let q = local(rotation, p - *center);
                 DVec2::new(turn(q.x, q.y), (q.z / axes.z + 1.0) / 2.0)
             }
-            Shape::Hyperboloid { center, axes, .. } => {
-                let q = p - *center;
+            Shape::Hyperboloid {
+                center,
+                axes,
+                rotation,
+                ..
+            } => {
+                let q = local(rotation, p - *center);
                 DVec2::new(turn(q.x, q.y), q.z / axes.z)
             }
-            Shape::Disk { center, radius, .. } => {
-                let q = p - *center;
+            Shape::Disk {
+                center,
+                radius,
+                rotation,
+                ..
+            } => {
+                let q = local(rotation, p - *center);
                 DVec2::new(turn(q.x, q.y), q.x.hypot(q.y) / radius)
             }
         }
@@ -158,6 +186,9 @@ impl<'s> Tracer<'s> {
         let p = hit.point.p;
         let entering = ray.dir.dot(hit.n_out) < 0.0;
         let n = if entering { hit.n_out } else { -hit.n_out };
+        // The shading normal, on the arriving side like n (docs/model.md §3.6).
+        let smooth = hit.n_shade != hit.n_out;
+        let ns = if entering { hit.n_shade } else { -hit.n_shade };
         // Shadow rays leave on the incoming side, off the surface by the
         // hit's error bound, as reflected rays do (`Hit::spawn`).
         let above = hit.spawn_point(n);
@@ -166,7 +197,7 @@ impl<'s> Tracer<'s> {
             Some(tex) => tex.color_at(self.uv(&hit, p)),
             None => mat.color,
         };
-        let reflected = ray.dir - 2.0 * ray.dir.dot(n) * n;
+        let mut reflected = ray.dir - 2.0 * ray.dir.dot(ns) * ns;
         let mut color = scene.ambient * mat.kd * c;
         for light in &scene.lights {
             let to_light = light.position - p;
@@ -174,8 +205,10 @@ impl<'s> Tracer<'s> {
             let Some(l) = to_light.try_normalize() else {
                 continue;
             };
-            let cos_a = n.dot(l);
-            if cos_a <= 0.0 {
+            let cos_a = ns.dot(l);
+            // A light below the geometric surface is hidden by it whatever
+            // the shading normal says.
+            if cos_a <= 0.0 || (smooth && n.dot(l) <= 0.0) {
                 continue;
             }
             let vis = self.visibility(above, l, dist, counts);
@@ -188,7 +221,7 @@ impl<'s> Tracer<'s> {
 
         if mat.kd < 1.0 && generation < scene.render.max_depth {
             let share = 1.0 - mat.kd;
-            let (r, t_dir) = match mat.ior {
+            let split = |ns: DVec3| match mat.ior {
                 None => (1.0, None),
                 Some(ior) => {
                     let outside = scene.ior_of(object.outside);
@@ -197,9 +230,18 @@ impl<'s> Tracer<'s> {
                     } else {
                         outside / ior
                     };
-                    fresnel(ray.dir, n, m)
+                    fresnel(ray.dir, ns, m)
                 }
             };
+            let (mut r, mut t_dir) = split(ns);
+            // Smooth shading must not send a ray through the surface it
+            // reflects from, nor keep a refracted one on the arriving side:
+            // where either would, this hit reflects and refracts about the
+            // geometric normal instead (docs/model.md §3.6).
+            if smooth && (reflected.dot(n) <= 0.0 || t_dir.is_some_and(|t| t.dot(n) >= 0.0)) {
+                reflected = ray.dir - 2.0 * ray.dir.dot(n) * n;
+                (r, t_dir) = split(n);
+            }
             let cutoff = scene.render.cutoff;
             let w_r = weight * share * r;
             // The medium across the surface: the body when entering it.

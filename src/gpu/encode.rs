@@ -2,9 +2,12 @@
 //! Positions are made relative to the camera in f64 before the cast to f32,
 //! so a scene far from the origin keeps its precision on the GPU.
 
-use glam::DVec3;
+use glam::{DMat3, DVec3};
 
-use super::layout::{GpuLight, GpuMaterial, GpuObject, GpuParams, GpuTexture, NONE};
+use super::layout::{
+    GpuLight, GpuMaterial, GpuNode, GpuObject, GpuParams, GpuPrim, GpuTexture, NONE,
+};
+use crate::accel::{Accel, GPU_LIST_MAX, SceneBvh};
 use crate::scene::{Kind, Scene, Shape, Texture, TextureKind};
 
 /// The scene as GPU buffers (the tile fields of `params` are filled per dispatch).
@@ -16,6 +19,14 @@ pub struct Encoded {
     pub lights: Vec<GpuLight>,
     pub textures: Vec<GpuTexture>,
     pub texels: Vec<u32>,
+    /// The BVH, when the scene is traced with one (else all empty).
+    pub nodes: Vec<GpuNode>,
+    pub prims: Vec<GpuPrim>,
+    /// Mesh vertices, and their normals where a mesh is smooth (else empty).
+    pub vertices: Vec<[f32; 4]>,
+    pub normals: Vec<[f32; 4]>,
+    /// Whether the scene is traced with the BVH.
+    pub bvh: bool,
 }
 
 fn v4(v: DVec3, w: f32) -> [f32; 4] {
@@ -28,8 +39,42 @@ fn bound(z: f64) -> f32 {
     (z as f32).clamp(-f32::MAX, f32::MAX)
 }
 
+/// The nearest f32 at or below `x`.
+fn down(x: f64) -> f32 {
+    let f = x as f32;
+    if f64::from(f) > x { f.next_down() } else { f }
+}
+
+/// The nearest f32 at or above `x`.
+fn up(x: f64) -> f32 {
+    let f = x as f32;
+    if f64::from(f) < x { f.next_up() } else { f }
+}
+
+/// A box relative to the eye, widened for f32 rounding in the shader's slab
+/// test and rounded outward.
+fn gpu_box(lo: DVec3, hi: DVec3, eye: DVec3) -> ([f32; 3], [f32; 3]) {
+    let (lo, hi) = (lo - eye, hi - eye);
+    let pad = 1e-5 * ((hi - lo).max_element() + lo.abs().max(hi.abs()).max_element());
+    let (lo, hi) = (lo - pad, hi + pad);
+    (
+        [down(lo.x), down(lo.y), down(lo.z)],
+        [up(hi.x), up(hi.y), up(hi.z)],
+    )
+}
+
+/// A rotation's columns as the `frame_*` fields, `frame_z.w` = 1 when it
+/// is not the identity.
+fn frame(g: &mut GpuObject, r: DMat3) {
+    let rotated = if r == DMat3::IDENTITY { 0.0 } else { 1.0 };
+    g.frame_x = v4(r.x_axis, 0.0);
+    g.frame_y = v4(r.y_axis, 0.0);
+    g.frame_z = v4(r.z_axis, rotated);
+}
+
 fn object(shape: &Shape, eye: DVec3) -> GpuObject {
     let mut g = GpuObject::default();
+    frame(&mut g, DMat3::IDENTITY);
     match *shape {
         Shape::Triangle { vertices: v, uv } => {
             let n = (v[1] - v[0]).cross(v[2] - v[0]).normalize();
@@ -45,28 +90,50 @@ fn object(shape: &Shape, eye: DVec3) -> GpuObject {
             center,
             axes,
             z_range,
+            rotation,
         }
         | Shape::Hyperboloid {
             center,
             axes,
             z_range,
+            rotation,
         } => {
             let hyper = matches!(shape, Shape::Hyperboloid { .. });
             g.origin = v4(center - eye, 0.0);
             g.axis_u = v4(axes.recip(), 0.0);
+            // q.z of the eye: the clip range relative to it (eye.z unrotated).
+            let eye_z = if rotation == DMat3::IDENTITY {
+                eye.z
+            } else {
+                rotation.z_axis.dot(eye)
+            };
             g.axis_v = [
-                bound(z_range[0] - eye.z),
-                bound(z_range[1] - eye.z),
+                bound(z_range[0] - eye_z),
+                bound(z_range[1] - eye_z),
                 axes.z as f32,
                 0.0,
             ];
             g.normal = [1.0, 1.0, if hyper { -1.0 } else { 1.0 }, 0.0];
+            frame(&mut g, rotation);
+        }
+        Shape::Mesh { ref mesh } => {
+            // Barycentric uv, as a triangle without uv (docs/model.md §8).
+            g.uv_ab = [0.0, 0.0, 1.0, 0.0];
+            g.uv_c = [0.0, 1.0, 0.0, 0.0];
+            g.normal = [
+                0.0,
+                0.0,
+                0.0,
+                if mesh.normals.is_some() { 1.0 } else { 0.0 },
+            ];
         }
         Shape::Disk {
             center,
             radius,
             inner_radius,
+            rotation,
         } => {
+            frame(&mut g, rotation);
             g.origin = v4(center - eye, 0.0);
             g.axis_u = [
                 (radius * radius) as f32,
@@ -79,21 +146,40 @@ fn object(shape: &Shape, eye: DVec3) -> GpuObject {
     g
 }
 
-/// The shader's object order: sorted by kind, stable within a kind.
+/// The shader's object order: sorted by kind, unbounded hyperboloids first
+/// among the hyperboloids, stable otherwise.
 pub fn object_order(scene: &Scene) -> Vec<usize> {
     let mut order: Vec<usize> = (0..scene.objects.len()).collect();
-    order.sort_by_key(|&i| scene.objects[i].shape.kind());
+    order.sort_by_key(|&i| {
+        let s = &scene.objects[i].shape;
+        let bounded = !matches!(s, Shape::Hyperboloid { .. }) || s.culling_box().is_some();
+        (s.kind(), bounded)
+    });
     order
 }
 
+/// The scene encoded with the BVH or the lists, as [`Accel::Auto`] picks.
 pub fn encode(scene: &Scene) -> Encoded {
+    encode_with(scene, Accel::Auto, &|_, _| {})
+}
+
+/// The scene encoded for the lists or the BVH, as `accel` says; `progress`
+/// follows the BVH build.
+pub fn encode_with(
+    scene: &Scene,
+    accel: Accel,
+    progress: &(dyn Fn(usize, usize) + Sync),
+) -> Encoded {
     let eye = scene.camera.eye;
     let medium = |m: Option<usize>| m.map_or(NONE, |m| m as u32);
 
     let order = object_order(scene);
+    let mut slot_of = vec![0u32; order.len()];
     let mut first = [order.len() as u32; Kind::ALL.len()];
     let mut objects = Vec::with_capacity(order.len());
+    let mut num_unbounded = 0;
     for (slot, &i) in order.iter().enumerate() {
+        slot_of[i] = slot as u32;
         let o = &scene.objects[i];
         let rank = o.shape.kind().code() as usize;
         first[rank] = first[rank].min(slot as u32);
@@ -102,18 +188,87 @@ pub fn encode(scene: &Scene) -> Encoded {
         g.outside = medium(o.outside);
         g.flip = if o.flip_normal { -1.0 } else { 1.0 };
         if let Some((lo, hi)) = o.shape.culling_box() {
-            // Widen the box for f32 rounding in the shader's slab test.
-            let (lo, hi) = (lo - eye, hi - eye);
-            let pad = 1e-5 * ((hi - lo).max_element() + lo.abs().max(hi.abs()).max_element());
-            g.lo = v4(lo - pad, 1.0);
-            g.hi = v4(hi + pad, 0.0);
+            let (lo, hi) = gpu_box(lo, hi, eye);
+            g.lo = [lo[0], lo[1], lo[2], 1.0];
+            g.hi = [hi[0], hi[1], hi[2], 0.0];
+        } else if matches!(o.shape, Shape::Hyperboloid { .. }) {
+            num_unbounded += 1;
         }
         objects.push(g);
     }
     // A kind that is absent starts where the next present kind does.
-    for k in (0..3).rev() {
+    for k in (0..Kind::ALL.len() - 1).rev() {
         first[k] = first[k].min(first[k + 1]);
     }
+
+    // The meshes' vertices, one run per mesh; normals beside them where a
+    // mesh is smooth.
+    let mut vertices = Vec::new();
+    let mut normals = Vec::new();
+    let any_smooth = scene
+        .objects
+        .iter()
+        .any(|o| matches!(&o.shape, Shape::Mesh { mesh } if mesh.normals.is_some()));
+    let mut base = vec![0u32; scene.objects.len()];
+    for (i, o) in scene.objects.iter().enumerate() {
+        if let Shape::Mesh { mesh } = &o.shape {
+            base[i] = vertices.len() as u32;
+            vertices.extend(mesh.positions.iter().map(|&p| v4(p - eye, 0.0)));
+            if any_smooth {
+                match &mesh.normals {
+                    Some(ns) => normals.extend(ns.iter().map(|&n| v4(n, 0.0))),
+                    None => normals.extend(std::iter::repeat_n([0.0; 4], mesh.positions.len())),
+                }
+            }
+        }
+    }
+
+    let bvh = accel.use_bvh(scene, GPU_LIST_MAX);
+    let (nodes, prims) = if bvh {
+        let tree = SceneBvh::new(scene, progress);
+        let nodes = tree
+            .bvh
+            .nodes
+            .iter()
+            .map(|n| {
+                let (lo, hi) = gpu_box(n.lo, n.hi, eye);
+                GpuNode {
+                    lo,
+                    offset: n.offset,
+                    hi,
+                    info: n.count | u32::from(n.axis) << 30,
+                }
+            })
+            .collect();
+        let prims = tree
+            .prims
+            .iter()
+            .map(|p| {
+                let object = slot_of[p.object as usize];
+                match &scene.objects[p.object as usize].shape {
+                    Shape::Mesh { mesh } => {
+                        let t = mesh.triangles[p.index as usize];
+                        let b = base[p.object as usize];
+                        GpuPrim {
+                            a: b + t[0],
+                            b: b + t[1],
+                            c: b + t[2],
+                            object,
+                        }
+                    }
+                    _ => GpuPrim {
+                        a: NONE,
+                        b: 0,
+                        c: 0,
+                        object,
+                    },
+                }
+            })
+            .collect();
+        (nodes, prims)
+    } else {
+        (Vec::new(), Vec::new())
+    };
 
     let mut textures = Vec::new();
     let mut texels = Vec::new();
@@ -185,10 +340,13 @@ pub fn encode(scene: &Scene) -> Encoded {
         camera_medium: medium(cam.medium),
         num_lights: scene.lights.len() as u32,
         shadows: r.shadows.code(),
-        num_objects: order.len() as u32,
+        num_objects: first[Kind::Mesh.code() as usize],
         first_ellipsoid: first[Kind::Ellipsoid.code() as usize],
         first_hyperboloid: first[Kind::Hyperboloid.code() as usize],
         first_disk: first[Kind::Disk.code() as usize],
+        first_mesh: first[Kind::Mesh.code() as usize],
+        num_nodes: nodes.len() as u32,
+        num_unbounded: if bvh { num_unbounded } else { 0 },
         cutoff: r.cutoff as f32,
         half_height: (cam.fov.to_radians() / 2.0).tan() as f32,
         aspect: (f64::from(r.width) / f64::from(r.height)) as f32,
@@ -209,5 +367,10 @@ pub fn encode(scene: &Scene) -> Encoded {
         lights,
         textures,
         texels,
+        nodes,
+        prims,
+        vertices,
+        normals,
+        bvh,
     }
 }

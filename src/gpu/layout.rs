@@ -63,6 +63,14 @@ pub enum Slot {
     Pixels,
     /// Ray counts as (low, high) u32 pairs: primary, secondary, shadow.
     Counters,
+    /// The BVH's nodes, depth first.
+    Nodes,
+    /// The BVH's primitives in leaf order.
+    Prims,
+    /// Mesh vertex positions (xyz), relative to the eye.
+    Vertices,
+    /// Mesh vertex normals (xyz), for smooth shading.
+    Normals,
 }
 
 /// How a binding is declared.
@@ -76,7 +84,7 @@ pub enum Access {
 }
 
 impl Slot {
-    pub const ALL: [Slot; 9] = [
+    pub const ALL: [Slot; 13] = [
         Slot::Params,
         Slot::Objects,
         Slot::Materials,
@@ -86,6 +94,10 @@ impl Slot {
         Slot::Samples,
         Slot::Pixels,
         Slot::Counters,
+        Slot::Nodes,
+        Slot::Prims,
+        Slot::Vertices,
+        Slot::Normals,
     ];
 
     /// The scene's record arrays, in the order of `SceneLists::counts`.
@@ -107,6 +119,10 @@ impl Slot {
             Slot::Samples => "samples",
             Slot::Pixels => "pixels",
             Slot::Counters => "counters",
+            Slot::Nodes => "nodes",
+            Slot::Prims => "prims",
+            Slot::Vertices => "vertices",
+            Slot::Normals => "normals",
         }
     }
 
@@ -122,12 +138,20 @@ impl Slot {
             Slot::Samples => "array<GpuSample>",
             Slot::Pixels => "array<GpuPixel>",
             Slot::Counters => "array<atomic<u32>, COUNTER_SLOTS>",
+            Slot::Nodes => "array<GpuNode>",
+            Slot::Prims => "array<GpuPrim>",
+            Slot::Vertices | Slot::Normals => "array<vec4<f32>>",
         }
     }
 
     pub fn access(self) -> Access {
         match self {
-            Slot::Params | Slot::Texels => Access::Read,
+            Slot::Params
+            | Slot::Texels
+            | Slot::Nodes
+            | Slot::Prims
+            | Slot::Vertices
+            | Slot::Normals => Access::Read,
             Slot::Objects | Slot::Materials | Slot::Lights | Slot::Textures => Access::Record,
             Slot::Samples | Slot::Pixels | Slot::Counters => Access::ReadWrite,
         }
@@ -197,6 +221,7 @@ pub struct GpuParams {
     pub camera_medium: u32,
     pub num_lights: u32,
     pub shadows: u32,
+    /// Objects the loops test: all but the meshes' records.
     pub num_objects: u32,
     /// Objects are sorted by kind: triangles first, then these ranges.
     pub first_ellipsoid: u32,
@@ -209,10 +234,14 @@ pub struct GpuParams {
     pub aspect: f32,
     pub num_materials: u32,
     pub num_textures: u32,
+    /// Mesh records follow the disks (they are not tested in the loops).
+    pub first_mesh: u32,
+    /// BVH nodes; 0 without a tree.
+    pub num_nodes: u32,
+    /// With a tree: the unbounded hyperboloids, tested on every ray, are
+    /// the first `num_unbounded` of the hyperboloids.
+    pub num_unbounded: u32,
     pub _pad0: u32,
-    pub _pad1: u32,
-    pub _pad2: u32,
-    pub _pad3: u32,
 }
 
 /// One surface. Its material's shading terms are copied in (`color`,
@@ -232,6 +261,11 @@ pub struct GpuParams {
 /// | `uv_c`   | uv of c         | —                              | —                     |
 ///
 /// `lo`/`hi` bound the object; `lo.w` is 1 when the box is worth testing.
+/// `frame_x/y/z` are the columns of a quadric's or disk's rotation R:
+/// `(dot(frame_x, v), dot(frame_y, v), dot(frame_z, v))` is `R^T v`, the
+/// object's own frame (docs/model.md §3.5); `frame_z.w` is 1 when R is not
+/// the identity (else the shader skips it). A mesh's record holds its
+/// material and `flip`; `normal.w` is 1 when it is smooth.
 /// Triangles keep their vertices, not edges: the watertight test needs a
 /// vertex shared by two triangles to be the same f32 in both.
 #[repr(C)]
@@ -256,7 +290,41 @@ pub struct GpuObject {
     pub uv_c: [f32; 4],
     pub lo: [f32; 4],
     pub hi: [f32; 4],
+    pub frame_x: [f32; 4],
+    pub frame_y: [f32; 4],
+    pub frame_z: [f32; 4],
 }
+
+/// One BVH node (32 bytes): its box relative to the eye, rounded outward to
+/// f32; `info` is the leaf's primitive count (0 for an interior node) in
+/// its low 30 bits and the split axis in the top two. `offset` is an
+/// interior node's second child (the first follows it) or a leaf's first
+/// primitive.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct GpuNode {
+    pub lo: [f32; 3],
+    pub offset: u32,
+    pub hi: [f32; 3],
+    pub info: u32,
+}
+
+/// The low bits of `GpuNode::info`: a leaf's primitive count.
+pub const NODE_COUNT_MASK: u32 = (1 << 30) - 1;
+
+/// One BVH primitive (16 bytes): a mesh triangle's three vertex indices and
+/// its mesh's record, or `a = NONE` and an object record.
+#[repr(C)]
+#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+pub struct GpuPrim {
+    pub a: u32,
+    pub b: u32,
+    pub c: u32,
+    pub object: u32,
+}
+
+/// Entries of the BVH traversal stack: the tree's depth limit.
+pub const BVH_STACK: u32 = crate::accel::MAX_DEPTH as u32;
 
 #[repr(C)]
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
@@ -365,10 +433,10 @@ pub fn struct_layouts() -> Vec<StructLayout> {
                 aspect,
                 num_materials,
                 num_textures,
-                _pad0,
-                _pad1,
-                _pad2,
-                _pad3
+                first_mesh,
+                num_nodes,
+                num_unbounded,
+                _pad0
             }),
         ),
         (
@@ -388,8 +456,26 @@ pub fn struct_layouts() -> Vec<StructLayout> {
                 uv_ab,
                 uv_c,
                 lo,
-                hi
+                hi,
+                frame_x,
+                frame_y,
+                frame_z
             }),
+        ),
+        (
+            "GpuNode",
+            size_of::<GpuNode>(),
+            members!(GpuNode {
+                lo,
+                offset,
+                hi,
+                info
+            }),
+        ),
+        (
+            "GpuPrim",
+            size_of::<GpuPrim>(),
+            members!(GpuPrim { a, b, c, object }),
         ),
         (
             "GpuMaterial",
@@ -457,6 +543,8 @@ pub fn wgsl_constants() -> String {
             ("BLOCK", BLOCK),
             ("WORKGROUP_SIZE", WORKGROUP_SIZE),
             ("MAX_SHADOW_CROSSINGS", MAX_SHADOW_CROSSINGS),
+            ("NODE_COUNT_MASK", NODE_COUNT_MASK),
+            ("BVH_STACK", BVH_STACK),
         ]
         .map(|(name, v)| (name.to_string(), v)),
     );

@@ -63,7 +63,14 @@ fn extent(shape: &Shape) -> (f64, DVec3) {
             center,
             radius,
             inner_radius,
+            ..
         } => (radius - inner_radius, center),
+        // The whole mesh's box: small triangles of a large mesh are a surface
+        // f32 resolves as well as the mesh.
+        Shape::Mesh { .. } => {
+            let (lo, hi) = shape.bounds();
+            ((hi - lo).min_element(), (lo + hi) / 2.0)
+        }
     }
 }
 

@@ -4,7 +4,7 @@
 use std::time::Instant;
 
 use super::device::{Gpu, select_adapter};
-use super::encode::{Encoded, encode};
+use super::encode::{Encoded, encode_with};
 use super::error::GpuError;
 use super::layout::{self, GpuParams, GpuPixel};
 use super::setup::{Buffers, Pipelines, Plan};
@@ -39,6 +39,10 @@ pub struct GpuOptions<'a> {
     pub progress: Option<&'a (dyn Fn(u64) + Sync)>,
     /// Also keep the per-pixel extras (unclamped colour, rays, depth).
     pub pixel_data: bool,
+    /// The loops (or unrolled lists) or the BVH.
+    pub accel: crate::accel::Accel,
+    /// Called during the BVH build with (primitives placed, total).
+    pub build_progress: Option<&'a (dyn Fn(usize, usize) + Sync)>,
 }
 
 /// A scene uploaded with its pipelines, ready to render (and re-render).
@@ -75,11 +79,16 @@ impl GpuRenderer {
 
     fn build(scene: &Scene, options: &GpuOptions, extra_bindings: u32) -> Result<Self, Error> {
         let start = Instant::now();
-        let encoded = encode(scene);
+        let encoded = encode_with(
+            scene,
+            options.accel,
+            options.build_progress.unwrap_or(&|_, _| {}),
+        );
         let mut plan = Plan::new(scene, &encoded, options);
         plan.needs.storage_buffers += extra_bindings;
         let gpu = Gpu::open(select_adapter(options.adapter)?, &plan.needs)?;
-        let variant = options.variant.unwrap_or_else(|| Variant::for_scene(scene));
+        let mut variant = options.variant.unwrap_or_else(|| Variant::for_scene(scene));
+        variant.bvh = encoded.bvh;
         let pipelines = Pipelines::compile(&gpu, &variant, plan.lists.as_ref())?;
         let buffers = Buffers::upload(&gpu, &encoded, &plan, &pipelines.bind_group_layout);
         gpu.take_error()?;

@@ -67,7 +67,7 @@ fn byte_len<T>(n: usize) -> u64 {
 /// The scene's unrolled lists, unless the options ask for a fixed variant
 /// or for the loops.
 fn lists_for(encoded: &Encoded, options: &GpuOptions) -> Option<SceneLists> {
-    if options.variant.is_none() && !options.loops {
+    if options.variant.is_none() && !options.loops && !encoded.bvh {
         SceneLists::new(encoded)
     } else {
         None
@@ -77,8 +77,10 @@ fn lists_for(encoded: &Encoded, options: &GpuOptions) -> Option<SceneLists> {
 /// The WGSL a render of `scene` with `options` compiles (what `vitrum
 /// shader` prints, for bug reports).
 pub fn scene_source(scene: &Scene, options: &GpuOptions) -> String {
-    let lists = lists_for(&super::encode::encode(scene), options);
-    let variant = options.variant.unwrap_or_else(|| Variant::for_scene(scene));
+    let encoded = super::encode::encode_with(scene, options.accel, &|_, _| {});
+    let lists = lists_for(&encoded, options);
+    let mut variant = options.variant.unwrap_or_else(|| Variant::for_scene(scene));
+    variant.bvh = encoded.bvh;
     variant.source_with(lists.as_ref())
 }
 
@@ -105,6 +107,10 @@ impl Plan {
             byte_len::<layout::GpuLight>(encoded.lights.len()),
             byte_len::<layout::GpuTexture>(encoded.textures.len()),
             byte_len::<u32>(encoded.texels.len()),
+            byte_len::<layout::GpuNode>(encoded.nodes.len()),
+            byte_len::<layout::GpuPrim>(encoded.prims.len()),
+            byte_len::<[f32; 4]>(encoded.vertices.len()),
+            byte_len::<[f32; 4]>(encoded.normals.len()),
             sample_bytes,
         ]
         .into_iter()
@@ -255,6 +261,10 @@ impl Buffers {
         let lights = records(device, "lights", &encoded.lights, uniform);
         let textures = records(device, "textures", &encoded.textures, uniform);
         let texels = filled(device, "texels", &encoded.texels, U::STORAGE);
+        let nodes = filled(device, "nodes", &encoded.nodes, U::STORAGE);
+        let prims = filled(device, "prims", &encoded.prims, U::STORAGE);
+        let vertices = filled(device, "vertices", &encoded.vertices, U::STORAGE);
+        let normals = filled(device, "normals", &encoded.normals, U::STORAGE);
         let sample_colors = storage("samples", plan.sample_bytes, U::STORAGE);
         let pixel_bytes = u64::from(plan.tile * plan.tile) * size_of::<GpuPixel>() as u64;
         let pixels = storage("pixels", pixel_bytes, U::STORAGE | U::COPY_SRC);
@@ -281,6 +291,10 @@ impl Buffers {
             &sample_colors,
             &pixels,
             &counters,
+            &nodes,
+            &prims,
+            &vertices,
+            &normals,
         ];
         let entries: Vec<wgpu::BindGroupEntry> = Slot::ALL
             .iter()

@@ -37,6 +37,11 @@ pub struct Variant {
     pub ellipsoids: bool,
     pub hyperboloids: bool,
     pub disks: bool,
+    pub meshes: bool,
+    /// A mesh with vertex normals.
+    pub smooth: bool,
+    /// The BVH instead of the loops (set from the encoded scene).
+    pub bvh: bool,
     pub checker: bool,
     pub image_textures: bool,
     /// `None` reads the shadow mode from the uniform at run time.
@@ -60,6 +65,9 @@ impl Variant {
             ellipsoids: has(|s| matches!(s, Shape::Ellipsoid { .. })),
             hyperboloids: has(|s| matches!(s, Shape::Hyperboloid { .. })),
             disks: has(|s| matches!(s, Shape::Disk { .. })),
+            meshes: has(|s| matches!(s, Shape::Mesh { .. })),
+            smooth: has(|s| matches!(s, Shape::Mesh { mesh } if mesh.normals.is_some())),
+            bvh: crate::accel::Accel::Auto.use_bvh(scene, crate::accel::GPU_LIST_MAX),
             checker: tex(|t| matches!(t, Texture::Checker { .. })),
             image_textures: tex(|t| matches!(t, Texture::Image { .. })),
             shadows: Some(scene.render.shadows),
@@ -74,6 +82,9 @@ impl Variant {
             ellipsoids: true,
             hyperboloids: true,
             disks: true,
+            meshes: true,
+            smooth: true,
+            bvh: false,
             checker: true,
             image_textures: true,
             shadows: None,
@@ -91,6 +102,9 @@ impl Variant {
             ("HAS_ELLIPSOIDS", self.ellipsoids),
             ("HAS_HYPERBOLOIDS", self.hyperboloids),
             ("HAS_DISKS", self.disks),
+            ("HAS_MESHES", self.meshes),
+            ("HAS_SMOOTH", self.smooth),
+            ("SCENE_BVH", self.bvh),
             ("HAS_CHECKER", self.checker),
             ("HAS_IMAGE_TEXTURES", self.image_textures),
         ];

@@ -7,12 +7,15 @@ use std::sync::Arc;
 
 use glam::{DVec2, DVec3};
 
+use super::mesh_file::{angle_weighted_normals, read_mesh};
 use super::reader::{self, Node, Source, Table};
 use super::suggest;
 use super::texture::{Texture, load_image};
+use super::transform::Transform;
 use super::{
-    Camera, Light, Material, Object, RenderSettings, Scene, SceneError, ShadowMode, Shape,
+    Camera, Light, Material, Mesh, Object, RenderSettings, Scene, SceneError, ShadowMode, Shape,
 };
+use glam::DMat3;
 
 /// Largest `max_depth` accepted (docs/model.md §7).
 pub const MAX_DEPTH: u32 = 16;
@@ -27,6 +30,9 @@ pub const MAX_OBJECTS: usize = 1 << 20;
 /// Largest scene file read, checked before reading (parsing holds the whole
 /// document in memory, several times its size).
 pub const MAX_SCENE_BYTES: u64 = 64 << 20;
+/// Most triangles the meshes of one scene may hold together (about 2 GiB
+/// for the CPU's prepared triangles).
+pub const MAX_MESH_TRIANGLES: usize = 20_000_000;
 
 impl Scene {
     /// Loads and validates a scene file; textures load relative to its folder.
@@ -149,6 +155,7 @@ fn read_scene(root: &Table, base_dir: &Path) -> Result<Scene, SceneError> {
         None => Vec::new(),
     };
 
+    let mut warnings = Vec::new();
     let objects = match root.get("objects") {
         Some(n) => {
             let items = n.array()?;
@@ -157,8 +164,13 @@ fn read_scene(root: &Table, base_dir: &Path) -> Result<Scene, SceneError> {
             }
             let mut objects = Vec::with_capacity(items.len());
             let mut sources = Vec::with_capacity(items.len());
+            let mut reading = Reading {
+                base_dir,
+                warnings: &mut warnings,
+                triangles: 0,
+            };
             for (k, item) in items.iter().enumerate() {
-                for o in read_object(&item.table()?, &lookup, &transparent)? {
+                for o in read_object(&item.table()?, &lookup, &transparent, &mut reading)? {
                     objects.push(o);
                     sources.push(k);
                 }
@@ -175,6 +187,7 @@ fn read_scene(root: &Table, base_dir: &Path) -> Result<Scene, SceneError> {
         render,
         camera,
         object_sources,
+        warnings,
         lights,
         materials,
         objects,
@@ -439,17 +452,120 @@ fn axes(t: &Table) -> Result<DVec3, SceneError> {
     Ok(a)
 }
 
-/// The object types a scene may name (`mesh` is reserved and refused):
-/// the kinds, and the shorthands `sphere` (an ellipsoid) and `quad` (two
-/// triangles).
+/// The object types a scene may name: the kinds, and the shorthands
+/// `sphere` (an ellipsoid) and `quad` (two triangles).
 const OBJECT_TYPES: &[&str] = &[
     "triangle",
     "ellipsoid",
     "hyperboloid",
     "disk",
+    "mesh",
     "sphere",
     "quad",
 ];
+
+/// What reading the objects carries from one to the next.
+struct Reading<'a> {
+    base_dir: &'a Path,
+    warnings: &'a mut Vec<String>,
+    /// Mesh triangles read so far.
+    triangles: usize,
+}
+
+/// The placement keys every object takes (docs/model.md §3.5).
+fn transform(t: &Table) -> Result<Transform, SceneError> {
+    let scale = match t.get("scale") {
+        Some(n) => {
+            let s = if n.is_array() {
+                vec3(&n)?
+            } else {
+                DVec3::splat(n.f64()?)
+            };
+            if s.min_element() <= 0.0 {
+                return Err(n.error(
+                    "scale must be > 0 (mirror an object with flip_normal and its vertices instead)",
+                ));
+            }
+            s
+        }
+        None => DVec3::ONE,
+    };
+    let rotation = match t.get("rotate") {
+        Some(n) => Transform::rotation_degrees(vec3(&n)?),
+        None => DMat3::IDENTITY,
+    };
+    let translate = opt(t, "translate", vec3)?.unwrap_or(DVec3::ZERO);
+    Ok(Transform {
+        scale,
+        rotation,
+        translate,
+    })
+}
+
+/// A clip range in the object's own frame as the shape stores it: a range
+/// of `q.z` with `q = R^T p` (see [`Shape`]).
+fn placed_z_range(z_range: [f64; 2], tf: &Transform) -> [f64; 2] {
+    if tf.is_identity() {
+        return z_range;
+    }
+    let shift = tf.rotation.transpose().mul_vec3(tf.translate).z;
+    z_range.map(|z| tf.scale.z * z + shift)
+}
+
+/// A mesh object: the file read, transformed to world coordinates,
+/// degenerate faces dropped, and normals for smooth shading.
+fn mesh(t: &Table, tf: &Transform, reading: &mut Reading) -> Result<Shape, SceneError> {
+    let file_node = t.require("file")?;
+    let path = reading.base_dir.join(file_node.str()?);
+    let data = read_mesh(&path).map_err(|e| file_node.error(e.to_string()))?;
+    let smooth = opt(t, "smooth", |n| n.bool())?.unwrap_or(false);
+    reading.triangles += data.triangles.len();
+    if reading.triangles > MAX_MESH_TRIANGLES {
+        return Err(file_node.error(format!(
+            "the scene's meshes hold {} triangles: at most {MAX_MESH_TRIANGLES} are supported",
+            reading.triangles
+        )));
+    }
+    let positions: Vec<DVec3> = data.positions.iter().map(|&p| tf.point(p)).collect();
+    if let Some(bad) = positions.iter().position(|p| !p.is_finite()) {
+        return Err(file_node.error(format!(
+            "{}: vertex {} is not finite after scale, rotate and translate",
+            path.display(),
+            bad + 1
+        )));
+    }
+    // A transform can only shrink an area to zero by underflow; check again.
+    let before = data.triangles.len();
+    let triangles: Vec<[u32; 3]> = data
+        .triangles
+        .into_iter()
+        .filter(|t| {
+            let [a, b, c] = t.map(|i| positions[i as usize]);
+            let n = (b - a).cross(c - a).length();
+            n.is_finite() && n > 0.0
+        })
+        .collect();
+    let mut report = data.report;
+    report.degenerate_dropped += before - triangles.len();
+    if triangles.is_empty() {
+        return Err(file_node.error(format!("{}: no faces left to render", path.display())));
+    }
+    if let Some(w) = report.warning(&path) {
+        reading.warnings.push(w);
+    }
+    let normals = smooth.then(|| match data.normals {
+        Some(ns) => ns.iter().map(|&n| tf.normal(n)).collect(),
+        None => angle_weighted_normals(&positions, &triangles),
+    });
+    Ok(Shape::Mesh {
+        mesh: std::sync::Arc::new(Mesh {
+            file: path,
+            positions,
+            normals,
+            triangles,
+        }),
+    })
+}
 
 /// A quad's two triangles: corner `c`, edges `u` and `v`, uv (0, 0) at the
 /// corner, (1, 0) at `c + u`, (0, 1) at `c + v`; the outward normal is along
@@ -480,8 +596,11 @@ fn read_object(
     t: &Table,
     lookup: &dyn Fn(&Node) -> Result<usize, SceneError>,
     transparent: &dyn Fn(&Node) -> Result<usize, SceneError>,
+    reading: &mut Reading,
 ) -> Result<Vec<Object>, SceneError> {
     let type_node = t.require("type")?;
+    let tf = transform(t)?;
+    let rotation = tf.rotation;
     let mut extra = None;
     let shape = match type_node.str()? {
         "triangle" => {
@@ -512,26 +631,34 @@ fn read_object(
             };
             Shape::Triangle { vertices: v, uv }
         }
-        "ellipsoid" => Shape::Ellipsoid {
-            center: vec3(&t.require("center")?)?,
-            axes: axes(t)?,
-            z_range: z_range(t)?,
-        },
-        "sphere" => Shape::Ellipsoid {
-            center: vec3(&t.require("center")?)?,
-            axes: DVec3::splat(positive(&t.require("radius")?, "radius")?),
-            z_range: z_range(t)?,
-        },
+        "ellipsoid" | "sphere" => {
+            let center = vec3(&t.require("center")?)?;
+            let axes = if type_node.str()? == "sphere" {
+                DVec3::splat(positive(&t.require("radius")?, "radius")?)
+            } else {
+                axes(t)?
+            };
+            Shape::Ellipsoid {
+                center: tf.point(center),
+                axes: tf.scale * axes,
+                z_range: placed_z_range(z_range(t)?, &tf),
+                rotation,
+            }
+        }
         "quad" => {
             let [first, second] = quad(t)?;
             extra = Some(second);
             first
         }
-        "hyperboloid" => Shape::Hyperboloid {
-            center: vec3(&t.require("center")?)?,
-            axes: axes(t)?,
-            z_range: z_range(t)?,
-        },
+        "hyperboloid" => {
+            let center = vec3(&t.require("center")?)?;
+            Shape::Hyperboloid {
+                center: tf.point(center),
+                axes: tf.scale * axes(t)?,
+                z_range: placed_z_range(z_range(t)?, &tf),
+                rotation,
+            }
+        }
         "disk" => {
             let center = vec3(&t.require("center")?)?;
             let radius = positive(&t.require("radius")?, "radius")?;
@@ -547,20 +674,47 @@ fn read_object(
                 }
                 None => 0.0,
             };
+            if tf.scale.x != tf.scale.y {
+                return Err(t
+                    .get("scale")
+                    .expect("a non-uniform scale was given")
+                    .error(
+                        "a disk scales by the same factor in x and y (it would be an ellipse)",
+                    ));
+            }
             Shape::Disk {
-                center,
-                radius,
-                inner_radius,
+                center: tf.point(center),
+                radius: tf.scale.x * radius,
+                inner_radius: tf.scale.x * inner_radius,
+                rotation,
             }
         }
-        "mesh" => return Err(type_node.error("\"mesh\" objects are not supported yet")),
+        "mesh" => mesh(t, &tf, reading)?,
         other => {
             let hint = suggest::did_you_mean(other, OBJECT_TYPES.iter().copied());
             return Err(type_node.error(format!(
-                "unknown object type \"{other}\" (expected triangle, ellipsoid, hyperboloid, disk, sphere, quad or mesh){hint}"
+                "unknown object type \"{other}\" (expected triangle, ellipsoid, hyperboloid, disk, mesh, sphere or quad){hint}"
             )));
         }
     };
+    // Triangles are placed by moving their vertices.
+    let place = |shape: Shape| -> Result<Shape, SceneError> {
+        match shape {
+            Shape::Triangle { vertices, uv } if !tf.is_identity() => {
+                let v = vertices.map(|p| tf.point(p));
+                let n = (v[1] - v[0]).cross(v[2] - v[0]).length();
+                if !n.is_finite() || n == 0.0 {
+                    return Err(type_node.error(
+                        "the triangle has zero area (or overflows) after scale, rotate and translate",
+                    ));
+                }
+                Ok(Shape::Triangle { vertices: v, uv })
+            }
+            other => Ok(other),
+        }
+    };
+    let shape = place(shape)?;
+    let extra = extra.map(place).transpose()?;
     let object = Object {
         shape,
         material: lookup(&t.require("material")?)?,

@@ -3,18 +3,25 @@
 
 mod builtin;
 mod load;
+mod mesh_file;
 mod reader;
 mod suggest;
 mod texture;
+mod transform;
 
 use std::fmt;
 use std::path::PathBuf;
 
-use glam::{DVec2, DVec3};
+use glam::{DMat3, DVec2, DVec3};
+use std::sync::Arc;
 
 pub use builtin::{BUILTIN_SCENES, BuiltinScene, builtin};
 pub use load::{MAX_DEPTH, MAX_LIGHTS, MAX_OBJECTS, MAX_SAMPLES, MAX_SCENE_BYTES, MAX_SIZE};
+pub use mesh_file::{
+    MeshData, MeshError, MeshReport, angle_weighted_normals, edge_report, read_mesh,
+};
 pub use texture::{Texture, TextureImage, TextureKind};
+pub use transform::Transform;
 
 /// An error in a scene: the key path it concerns, the line, and what is wrong.
 #[derive(Debug, Clone, PartialEq)]
@@ -184,6 +191,12 @@ pub struct Material {
 }
 
 /// The geometric part of an object.
+///
+/// Quadrics and disks carry a `rotation` R: the surface is axis-aligned in
+/// the coordinates `q = R^T p` (docs/model.md §3.5); `center` is in world
+/// coordinates and `z_range` bounds `q.z`. R is the identity for an object
+/// without `rotate`, and then `q = p`. Triangles and meshes are transformed
+/// at load time: their vertices are in world coordinates.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Shape {
     Triangle {
@@ -193,19 +206,46 @@ pub enum Shape {
     Ellipsoid {
         center: DVec3,
         axes: DVec3,
-        /// Inclusive world-z clip range; infinite when not given.
+        /// Inclusive clip range of `q.z`; infinite when not given.
         z_range: [f64; 2],
+        rotation: DMat3,
     },
     Hyperboloid {
         center: DVec3,
         axes: DVec3,
         z_range: [f64; 2],
+        rotation: DMat3,
     },
     Disk {
         center: DVec3,
         radius: f64,
         inner_radius: f64,
+        /// The disk lies in the plane through `center` normal to `R e_z`.
+        rotation: DMat3,
     },
+    Mesh {
+        mesh: Arc<Mesh>,
+    },
+}
+
+/// A triangle mesh read from a file, in world coordinates (docs/model.md §3.6).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Mesh {
+    /// The file it was read from, for messages.
+    pub file: PathBuf,
+    pub positions: Vec<DVec3>,
+    /// Unit vertex normals for smooth shading (`smooth = true`); `None`
+    /// shades each triangle flat.
+    pub normals: Option<Vec<DVec3>>,
+    pub triangles: Vec<[u32; 3]>,
+}
+
+impl Mesh {
+    /// The world-space vertices of triangle `k`.
+    #[inline]
+    pub fn vertices(&self, k: usize) -> [DVec3; 3] {
+        self.triangles[k].map(|i| self.positions[i as usize])
+    }
 }
 
 /// The kinds of surface, one per [`Shape`] variant. Their order is the
@@ -217,14 +257,18 @@ pub enum Kind {
     Ellipsoid,
     Hyperboloid,
     Disk,
+    /// A whole mesh: on the GPU its record holds the material, and its
+    /// triangles are primitives of the BVH.
+    Mesh,
 }
 
 impl Kind {
-    pub const ALL: [Kind; 4] = [
+    pub const ALL: [Kind; 5] = [
         Kind::Triangle,
         Kind::Ellipsoid,
         Kind::Hyperboloid,
         Kind::Disk,
+        Kind::Mesh,
     ];
 
     /// The kind's code on the GPU: its index in [`Kind::ALL`].
@@ -239,6 +283,7 @@ impl Kind {
             Kind::Ellipsoid => "ellipsoid",
             Kind::Hyperboloid => "hyperboloid",
             Kind::Disk => "disk",
+            Kind::Mesh => "mesh",
         }
     }
 }
@@ -250,6 +295,7 @@ impl Shape {
             Shape::Ellipsoid { .. } => Kind::Ellipsoid,
             Shape::Hyperboloid { .. } => Kind::Hyperboloid,
             Shape::Disk { .. } => Kind::Disk,
+            Shape::Mesh { .. } => Kind::Mesh,
         }
     }
 
@@ -258,7 +304,8 @@ impl Shape {
     }
 
     /// The axis-aligned box around the surface (infinite along an unclipped
-    /// quadric's axis).
+    /// quadric's axis). A rotated quadric or disk gets the box around its
+    /// own frame's box.
     pub fn bounds(&self) -> (DVec3, DVec3) {
         match *self {
             Shape::Triangle { vertices: v, .. } => {
@@ -268,33 +315,47 @@ impl Shape {
                 center,
                 axes,
                 z_range,
+                rotation,
             } => {
-                let lo = center - axes;
-                let hi = center + axes;
-                (
-                    DVec3::new(lo.x, lo.y, lo.z.max(z_range[0])),
-                    DVec3::new(hi.x, hi.y, hi.z.min(z_range[1])),
-                )
+                // In q = R^T p, relative to the centre.
+                let cz = rotation.transpose().mul_vec3(center).z;
+                let lo = DVec3::new(-axes.x, -axes.y, (-axes.z).max(z_range[0] - cz));
+                let hi = DVec3::new(axes.x, axes.y, axes.z.min(z_range[1] - cz));
+                framed_box(center, rotation, lo, hi)
             }
             Shape::Hyperboloid {
                 center,
                 axes,
                 z_range,
+                rotation,
             } => {
-                let dz = (z_range[0] - center.z)
-                    .abs()
-                    .max((z_range[1] - center.z).abs());
+                let cz = rotation.transpose().mul_vec3(center).z;
+                let (z0, z1) = (z_range[0] - cz, z_range[1] - cz);
+                let dz = z0.abs().max(z1.abs());
                 let grow = (1.0 + (dz / axes.z).powi(2)).sqrt();
                 let r = DVec3::new(axes.x * grow, axes.y * grow, 0.0);
-                (
-                    DVec3::new(center.x - r.x, center.y - r.y, z_range[0]),
-                    DVec3::new(center.x + r.x, center.y + r.y, z_range[1]),
+                framed_box(
+                    center,
+                    rotation,
+                    DVec3::new(-r.x, -r.y, z0),
+                    DVec3::new(r.x, r.y, z1),
                 )
             }
-            Shape::Disk { center, radius, .. } => (
-                center - DVec3::new(radius, radius, 0.0),
-                center + DVec3::new(radius, radius, 0.0),
-            ),
+            Shape::Disk {
+                center,
+                radius,
+                rotation,
+                ..
+            } => {
+                let r = DVec3::new(radius, radius, 0.0);
+                framed_box(center, rotation, -r, r)
+            }
+            Shape::Mesh { ref mesh } => mesh
+                .positions
+                .iter()
+                .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), &p| {
+                    (lo.min(p), hi.max(p))
+                }),
         }
     }
 
@@ -303,12 +364,30 @@ impl Shape {
     /// triangle (its own test is as cheap) or an unbounded quadric.
     pub fn culling_box(&self) -> Option<(DVec3, DVec3)> {
         let (lo, hi) = self.bounds();
-        if matches!(self, Shape::Triangle { .. }) || !(lo.is_finite() && hi.is_finite()) {
+        if matches!(self, Shape::Triangle { .. } | Shape::Mesh { .. })
+            || !(lo.is_finite() && hi.is_finite())
+        {
             return None;
         }
         let pad = (hi - lo).max_element() * 1e-7 + (lo.abs().max(hi.abs())).max_element() * 1e-12;
         Some((lo - pad, hi + pad))
     }
+}
+
+/// The world box around the box `[lo, hi]` of a frame centred on `center`
+/// with rotation `r` (the box itself when `r` is the identity).
+fn framed_box(center: DVec3, r: DMat3, lo: DVec3, hi: DVec3) -> (DVec3, DVec3) {
+    if r == DMat3::IDENTITY {
+        return (center + lo, center + hi);
+    }
+    let mid = (lo + hi) / 2.0;
+    let half = (hi - lo) / 2.0;
+    let abs = DMat3::from_cols(r.x_axis.abs(), r.y_axis.abs(), r.z_axis.abs());
+    // An infinite half-extent times a zero entry is NaN: no bound there.
+    let reach = abs.mul_vec3(half);
+    let reach = DVec3::select(reach.is_nan_mask(), DVec3::INFINITY, reach);
+    let c = center + r.mul_vec3(DVec3::select(mid.is_finite_mask(), mid, DVec3::ZERO));
+    (c - reach, c + reach)
 }
 
 /// One surface with its material and the medium in front of it.
@@ -335,6 +414,8 @@ pub struct Scene {
     /// For each object, the index of the `[[objects]]` entry it came from
     /// (a `quad` entry makes two triangles), for messages.
     pub object_sources: Vec<usize>,
+    /// Warnings from loading (an open mesh, dropped faces), one line each.
+    pub warnings: Vec<String>,
 }
 
 impl Scene {
@@ -346,6 +427,25 @@ impl Scene {
     /// Attenuation distance of a medium, if it absorbs.
     pub fn attenuation_of(&self, medium: Option<usize>) -> Option<f64> {
         medium.and_then(|m| self.materials[m].attenuation)
+    }
+
+    /// The mesh files the scene read.
+    pub fn mesh_files(&self) -> impl Iterator<Item = &std::path::Path> {
+        self.objects.iter().filter_map(|o| match &o.shape {
+            Shape::Mesh { mesh } => Some(mesh.file.as_path()),
+            _ => None,
+        })
+    }
+
+    /// How many triangles the scene's meshes hold.
+    pub fn mesh_triangles(&self) -> usize {
+        self.objects
+            .iter()
+            .map(|o| match &o.shape {
+                Shape::Mesh { mesh } => mesh.triangles.len(),
+                _ => 0,
+            })
+            .sum()
     }
 
     /// The image files the scene's textures were read from.

@@ -224,6 +224,10 @@ impl<'a, 's> Node<'a, 's> {
         }
     }
 
+    pub fn is_array(&self) -> bool {
+        matches!(self.value, DeValue::Array(_))
+    }
+
     pub fn array(&self) -> Result<Vec<Node<'a, 's>>, SceneError> {
         match self.value {
             DeValue::Array(a) => Ok(self.items(a)),
