@@ -80,7 +80,7 @@ fn trace_ray(dir0: vec3<f32>) -> vec3<f32> {
         let p = hit.p;
         let entering = dot(e.dir, hit.n_out) < 0.0;
         let n = select(-hit.n_out, hit.n_out, entering);
-        // The shading normal, on the arriving side like n (docs/model.md §3.6).
+        // The shading normal, on the arriving side like n (docs/model.md §3.10).
         let shaded_smooth = HAS_SMOOTH && any(hit.shading != hit.n_out);
         let ns = select(-hit.shading, hit.shading, entering);
         // Shadow rays leave on the incoming side, off the surface by the
@@ -131,7 +131,7 @@ fn trace_ray(dir0: vec3<f32>) -> vec3<f32> {
             // Smooth shading must not send a ray through the surface it
             // reflects from, nor keep a refracted one on the arriving side:
             // where either would, this hit reflects and refracts about the
-            // geometric normal instead (the CPU's trace, docs/model.md §3.6).
+            // geometric normal instead (the CPU's trace, docs/model.md §3.10).
             if shaded_smooth && (dot(reflected, n) <= 0.0 || (f.has_t && dot(f.t, n) >= 0.0)) {
                 reflected = e.dir - 2.0 * dot(e.dir, n) * n;
                 if ior > 0.0 {

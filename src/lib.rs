@@ -16,6 +16,8 @@
 pub mod accel;
 pub mod cpu;
 mod error;
+// `gen` is a reserved word from edition 2024 on, hence the raw name.
+pub mod r#gen;
 pub mod gpu;
 pub mod image;
 pub mod io;

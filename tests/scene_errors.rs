@@ -172,7 +172,7 @@ refusals! {
         => "objects[0].centre", "unknown key; did you mean `center`?", Some("centre");
     elipsoid_suggests_ellipsoid: with_object(&BALL.replace("\"ellipsoid\"", "\"elipsoid\""))
         => "objects[0].type",
-           "unknown object type \"elipsoid\" (expected triangle, ellipsoid, hyperboloid, disk, sphere, quad or mesh); did you mean `ellipsoid`?",
+           "unknown object type \"elipsoid\" (expected triangle, ellipsoid, hyperboloid, disk, mesh, sphere or quad); did you mean `ellipsoid`?",
            Some("elipsoid");
     misspelt_material_name_suggests_the_material: with_object(&BALL.replace("\"glass\"", "\"glas\""))
         => "objects[0].material", "unknown material \"glas\"; did you mean `glass`?", Some("\"glas\"");
@@ -432,9 +432,9 @@ refusals! {
         => "objects[0].type", "required key is missing", Some("[[objects]]");
     missing_light_position: scene(&[CAMERA, "[[lights]]\nintensity = [1, 1, 1]\n"])
         => "lights[0].position", "required key is missing", Some("[[lights]]");
-    mesh_is_not_supported_yet: with_object(
+    missing_mesh_file: with_object(
         "[[objects]]\ntype = \"mesh\"\nfile = \"bunny.obj\"\nmaterial = \"glass\"\n",
-    ) => "objects[0].type", "\"mesh\" objects are not supported yet", Some("mesh");
+    ) => "objects[0].file", "bunny.obj", Some("bunny.obj");
     // (`sphere` was this test's unknown type until it became a shorthand.)
     unknown_object_type: with_object(&BALL.replace("ellipsoid", "cube"))
         => "objects[0].type", "unknown object type \"cube\"", Some("cube");

@@ -22,12 +22,12 @@ struct Hit {
     p: vec3<f32>,
     offset: f32,
     // The shading normal, outward and on n_out's side: interpolated on a
-    // smooth mesh, n_out elsewhere (docs/model.md §3.6).
+    // smooth mesh, n_out elsewhere (docs/model.md §3.10).
     shading: vec3<f32>,
 }
 
 // ---- Frames: a quadric or a disk is intersected in its own frame,
-// l = R^T v (docs/model.md §3.5); an unrotated object (frame_z.w == 0)
+// l = R^T v (docs/model.md §3.9); an unrotated object (frame_z.w == 0)
 // skips the products, so its arithmetic is exactly that of the world frame.
 
 fn rotated(i: u32) -> bool {

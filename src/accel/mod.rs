@@ -23,10 +23,12 @@ pub enum Accel {
     List,
 }
 
-/// Bounded surfaces up to which the lists stay faster than the BVH, per
-/// backend: measured on glass-like scenes (BENCHMARKS.md, "Crossover").
-pub const CPU_LIST_MAX: usize = 16;
-pub const GPU_LIST_MAX: usize = 24;
+/// Objects up to which the lists stay at least as fast as the BVH, per
+/// backend (BENCHMARKS.md, "Crossover"): on the CPU the tree already wins
+/// at 4 glass spheres; on the GPU the unrolled lists win up to their limit
+/// of 64 objects and the loops that serve larger scenes lose to the tree.
+pub const CPU_LIST_MAX: usize = 3;
+pub const GPU_LIST_MAX: usize = crate::gpu::MAX_LIST_OBJECTS;
 
 impl Accel {
     pub const NAMES: [&'static str; 3] = ["auto", "bvh", "list"];

@@ -6,6 +6,7 @@ pub mod out;
 mod bench;
 mod check;
 mod compare;
+mod r#gen;
 mod legend;
 mod render;
 mod sweep;
@@ -39,6 +40,8 @@ enum Command {
     Check(check::CheckArgs),
     /// Time the CPU reference, the GPU path and optionally POV-Ray side by side, or run a sweep.
     Bench(bench::BenchArgs),
+    /// Write a generated mesh (wineglass, tumbler, bottle, liquid, geodesic) as OBJ.
+    Gen(r#gen::GenArgs),
     /// List the GPU adapters.
     Info,
     /// List the built-in scenes.
@@ -79,6 +82,7 @@ pub fn run() -> Result<(), Error> {
         Some(Command::Zoom(args)) => zoom::run(&args),
         Some(Command::Check(args)) => check::run(&args),
         Some(Command::Bench(args)) => bench::run(&args),
+        Some(Command::Gen(args)) => r#gen::run(&args),
         Some(Command::Info) => {
             let list = vitrum::gpu::summaries();
             if list.is_empty() {

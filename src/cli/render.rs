@@ -369,6 +369,14 @@ pub fn run(a: &RenderArgs) -> Result<(), Error> {
         };
         let renderer = gpu::GpuRenderer::new(&scene, &options)?;
         build.finish();
+        let triangles = scene.mesh_triangles();
+        if triangles > 0 {
+            let bytes = renderer.bvh_bytes();
+            note!(
+                "gpu: {triangles} mesh triangles, BVH and mesh buffers {bytes} bytes ({:.1} bytes/triangle)",
+                bytes as f64 / triangles as f64
+            );
+        }
         let setup_seconds = setup.elapsed().as_secs_f64();
         start_bar();
         let mut render = renderer.render_with(Some(&tick), pixel_data)?;

@@ -34,7 +34,7 @@ pub struct Hit {
     /// The triangle of a mesh; 0 elsewhere.
     pub prim: u32,
     /// The shading normal: outward, unit, on `n_out`'s side; interpolated
-    /// on a smooth mesh, `n_out` everywhere else (docs/model.md §3.6).
+    /// on a smooth mesh, `n_out` everywhere else (docs/model.md §3.10).
     pub n_shade: DVec3,
     /// The hit point with its error bound, refined per kind: from the
     /// barycentrics on a triangle, reprojected onto the surface on a
@@ -136,7 +136,7 @@ enum Prim {
     },
 }
 
-/// The rotation of a quadric's or a disk's own frame (docs/model.md §3.5):
+/// The rotation of a quadric's or a disk's own frame (docs/model.md §3.9):
 /// the surface is intersected in `l = R^T (p - center)` with the ray
 /// transformed (its direction stays unit: t is the same in both frames).
 #[derive(Clone, Copy, Debug)]
@@ -660,7 +660,7 @@ impl Prepared {
 /// normals interpolated, normalised, and turned to the side of the
 /// geometric normal `n` (after `flip_normal`), so that a file whose normals
 /// disagree with its winding shades the way its winding says
-/// (docs/model.md §3.6). `n` itself where the interpolation vanishes.
+/// (docs/model.md §3.10). `n` itself where the interpolation vanishes.
 fn smooth_normal(ns: &[DVec3], tri: [u32; 3], b: DVec3, n: DVec3) -> DVec3 {
     let s = b.x * ns[tri[0] as usize] + b.y * ns[tri[1] as usize] + b.z * ns[tri[2] as usize];
     match s.try_normalize() {

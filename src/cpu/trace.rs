@@ -186,7 +186,7 @@ impl<'s> Tracer<'s> {
         let p = hit.point.p;
         let entering = ray.dir.dot(hit.n_out) < 0.0;
         let n = if entering { hit.n_out } else { -hit.n_out };
-        // The shading normal, on the arriving side like n (docs/model.md §3.6).
+        // The shading normal, on the arriving side like n (docs/model.md §3.10).
         let smooth = hit.n_shade != hit.n_out;
         let ns = if entering { hit.n_shade } else { -hit.n_shade };
         // Shadow rays leave on the incoming side, off the surface by the
@@ -237,7 +237,7 @@ impl<'s> Tracer<'s> {
             // Smooth shading must not send a ray through the surface it
             // reflects from, nor keep a refracted one on the arriving side:
             // where either would, this hit reflects and refracts about the
-            // geometric normal instead (docs/model.md §3.6).
+            // geometric normal instead (docs/model.md §3.10).
             if smooth && (reflected.dot(n) <= 0.0 || t_dir.is_some_and(|t| t.dot(n) >= 0.0)) {
                 reflected = ray.dir - 2.0 * ray.dir.dot(n) * n;
                 (r, t_dir) = split(n);

@@ -263,7 +263,7 @@ pub struct GpuParams {
 /// `lo`/`hi` bound the object; `lo.w` is 1 when the box is worth testing.
 /// `frame_x/y/z` are the columns of a quadric's or disk's rotation R:
 /// `(dot(frame_x, v), dot(frame_y, v), dot(frame_z, v))` is `R^T v`, the
-/// object's own frame (docs/model.md §3.5); `frame_z.w` is 1 when R is not
+/// object's own frame (docs/model.md §3.9); `frame_z.w` is 1 when R is not
 /// the identity (else the shader skips it). A mesh's record holds its
 /// material and `flip`; `normal.w` is 1 when it is smooth.
 /// Triangles keep their vertices, not edges: the watertight test needs a

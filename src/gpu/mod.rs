@@ -18,6 +18,7 @@ pub use device::{
 };
 pub use encode::{Encoded, encode, object_order};
 pub use error::GpuError;
+pub use lists::MAX_LIST_OBJECTS;
 pub use precision::{MIN_RESOLVED_RATIO, Unresolved, unresolved};
 pub use render::{DEFAULT_TILE, GpuOptions, GpuRenderer, MAX_SAMPLES_PER_DISPATCH, render};
 pub use setup::scene_source;

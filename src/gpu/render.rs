@@ -109,6 +109,15 @@ impl GpuRenderer {
         Ok(renderer)
     }
 
+    /// Bytes of the BVH and mesh buffers (nodes, primitives, vertices,
+    /// normals) on the device.
+    pub fn bvh_bytes(&self) -> u64 {
+        let e = &self.encoded;
+        (e.nodes.len() * size_of::<layout::GpuNode>()
+            + e.prims.len() * size_of::<layout::GpuPrim>()
+            + (e.vertices.len() + e.normals.len()) * 16) as u64
+    }
+
     /// The adapter's name.
     pub fn adapter_name(&self) -> String {
         self.gpu.adapter.get_info().name

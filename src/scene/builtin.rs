@@ -22,6 +22,11 @@ pub const BUILTIN_SCENES: &[BuiltinScene] = &[
         description: "Whitted-1980 style: mirror, glass and opaque balls on a checker floor",
         toml: include_str!("../../scenes/spheres.toml"),
     },
+    BuiltinScene {
+        name: "wineglass",
+        description: "a smooth mesh wine glass with red wine inside, on the chequered table",
+        toml: include_str!("../../scenes/wineglass.toml"),
+    },
 ];
 
 /// Looks a built-in scene up by name.
@@ -30,7 +35,7 @@ pub fn builtin(name: &str) -> Option<&'static BuiltinScene> {
 }
 
 impl BuiltinScene {
-    /// Parses the embedded TOML (built-ins use no texture files).
+    /// Parses the embedded TOML (built-ins use no texture or mesh files).
     pub fn load(&self) -> Result<Scene, SceneError> {
         Scene::from_toml_str(self.toml, ".")
     }

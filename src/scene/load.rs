@@ -472,7 +472,7 @@ struct Reading<'a> {
     triangles: usize,
 }
 
-/// The placement keys every object takes (docs/model.md §3.5).
+/// The placement keys every object takes (docs/model.md §3.9).
 fn transform(t: &Table) -> Result<Transform, SceneError> {
     let scale = match t.get("scale") {
         Some(n) => {
@@ -512,12 +512,61 @@ fn placed_z_range(z_range: [f64; 2], tf: &Transform) -> [f64; 2] {
     z_range.map(|z| tf.scale.z * z + shift)
 }
 
+/// A mesh made by `vitrum gen`'s generator instead of read from a file:
+/// `generate = "SHAPE"` with `triangles = N` (default 20000).
+fn generated(t: &Table, g: &Node) -> Result<(PathBuf, super::MeshData), SceneError> {
+    let name = g.str()?;
+    let shape = crate::r#gen::Shape::parse(name).ok_or_else(|| {
+        let names = crate::r#gen::Shape::ALL.map(|s| s.name());
+        let hint = suggest::did_you_mean(name, names.iter().copied());
+        g.error(format!(
+            "unknown generated mesh \"{name}\" (expected {}){hint}",
+            names.join(", ")
+        ))
+    })?;
+    let min = crate::r#gen::min_triangles(shape);
+    let triangles = match t.get("triangles") {
+        Some(n) => {
+            let v = n.u64()?;
+            if v < min as u64 || v > MAX_MESH_TRIANGLES as u64 {
+                return Err(n.error(format!(
+                    "triangles must be in {min}..={MAX_MESH_TRIANGLES} for {name}, got {v}"
+                )));
+            }
+            v as usize
+        }
+        None => 20000.max(min),
+    };
+    let mesh = crate::r#gen::generate(shape, triangles);
+    let data = super::MeshData {
+        report: super::edge_report(&mesh.positions, &mesh.triangles),
+        positions: mesh.positions,
+        normals: None,
+        triangles: mesh.triangles,
+    };
+    Ok((PathBuf::from(format!("(generated {name})")), data))
+}
+
 /// A mesh object: the file read, transformed to world coordinates,
 /// degenerate faces dropped, and normals for smooth shading.
 fn mesh(t: &Table, tf: &Transform, reading: &mut Reading) -> Result<Shape, SceneError> {
-    let file_node = t.require("file")?;
-    let path = reading.base_dir.join(file_node.str()?);
-    let data = read_mesh(&path).map_err(|e| file_node.error(e.to_string()))?;
+    let (file_node, path, data) = match (t.get("file"), t.get("generate")) {
+        (Some(f), None) => {
+            let path = reading.base_dir.join(f.str()?);
+            let data = read_mesh(&path).map_err(|e| f.error(e.to_string()))?;
+            (f, path, data)
+        }
+        (None, Some(g)) => {
+            let (path, data) = generated(t, &g)?;
+            (g, path, data)
+        }
+        (Some(f), Some(_)) => return Err(f.error("give either file or generate, not both")),
+        (None, None) => {
+            return Err(t.loc.error(
+                "a mesh needs file = \"...\" (OBJ or PLY) or generate = \"wineglass\" (see vitrum gen)",
+            ));
+        }
+    };
     let smooth = opt(t, "smooth", |n| n.bool())?.unwrap_or(false);
     reading.triangles += data.triangles.len();
     if reading.triangles > MAX_MESH_TRIANGLES {

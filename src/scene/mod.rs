@@ -193,7 +193,7 @@ pub struct Material {
 /// The geometric part of an object.
 ///
 /// Quadrics and disks carry a `rotation` R: the surface is axis-aligned in
-/// the coordinates `q = R^T p` (docs/model.md §3.5); `center` is in world
+/// the coordinates `q = R^T p` (docs/model.md §3.9); `center` is in world
 /// coordinates and `z_range` bounds `q.z`. R is the identity for an object
 /// without `rotate`, and then `q = p`. Triangles and meshes are transformed
 /// at load time: their vertices are in world coordinates.
@@ -228,7 +228,7 @@ pub enum Shape {
     },
 }
 
-/// A triangle mesh read from a file, in world coordinates (docs/model.md §3.6).
+/// A triangle mesh read from a file, in world coordinates (docs/model.md §3.10).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Mesh {
     /// The file it was read from, for messages.

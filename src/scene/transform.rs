@@ -1,4 +1,4 @@
-//! An object's placement (docs/model.md §3.5): scale, then rotate about x,
+//! An object's placement (docs/model.md §3.9): scale, then rotate about x,
 //! then y, then z (degrees), then translate.
 
 use glam::{DMat3, DVec3};

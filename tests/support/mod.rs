@@ -2,7 +2,8 @@
 //! runs the binary in a fresh folder, `gpu` renders on both backends and
 //! compares them (with a visible skip where no adapter exists), `known`
 //! holds the known-answer helpers (hand quantisation, camera rays, scaled
-//! scenes), `hard` the hard-case suite's renders, checks and scene builders.
+//! scenes), `hard` the hard-case suite's renders, checks and scene
+//! builders, `mesh` the meshes the tests generate and write as OBJ.
 //! Each test crate declares `mod support;` and uses its part.
 
 #![allow(
@@ -14,6 +15,7 @@ pub mod cli;
 pub mod gpu;
 pub mod hard;
 pub mod known;
+pub mod mesh;
 
 use vitrum::Scene;
 
