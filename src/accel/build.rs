@@ -16,7 +16,7 @@ pub const MAX_DEPTH: usize = 32;
 const BUCKETS: usize = 16;
 
 /// Cost of visiting a node, against 1 for testing one primitive.
-const TRAVERSAL_COST: f64 = 0.5;
+const TRAVERSAL_COST: f64 = 1.0;
 
 /// Subtrees with more primitives than this are built on two threads.
 const PARALLEL_ABOVE: usize = 4096;

@@ -363,10 +363,12 @@ impl Shape {
     /// rounding in an f64 slab test never culls a real hit; `None` for a
     /// triangle (its own test is as cheap) or an unbounded quadric.
     pub fn culling_box(&self) -> Option<(DVec3, DVec3)> {
+        // (Checked before `bounds`, which walks a whole mesh.)
+        if matches!(self, Shape::Triangle { .. } | Shape::Mesh { .. }) {
+            return None;
+        }
         let (lo, hi) = self.bounds();
-        if matches!(self, Shape::Triangle { .. } | Shape::Mesh { .. })
-            || !(lo.is_finite() && hi.is_finite())
-        {
+        if !(lo.is_finite() && hi.is_finite()) {
             return None;
         }
         let pad = (hi - lo).max_element() * 1e-7 + (lo.abs().max(hi.abs())).max_element() * 1e-12;
