@@ -161,12 +161,23 @@ fn point(r: f64) -> impl Strategy<Value = DVec3> {
     (-r..r, -r..r, -r..r).prop_map(|(x, y, z)| DVec3::new(x, y, z))
 }
 
+/// A triangle's corner, edge directions and size, its area kept away from
+/// zero (the loader drops zero-area faces, and shrinking heads there).
+fn triangle() -> impl Strategy<Value = (DVec3, DVec3, DVec3, f64)> {
+    (point(1.0), point(1.0), point(1.0), 0.01..1.0f64)
+        .prop_filter("a triangle with an area", |(_, e, f, _)| {
+            e.cross(*f).length() > 1e-3
+        })
+}
+
 /// A ray's recipe: origin, a triangle and barycentrics to aim at, a random
 /// direction, and the mode (0 random direction, 1 at the triangle's
 /// interior, 2 at its first vertex, 3 along an axis through the interior).
 type RaySpec = (DVec3, prop::sample::Index, f64, f64, DVec3, u8);
 
-fn make_ray(soup: &Tessellation, (o, k, b, c, d, mode): &RaySpec) -> Option<Ray> {
+/// The ray, and whether it must hit something: aimed at a point of a
+/// triangle at least 1e-6 (in barycentrics) inside its edges.
+fn make_ray(soup: &Tessellation, (o, k, b, c, d, mode): &RaySpec) -> Option<(Ray, bool)> {
     let [p0, p1, p2] = soup.vertices(k.index(soup.triangles.len()));
     let (b, c) = if b + c > 1.0 {
         (1.0 - b, 1.0 - c)
@@ -174,27 +185,35 @@ fn make_ray(soup: &Tessellation, (o, k, b, c, d, mode): &RaySpec) -> Option<Ray>
         (*b, *c)
     };
     let inside = p0 + b * (p1 - p0) + c * (p2 - p0);
-    let (origin, dir) = match mode {
-        0 => (*o, *d),
-        1 => (*o, inside - *o),
-        2 => (*o, p0 - *o),
+    let interior = b.min(c).min(1.0 - b - c) > 1e-6;
+    let (origin, dir, must) = match mode {
+        0 => (*o, *d, false),
+        1 => (*o, inside - *o, interior),
+        2 => (*o, p0 - *o, false),
         _ => {
             let axis = DVec3::AXES[(o.x.abs() * 3.0) as usize % 3] * o.y.signum();
-            (inside - 3.0 * axis, axis)
+            (inside - 3.0 * axis, axis, interior)
         }
     };
-    Some(Ray {
-        origin,
-        dir: dir.try_normalize()?,
-    })
+    let dir = dir.try_normalize()?;
+    Some((Ray { origin, dir }, must))
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(64))]
+    // 64 cases unless PROPTEST_CASES says otherwise; a failing case is
+    // printed (shrunk), not stored.
+    #![proptest_config(ProptestConfig {
+        cases: std::env::var("PROPTEST_CASES")
+            .ok()
+            .and_then(|n| n.parse().ok())
+            .unwrap_or(64),
+        failure_persistence: None,
+        ..ProptestConfig::default()
+    })]
 
     #[test]
     fn the_bvh_finds_what_brute_force_finds_on_the_cpu(
-        tris in prop::collection::vec((point(1.0), point(1.0), point(1.0), 0.01..1.0f64), 1..300),
+        tris in prop::collection::vec(triangle(), 1..300),
         spheres in prop::collection::vec((point(1.0), 0.05..0.5f64), 0..4),
         rays in prop::collection::vec(
             (point(3.0), any::<prop::sample::Index>(), 0.0..1.0f64, 0.0..1.0f64, point(1.0), 0..4u8),
@@ -214,14 +233,12 @@ proptest! {
         let bvh = Geometry::with_accel(&scene, Accel::Bvh);
         let list = Geometry::with_accel(&flat, Accel::List);
         prop_assert!(bvh.has_bvh() && !list.has_bvh());
-        let mut hits = 0;
         for spec in &rays {
-            let Some(ray) = make_ray(&soup, spec) else { continue };
-            hits += usize::from(list.nearest(&ray).is_some());
+            let Some((ray, must)) = make_ray(&soup, spec) else { continue };
+            // A ray aimed inside a triangle meets it or something before.
+            prop_assert!(!must || list.nearest(&ray).is_some(), "{:?} misses", ray);
             check_ray(&bvh, &list, soup.triangles.len(), &ray)?;
         }
-        // Most rays are aimed at a triangle: the comparison is not of misses.
-        prop_assert!(hits >= rays.len() / 2, "{} of {} rays hit", hits, rays.len());
     }
 }
 

@@ -102,7 +102,9 @@ fn flags(help: &str) -> Vec<String> {
 fn docs_cli_lists_every_flag_of_every_command() {
     let docs =
         std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/cli.md")).unwrap();
-    for cmd in ["render", "shader", "compare", "zoom", "check", "bench", "gen"] {
+    for cmd in [
+        "render", "shader", "compare", "zoom", "check", "bench", "gen",
+    ] {
         let section_start = docs
             .find(&format!("## `vitrum {cmd}"))
             .unwrap_or_else(|| panic!("docs/cli.md has no section for {cmd}"));

@@ -8,7 +8,7 @@
 
 mod support;
 
-use glam::DVec3;
+use glam::{DMat3, DVec3};
 use support::gpu::{gpu_available, gpu_render};
 use support::scene;
 use vitrum::Scene;
@@ -505,11 +505,13 @@ fn random_shape(kind: Kind, rng: &mut Rng) -> (Shape, f64) {
             center,
             axes,
             z_range: all,
+            rotation: DMat3::IDENTITY,
         },
         Kind::ClippedEllipsoid => Shape::Ellipsoid {
             center,
             axes,
             z_range: clip(rng, axes.z),
+            rotation: DMat3::IDENTITY,
         },
         Kind::Hyperboloid | Kind::ClippedHyperboloid => {
             axes.z *= rng.log_uniform(0.3, 3.0);
@@ -521,6 +523,7 @@ fn random_shape(kind: Kind, rng: &mut Rng) -> (Shape, f64) {
                 } else {
                     clip(rng, 2.0 * size)
                 },
+                rotation: DMat3::IDENTITY,
             }
         }
         Kind::Disk => Shape::Disk {
@@ -531,6 +534,7 @@ fn random_shape(kind: Kind, rng: &mut Rng) -> (Shape, f64) {
             } else {
                 size * rng.range(0.1, 0.8)
             },
+            rotation: DMat3::IDENTITY,
         },
     };
     (shape, size)

@@ -434,7 +434,7 @@ refusals! {
         => "lights[0].position", "required key is missing", Some("[[lights]]");
     missing_mesh_file: with_object(
         "[[objects]]\ntype = \"mesh\"\nfile = \"bunny.obj\"\nmaterial = \"glass\"\n",
-    ) => "objects[0].file", "bunny.obj", Some("bunny.obj");
+    ) => "objects[0].file", "./bunny.obj: cannot read", Some("bunny.obj");
     // (`sphere` was this test's unknown type until it became a shorthand.)
     unknown_object_type: with_object(&BALL.replace("ellipsoid", "cube"))
         => "objects[0].type", "unknown object type \"cube\"", Some("cube");

@@ -15,7 +15,7 @@ const SHADOWS: [Option<ShadowMode>; 4] = [
 /// the largest (`MAX_DEPTH` 16 + 1).
 const STACK_SIZES: [u32; 3] = [1, 9, 17];
 
-/// The variant whose six feature flags are the bits of `bits`.
+/// The variant whose nine feature flags are the bits of `bits`.
 fn variant(bits: u32, shadows: Option<ShadowMode>, stack_size: u32) -> Variant {
     let bit = |k: u32| bits & (1 << k) != 0;
     Variant {
@@ -25,6 +25,9 @@ fn variant(bits: u32, shadows: Option<ShadowMode>, stack_size: u32) -> Variant {
         disks: bit(3),
         checker: bit(4),
         image_textures: bit(5),
+        meshes: bit(6),
+        smooth: bit(7),
+        bvh: bit(8),
         shadows,
         stack_size,
     }
@@ -38,9 +41,12 @@ fn glass() -> vitrum::Scene {
 fn every_variant_validates() {
     let mut failures = Vec::new();
     let mut count = 0;
-    for bits in 0..(1 << 6) {
+    for bits in 0..(1 << 9) {
         for shadows in SHADOWS {
-            for stack_size in STACK_SIZES {
+            // Every stack size for the first six flags; the mesh and BVH
+            // flags (bits 6-8) with the default scene's, to bound the time.
+            let sizes: &[u32] = if bits < 1 << 6 { &STACK_SIZES } else { &[9] };
+            for &stack_size in sizes {
                 let v = variant(bits, shadows, stack_size);
                 count += 1;
                 if let Err(e) = shader::validate(&v.source()) {
@@ -49,7 +55,7 @@ fn every_variant_validates() {
             }
         }
     }
-    assert_eq!(count, 64 * 4 * 3);
+    assert_eq!(count, 64 * 4 * 3 + (512 - 64) * 4);
     assert!(
         failures.is_empty(),
         "{} of {count} shader variants fail naga validation; the first:\n{}",

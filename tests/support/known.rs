@@ -102,33 +102,41 @@ fn map_lengths(scene: &Scene, point: impl Fn(DVec3) -> DVec3, s: f64) -> Scene {
                 vertices: vertices.map(&point),
                 uv: *uv,
             },
+            // (Unrotated objects only: z_range is then world z.)
             Shape::Ellipsoid {
                 center,
                 axes,
                 z_range,
+                rotation,
             } => Shape::Ellipsoid {
                 center: point(*center),
                 axes: *axes * s,
                 z_range: [z(z_range[0]), z(z_range[1])],
+                rotation: *rotation,
             },
             Shape::Hyperboloid {
                 center,
                 axes,
                 z_range,
+                rotation,
             } => Shape::Hyperboloid {
                 center: point(*center),
                 axes: *axes * s,
                 z_range: [z(z_range[0]), z(z_range[1])],
+                rotation: *rotation,
             },
             Shape::Disk {
                 center,
                 radius,
                 inner_radius,
+                rotation,
             } => Shape::Disk {
                 center: point(*center),
                 radius: radius * s,
                 inner_radius: inner_radius * s,
+                rotation: *rotation,
             },
+            Shape::Mesh { .. } => panic!("the scaled-scene helper takes no meshes"),
         };
     }
     out
