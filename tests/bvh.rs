@@ -4,8 +4,7 @@
 //! every object tested (proptest on the CPU, fixed seeds on the GPU); and
 //! the tree `SceneBvh` builds over a 10^4-triangle mesh keeps its invariants.
 
-#[path = "/tmp/vitrum_dev_support.rs"]
-mod support; // DEV-SHIM
+mod support;
 
 use glam::{DVec2, DVec3};
 use proptest::prelude::*;
@@ -31,7 +30,8 @@ fn head(size: u32, depth: u32) -> String {
     )
 }
 
-/// The soup as one mesh (object 0), then the spheres, loaded from `dir`.
+/// The soup as one mesh (object 0), then the spheres, a tilted ring below
+/// and an unclipped hyperboloid (no box: beside the tree), from `dir`.
 fn soup_scene(dir: &TempDir, soup: &Tessellation, spheres: &[(DVec3, f64)], size: u32) -> Scene {
     soup.write(dir, "soup.obj");
     let mut toml = head(size, 2);
@@ -42,6 +42,10 @@ fn soup_scene(dir: &TempDir, soup: &Tessellation, spheres: &[(DVec3, f64)], size
             v3(*c)
         );
     }
+    toml += "[[objects]]\ntype = \"disk\"\ncenter = [0, 0, -1.2]\nradius = 2\ninner_radius = 0.3\n\
+             rotate = [10, -5, 0]\nmaterial = \"shiny\"\n\
+             [[objects]]\ntype = \"hyperboloid\"\ncenter = [1.5, 2.5, 0]\naxes = [0.3, 0.3, 0.6]\n\
+             material = \"shiny\"\n";
     support::scene_in(&toml, dir.path().to_str().unwrap())
 }
 

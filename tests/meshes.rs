@@ -4,8 +4,7 @@
 //! renders meshes as the CPU does; bad files and open surfaces are reported
 //! with the file and line.
 
-#[path = "/tmp/vitrum_dev_support.rs"]
-mod support; // DEV-SHIM
+mod support;
 
 use glam::DVec3;
 use support::cli::{TempDir, vitrum};
@@ -138,6 +137,11 @@ fn a_mesh_far_from_the_origin_renders_like_one_at_the_origin() {
     let near = cpu_image(&placed(&dir, DVec3::ZERO));
     let far = cpu_image(&placed(&dir, FAR));
     let d = difference(&near, &far).unwrap();
+    eprintln!(
+        "far mesh: {:.3}% of pixels over 1/255, max {}",
+        100.0 * d.share_over(1),
+        d.max_abs
+    );
     // f64 at 1e4 keeps 1e-12 of the unit scene: only a ray within that of
     // an edge or a quantisation step may go the other way.
     assert!(d.share_over(1) <= 0.001, "{d:?}");
@@ -172,7 +176,7 @@ fn a_geodesic_sphere_converges_to_the_sphere() {
             "[[objects]]\ntype = \"sphere\"\ncenter = [0, 0, 0]\nradius = 1\nmaterial = \"shiny\"\n",
         ),
     ));
-    let mut flip = |level: u32, smooth: bool| {
+    let flip = |level: u32, smooth: bool| {
         let file = format!("ico{level}.obj");
         icosphere(level).write(&dir, &file);
         let extra = if smooth { "smooth = true" } else { "" };
@@ -185,8 +189,8 @@ fn a_geodesic_sphere_converges_to_the_sphere() {
     assert!(smooth.windows(2).all(|w| w[1] < w[0]), "smooth {smooth:?}");
     // At 5120 triangles a facet spans about 1.5 pixels here and the chord's
     // sagitta 0.02 of one: what is left is interpolated normals against
-    // the true ones near the silhouette.
-    assert!(smooth[3] < 0.02, "smooth {smooth:?}");
+    // the true ones and the silhouette's polygon (measured 0.0028).
+    assert!(smooth[3] < 0.005, "smooth {smooth:?}");
     // Smooth shading is what removes the facets: better at every level.
     assert!(
         smooth.iter().zip(&flat).all(|(s, f)| s < f),
@@ -283,6 +287,9 @@ fn smooth_shading_neither_leaks_nor_traps_light() {
             }
         }
     }
+    eprintln!(
+        "smooth leak: {outside} pixels outside the silhouette, {inside} inside, {changed} changed"
+    );
     // Both regions are large, and smooth shading does change the inside.
     assert!(
         outside > 2000 && inside > 400,

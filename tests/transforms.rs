@@ -4,8 +4,7 @@
 //! pixel; scale is a scale; and the GPU renders the rotated shapes as the
 //! CPU does.
 
-#[path = "/tmp/vitrum_dev_support.rs"]
-mod support; // DEV-SHIM
+mod support;
 
 use glam::DVec3;
 use support::cli::TempDir;
@@ -36,12 +35,13 @@ fn cpu_image(scene: &Scene) -> Image {
     cpu::render(scene, &CpuOptions::default()).unwrap().image
 }
 
-/// One rotated shape: its `[[objects]]` keys, and the same surface
-/// tessellated in its own frame (before placement) with whether to shade
-/// the mesh smooth.
+/// One placed shape: its `[[objects]]` keys and placement, and the same
+/// surface tessellated in its own frame (before placement) with whether to
+/// shade the mesh smooth.
 struct Rotated {
     name: &'static str,
     keys: &'static str,
+    scale: DVec3,
     rotate: DVec3,
     translate: DVec3,
     own_frame: fn() -> Tessellation,
@@ -51,6 +51,7 @@ struct Rotated {
 const ELLIPSOID: Rotated = Rotated {
     name: "ellipsoid",
     keys: "type = \"ellipsoid\"\ncenter = [0, 0, 0]\naxes = [1, 0.5, 0.3]\n",
+    scale: DVec3::ONE,
     rotate: DVec3::new(30.0, 45.0, 60.0),
     translate: DVec3::new(0.0, 0.0, 1.2),
     // 81920 triangles, every vertex on the ellipsoid.
@@ -60,15 +61,18 @@ const ELLIPSOID: Rotated = Rotated {
 
 const HYPERBOLOID: Rotated = Rotated {
     name: "hyperboloid",
-    keys: "type = \"hyperboloid\"\ncenter = [0, 0, 0]\naxes = [0.4, 0.4, 0.5]\nz_range = [-0.6, 0.6]\n",
+    // Off-centre in its own frame and clipped there; scaled, so the clip
+    // planes move and the semi-axes grow with the scale.
+    keys: "type = \"hyperboloid\"\ncenter = [0, 0, 0.1]\naxes = [0.4, 0.4, 0.5]\nz_range = [-0.5, 0.7]\n",
+    scale: DVec3::new(1.25, 1.25, 0.8),
     rotate: DVec3::new(60.0, 0.0, 30.0),
     translate: DVec3::new(0.0, 0.0, 1.0),
     // 512 x 96 quads between the clip planes of its own frame.
     own_frame: || {
         grid(512, 96, true, |u, v| {
             let (s, c) = (std::f64::consts::TAU * u).sin_cos();
-            let z = -0.6 + 1.2 * v;
-            let r = (1.0 + (z / 0.5).powi(2)).sqrt();
+            let z = -0.5 + 1.2 * v;
+            let r = (1.0 + ((z - 0.1) / 0.5).powi(2)).sqrt();
             DVec3::new(0.4 * r * c, 0.4 * r * s, z)
         })
     },
@@ -77,29 +81,31 @@ const HYPERBOLOID: Rotated = Rotated {
 
 const DISK: Rotated = Rotated {
     name: "disk",
-    keys: "type = \"disk\"\ncenter = [0, 0, 0]\nradius = 0.8\n",
+    keys: "type = \"disk\"\ncenter = [0, 0, 0]\nradius = 0.4\n",
+    scale: DVec3::splat(2.0),
     // Its normal +z turns to -y: it faces the camera.
     rotate: DVec3::new(90.0, 0.0, 0.0),
     translate: DVec3::new(0.0, 0.0, 1.0),
-    own_frame: || fan(2048).map(|p| 0.8 * p),
+    own_frame: || fan(2048).map(|p| 0.4 * p),
     smooth: false,
 };
 
 impl Rotated {
     fn transform(&self) -> Transform {
         Transform {
+            scale: self.scale,
             rotation: Transform::rotation_degrees(self.rotate),
             translate: self.translate,
-            ..Default::default()
         }
     }
 
     /// The analytic shape, placed by its keys.
     fn scene(&self) -> Scene {
         support::scene(&format!(
-            "{}[[objects]]\n{}rotate = {}\ntranslate = {}\nmaterial = \"shiny\"\n",
+            "{}[[objects]]\n{}scale = {}\nrotate = {}\ntranslate = {}\nmaterial = \"shiny\"\n",
             head(),
             self.keys,
+            v3(self.scale),
             v3(self.rotate),
             v3(self.translate)
         ))
@@ -134,13 +140,16 @@ impl Rotated {
             d.max_abs,
             d.flip_mean
         );
-        // The mesh's chords lie within 1e-3 of the surface (a thousandth of
-        // a pixel here) and its interpolated normals within a fraction of a
-        // degree; what differs is pixels whose ray grazes the silhouette or
-        // a clip rim, where inscribed facets miss what the surface hits.
-        // At 64 x 64 those are at most a dozen (0.3%); a wrong rotation
-        // (another order, degrees taken as radians) moves the whole shape.
-        assert!(d.share_over(2) <= 0.003, "{}: {d:?}", self.name);
+        // The mesh's chords lie within 1e-3 of the surface (a few
+        // hundredths of a pixel here) and its interpolated normals within a
+        // fraction of a degree: what may differ is a pixel whose ray grazes
+        // the silhouette or a clip rim, where inscribed facets miss what the
+        // surface hits, so a few such pixels (0.1% is 4 of 4096), and a FLIP
+        // mean an order below what 0.2 degrees of rotation off gives
+        // (measured 0.002 to 0.005; every shape here measures 0.0002 or
+        // less). A wrong order of rotations moves the whole shape.
+        assert!(d.share_over(2) <= 0.001, "{}: {d:?}", self.name);
+        assert!(d.flip_mean <= 0.001, "{}: {d:?}", self.name);
         // The shape is in the picture: it differs from the floor alone.
         let floor = cpu_image(&support::scene(&head()));
         let shown = difference(&floor, &analytic).unwrap().share_over(4);
@@ -170,29 +179,30 @@ fn a_rotated_disk_renders_like_its_fine_mesh() {
 
 #[test]
 fn a_mesh_is_placed_by_its_keys_as_by_transform() {
-    // The disk's fan in its own frame with the disk's keys on the mesh
+    // A fan in its own frame with a shape's placement keys on the mesh
     // object: the loader places every vertex as the test does.
     let dir = TempDir::new("mesh-keys");
     fan(64).write(&dir, "fan.obj");
-    let text = format!(
-        "{}[[objects]]\ntype = \"mesh\"\nfile = \"fan.obj\"\nscale = 0.8\nrotate = {}\ntranslate = {}\nmaterial = \"shiny\"\n",
-        head(),
-        v3(DISK.rotate),
-        v3(DISK.translate)
-    );
-    let scene = support::scene_in(&text, dir.path().to_str().unwrap());
-    let Shape::Mesh { mesh } = &scene.objects[2].shape else {
-        panic!("object 2 is the mesh")
-    };
-    let tf = Transform {
-        scale: DVec3::splat(0.8),
-        ..DISK.transform()
-    };
-    let want: Vec<DVec3> = fan(64).positions.iter().map(|&p| tf.point(p)).collect();
-    assert_eq!(mesh.positions, want);
-    // Facing -y, exactly (right angles are exact).
-    let [a, b, c] = mesh.vertices(0);
-    assert_eq!((b - a).cross(c - a).normalize(), DVec3::NEG_Y);
+    for shape in [&HYPERBOLOID, &DISK] {
+        let text = format!(
+            "{}[[objects]]\ntype = \"mesh\"\nfile = \"fan.obj\"\nscale = {}\nrotate = {}\ntranslate = {}\nmaterial = \"shiny\"\n",
+            head(),
+            v3(shape.scale),
+            v3(shape.rotate),
+            v3(shape.translate)
+        );
+        let scene = support::scene_in(&text, dir.path().to_str().unwrap());
+        let Shape::Mesh { mesh } = &scene.objects[2].shape else {
+            panic!("object 2 is the mesh")
+        };
+        let tf = shape.transform();
+        let want: Vec<DVec3> = fan(64).positions.iter().map(|&p| tf.point(p)).collect();
+        assert_eq!(mesh.positions, want, "{}", shape.name);
+    }
+    // The disk's placement turns +z to -y exactly (right angles are exact).
+    let [a, b, c] = fan(64).map(|p| DISK.transform().point(p)).vertices(0);
+    let n = (b - a).cross(c - a);
+    assert!(n.x == 0.0 && n.z == 0.0 && n.y < 0.0, "{n}");
 }
 
 /// Every kind once: triangle, quad, sphere, clipped ellipsoid and

@@ -316,7 +316,7 @@ fn read_obj(bytes: &[u8]) -> Result<RawMesh, Fail> {
         positions.extend(
             mesh.positions
                 .chunks_exact(3)
-                .map(|p| DVec3::new(f64::from(p[0]), f64::from(p[1]), f64::from(p[2]))),
+                .map(|p| DVec3::new(p[0], p[1], p[2])),
         );
         if u32::try_from(positions.len()).is_err() {
             return Err((None, "more than 2^32 vertices".to_string()));
@@ -327,7 +327,7 @@ fn read_obj(bytes: &[u8]) -> Result<RawMesh, Fail> {
         normals.extend(
             mesh.normals
                 .chunks_exact(3)
-                .map(|n| DVec3::new(f64::from(n[0]), f64::from(n[1]), f64::from(n[2]))),
+                .map(|n| DVec3::new(n[0], n[1], n[2])),
         );
         let base = base as u32;
         triangles.extend(
