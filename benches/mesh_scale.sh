@@ -7,14 +7,14 @@
 #
 # usage: benches/mesh_scale.sh [W [COUNTS...]]   (default 800, 1000 10000 100000 1000000)
 # env:   VITRUM (default target/release/vitrum)  POVRAY=0 skips POV-Ray
-#        BACKENDS (default "cpu gpu")
+#        BACKENDS (default "cpu gpu"; empty: POV-Ray only)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 vitrum="${VITRUM:-$root/target/release/vitrum}"
 W="${1:-800}"; shift || true
 counts=("${@:-1000 10000 100000 1000000}")
 counts=(${counts[*]})
-backends="${BACKENDS:-cpu gpu}"
+backends="${BACKENDS-cpu gpu}"
 work="$(mktemp -d /tmp/vitrum-mesh-scale.XXXXXX)"
 trap 'rm -rf "$work"' EXIT
 pov="$root/benches/peers/povray"

@@ -166,17 +166,6 @@ fn trace_ray(dir0: vec3<f32>) -> vec3<f32> {
     return color;
 }
 
-// Adds to a 64-bit counter kept as a (low, high) pair of u32.
-fn count(slot: u32, n: u32) {
-    if n == 0u {
-        return;
-    }
-    let old = atomicAdd(&counters[slot], n);
-    if old > 0xffffffffu - n {
-        atomicAdd(&counters[slot + 1u], 1u);
-    }
-}
-
 // Each workgroup traces one BLOCK x BLOCK square of pixels for one sample
 // index, so neighbouring lanes follow neighbouring rays.
 @compute @workgroup_size(WORKGROUP_SIZE)
@@ -206,11 +195,9 @@ fn trace_samples(@builtin(workgroup_id) group: vec3<u32>, @builtin(local_invocat
     // folded away under fast math.)
     let bits = bitcast<vec3<u32>>(c) & vec3<u32>(0x7fffffffu);
     c = select(c, vec3<f32>(0.0), bits >= vec3<u32>(0x7f800000u));
-    let rays = min(1u + count_secondary + count_shadow, 0xffffffu);
-    samples[index] = GpuSample(c, rays | (min(deepest, 255u) << 24u));
-    count(COUNTER_PRIMARY, 1u);
-    count(COUNTER_SECONDARY, count_secondary);
-    count(COUNTER_SHADOW, count_shadow);
+    // The ray counts go out with the sample and are summed by `resolve`
+    // and the host: no atomics per invocation.
+    samples[index] = GpuSample(c, 1u + count_secondary + count_shadow, count_shadow, deepest, 0u, 0u);
 }
 
 @compute @workgroup_size(WORKGROUP_SIZE)
@@ -225,19 +212,20 @@ fn resolve(@builtin(global_invocation_id) gid: vec3<u32>) {
     var sum = vec3<f32>(0.0);
     var raw = vec3<f32>(0.0);
     var rays = 0u;
+    var shadow = 0u;
     var deep = 0u;
     for (var s = 0u; s < nn; s++) {
         let sample = samples[s * tile_pixels + pix];
         // Each sample is clamped before the average (docs/model.md §5).
         sum += clamp(sample.color, vec3<f32>(0.0), vec3<f32>(1.0));
         raw += sample.color;
-        let r = sample.info & 0xffffffu;
-        rays = select(rays + r, 0xffffffffu, rays > 0xffffffffu - r);
-        deep = max(deep, sample.info >> 24u);
+        rays = select(rays + sample.rays, 0xffffffffu, rays > 0xffffffffu - sample.rays);
+        shadow = select(shadow + sample.shadow, 0xffffffffu, shadow > 0xffffffffu - sample.shadow);
+        deep = max(deep, sample.deepest);
     }
     let inv = 1.0 / f32(nn);
     let mean = sum * inv;
     let q = vec3<u32>(clamp(floor(255.0 * mean + 0.5), vec3<f32>(0.0), vec3<f32>(255.0)));
     let rgba = q.x | (q.y << 8u) | (q.z << 16u) | (255u << 24u);
-    pixels[pix] = GpuPixel(raw * inv, rgba, rays, deep, 0u, 0u);
+    pixels[pix] = GpuPixel(raw * inv, rgba, rays, deep, shadow, 0u);
 }

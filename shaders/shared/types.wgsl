@@ -92,7 +92,11 @@ struct GpuTexture {
 
 struct GpuSample {
     color: vec3<f32>,
-    info: u32,
+    rays: u32,
+    shadow: u32,
+    deepest: u32,
+    _pad0: u32,
+    _pad1: u32,
 }
 
 struct GpuPixel {
@@ -100,8 +104,8 @@ struct GpuPixel {
     rgba: u32,
     rays: u32,
     deepest: u32,
+    shadow: u32,
     _pad0: u32,
-    _pad1: u32,
 }
 
 struct GpuLight {

@@ -145,6 +145,14 @@ pub fn run(a: &BenchArgs) -> Result<(), Error> {
                 ..Default::default()
             };
             let renderer = gpu::GpuRenderer::new(&scene, &options)?;
+            if label == "specialised" {
+                outln!(
+                    "adapter {}, driver {}, tile {}",
+                    renderer.adapter_name(),
+                    renderer.driver(),
+                    renderer.tile()
+                )?;
+            }
             let r = measure(a.runs, || renderer.render(None))?;
             rows.push(row(
                 format!("gpu {label} ({})", renderer.adapter_name()),

@@ -1,6 +1,12 @@
-//! Adapters: listing them, picking one, and opening a device with the limits
-//! a scene needs, refused clearly when the adapter cannot give them.
+//! Adapters: listing them, picking one, and opening a device, after
+//! checking the limits a scene needs (refused clearly when the adapter
+//! cannot give them). One device per adapter is opened in a process and
+//! shared by every render on it, with the pipelines compiled for it
+//! (`Gpu::compiled`) and, where the driver has one, a pipeline cache kept
+//! on disk between processes.
 
+use std::collections::HashMap;
+use std::path::PathBuf;
 use std::sync::{Arc, Mutex};
 
 use super::error::GpuError;
@@ -116,6 +122,8 @@ pub fn select_adapter(choice: Option<&str>) -> Result<wgpu::Adapter, Error> {
 #[derive(Clone, Copy, Debug)]
 pub struct Needs {
     pub largest_buffer: u64,
+    /// Which buffer is the largest, for the refusal.
+    pub largest_name: &'static str,
     pub workgroups: u32,
     pub workgroup_size: u32,
     pub storage_buffers: u32,
@@ -127,74 +135,105 @@ pub struct Gpu {
     pub device: wgpu::Device,
     pub queue: wgpu::Queue,
     errors: Arc<Mutex<Vec<GpuError>>>,
+    /// Which adapter (see [`adapter_key`]).
+    key: String,
+    /// Pipelines compiled on this device, by composed source.
+    compiled: Mutex<HashMap<String, Arc<super::setup::Pipelines>>>,
+    /// The driver's pipeline cache and the file it is kept in, where the
+    /// backend has one (Vulkan).
+    pub cache: Option<(wgpu::PipelineCache, PathBuf)>,
+}
+
+/// Devices opened by this process, one per adapter.
+static OPEN: Mutex<Vec<Arc<Gpu>>> = Mutex::new(Vec::new());
+
+/// What tells two adapters apart across `wgpu::Instance`s.
+fn adapter_key(info: &wgpu::AdapterInfo) -> String {
+    format!(
+        "{:?} {} {} {} {} {}",
+        info.backend, info.vendor, info.device, info.name, info.driver, info.driver_info
+    )
+}
+
+/// Where the pipeline cache of an adapter is kept: `$VITRUM_CACHE_DIR`, else
+/// `$XDG_CACHE_HOME/vitrum`, else `~/.cache/vitrum`; none when the backend
+/// has no cache or `VITRUM_CACHE_DIR` is empty.
+fn cache_file(info: &wgpu::AdapterInfo) -> Option<PathBuf> {
+    let name = wgpu::util::pipeline_cache_key(info)?;
+    let dir = match std::env::var_os("VITRUM_CACHE_DIR") {
+        Some(d) if d.is_empty() => return None,
+        Some(d) => PathBuf::from(d),
+        None => match std::env::var_os("XDG_CACHE_HOME") {
+            Some(d) if !d.is_empty() => PathBuf::from(d).join("vitrum"),
+            _ => PathBuf::from(std::env::var_os("HOME")?).join(".cache/vitrum"),
+        },
+    };
+    Some(dir.join(name))
 }
 
 impl Gpu {
-    /// Opens a device on `adapter` with what `needs` asks, after checking
-    /// the adapter can give it.
-    pub fn open(adapter: wgpu::Adapter, needs: &Needs) -> Result<Self, Error> {
-        let have = adapter.limits();
-        let name = adapter.get_info().name;
-        let refuse = |limit: &'static str, needed: u64, offered: u64| GpuError::Limit {
-            adapter: name.clone(),
-            limit,
-            needed,
-            offered,
-        };
-        let mut want = wgpu::Limits::downlevel_defaults();
-        want.max_storage_buffers_per_shader_stage = needs.storage_buffers;
-        want.max_storage_buffer_binding_size = want
-            .max_storage_buffer_binding_size
-            .max(needs.largest_buffer);
-        want.max_buffer_size = want.max_buffer_size.max(needs.largest_buffer);
-        want.max_compute_workgroups_per_dimension = want
-            .max_compute_workgroups_per_dimension
-            .max(needs.workgroups);
-        want.max_compute_workgroup_size_x =
-            want.max_compute_workgroup_size_x.max(needs.workgroup_size);
-        want.max_compute_invocations_per_workgroup = want
-            .max_compute_invocations_per_workgroup
-            .max(needs.workgroup_size);
-        let checks = [
-            (
-                "max_storage_buffers_per_shader_stage",
-                u64::from(want.max_storage_buffers_per_shader_stage),
-                u64::from(have.max_storage_buffers_per_shader_stage),
-            ),
-            (
-                "max_storage_buffer_binding_size",
-                want.max_storage_buffer_binding_size,
-                have.max_storage_buffer_binding_size,
-            ),
-            (
-                "max_buffer_size",
-                want.max_buffer_size,
-                have.max_buffer_size,
-            ),
-            (
-                "max_compute_workgroups_per_dimension",
-                u64::from(want.max_compute_workgroups_per_dimension),
-                u64::from(have.max_compute_workgroups_per_dimension),
-            ),
-            (
-                "max_compute_workgroup_size_x",
-                u64::from(want.max_compute_workgroup_size_x),
-                u64::from(have.max_compute_workgroup_size_x),
-            ),
-            (
-                "max_compute_invocations_per_workgroup",
-                u64::from(want.max_compute_invocations_per_workgroup),
-                u64::from(have.max_compute_invocations_per_workgroup),
-            ),
-        ];
-        for (limit, need, has) in checks {
-            if need > has {
-                return Err(refuse(limit, need, has).into());
-            }
+    /// The device on `adapter`, opened on the first call for that adapter
+    /// with all the limits it offers and shared afterwards, once the
+    /// adapter is checked to give what `needs` asks.
+    pub fn shared(adapter: wgpu::Adapter, needs: &Needs) -> Result<Arc<Self>, Error> {
+        check(&adapter, needs)?;
+        let key = adapter_key(&adapter.get_info());
+        let mut open = OPEN.lock().expect("device list lock");
+        // A lost device is not handed out again.
+        open.retain(|g| !g.lost());
+        if let Some(g) = open.iter().find(|g| g.key == key) {
+            return Ok(g.clone());
         }
+        let gpu = Arc::new(Self::open(adapter, key)?);
+        open.push(gpu.clone());
+        Ok(gpu)
+    }
+
+    fn lost(&self) -> bool {
+        self.errors
+            .lock()
+            .expect("error list lock")
+            .iter()
+            .any(|e| matches!(e, GpuError::DeviceLost { .. }))
+    }
+
+    /// The pipelines for `source`, compiled by `compile` on the first call.
+    pub fn compiled(
+        &self,
+        source: &str,
+        compile: impl FnOnce() -> Result<super::setup::Pipelines, Error>,
+    ) -> Result<Arc<super::setup::Pipelines>, Error> {
+        if let Some(p) = self.compiled.lock().expect("pipeline lock").get(source) {
+            return Ok(p.clone());
+        }
+        let p = Arc::new(compile()?);
+        self.compiled
+            .lock()
+            .expect("pipeline lock")
+            .insert(source.to_string(), p.clone());
+        self.save_cache();
+        Ok(p)
+    }
+
+    /// Writes the driver's pipeline cache back to its file. A cache that
+    /// cannot be written is only a cache: the render goes on.
+    fn save_cache(&self) {
+        if let Some((cache, file)) = &self.cache
+            && let Some(data) = cache.get_data()
+            && let Some(dir) = file.parent()
+            && std::fs::create_dir_all(dir).is_ok()
+        {
+            let _ = crate::io::write_file(file, data);
+        }
+    }
+
+    fn open(adapter: wgpu::Adapter, key: String) -> Result<Self, Error> {
+        let name = adapter.get_info().name;
+        let features = adapter.features() & wgpu::Features::PIPELINE_CACHE;
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("vitrum"),
-            required_limits: want,
+            required_limits: adapter.limits(),
+            required_features: features,
             ..Default::default()
         }))
         .map_err(|e| GpuError::Device {
@@ -219,14 +258,119 @@ impl Gpu {
                     });
             }
         });
+        let cache = match cache_file(&adapter.get_info()) {
+            Some(file) if features.contains(wgpu::Features::PIPELINE_CACHE) => {
+                let data = std::fs::read(&file).ok();
+                // SAFETY: the data is what `get_data` wrote for an adapter
+                // with the same `pipeline_cache_key` (the file is named by
+                // it); wgpu and the driver validate its header and fall
+                // back to an empty cache when it does not match.
+                let cache = unsafe {
+                    device.create_pipeline_cache(&wgpu::PipelineCacheDescriptor {
+                        label: Some("vitrum pipelines"),
+                        data: data.as_deref(),
+                        fallback: true,
+                    })
+                };
+                Some((cache, file))
+            }
+            _ => None,
+        };
         Ok(Self {
             adapter,
             device,
             queue,
             errors,
+            key,
+            compiled: Mutex::new(HashMap::new()),
+            cache,
         })
     }
+}
 
+/// Checks that `adapter` offers what `needs` asks.
+fn check(adapter: &wgpu::Adapter, needs: &Needs) -> Result<(), Error> {
+    let have = adapter.limits();
+    let name = adapter.get_info().name;
+    let refuse = |limit: &'static str, needed: u64, offered: u64| {
+        let (what, advice) = match limit {
+            "max_storage_buffer_binding_size" | "max_buffer_size" => (
+                needs.largest_name,
+                match needs.largest_name {
+                    "the samples of a tile" => "a smaller --tile or fewer samples",
+                    "the texture texels" => "smaller textures",
+                    "the scene records" => "fewer objects",
+                    _ => "fewer mesh triangles",
+                },
+            ),
+            "max_storage_buffers_per_shader_stage" => {
+                ("the shader's storage buffers", "a scene without meshes")
+            }
+            _ => ("the tile's dispatch", "a smaller --tile or fewer samples"),
+        };
+        GpuError::Limit {
+            adapter: name.clone(),
+            limit,
+            needed,
+            offered,
+            what,
+            advice,
+        }
+    };
+    let mut want = wgpu::Limits::downlevel_defaults();
+    want.max_storage_buffers_per_shader_stage = needs.storage_buffers;
+    want.max_storage_buffer_binding_size = want
+        .max_storage_buffer_binding_size
+        .max(needs.largest_buffer);
+    want.max_buffer_size = want.max_buffer_size.max(needs.largest_buffer);
+    want.max_compute_workgroups_per_dimension = want
+        .max_compute_workgroups_per_dimension
+        .max(needs.workgroups);
+    want.max_compute_workgroup_size_x = want.max_compute_workgroup_size_x.max(needs.workgroup_size);
+    want.max_compute_invocations_per_workgroup = want
+        .max_compute_invocations_per_workgroup
+        .max(needs.workgroup_size);
+    let checks = [
+        (
+            "max_storage_buffers_per_shader_stage",
+            u64::from(want.max_storage_buffers_per_shader_stage),
+            u64::from(have.max_storage_buffers_per_shader_stage),
+        ),
+        (
+            "max_storage_buffer_binding_size",
+            want.max_storage_buffer_binding_size,
+            have.max_storage_buffer_binding_size,
+        ),
+        (
+            "max_buffer_size",
+            want.max_buffer_size,
+            have.max_buffer_size,
+        ),
+        (
+            "max_compute_workgroups_per_dimension",
+            u64::from(want.max_compute_workgroups_per_dimension),
+            u64::from(have.max_compute_workgroups_per_dimension),
+        ),
+        (
+            "max_compute_workgroup_size_x",
+            u64::from(want.max_compute_workgroup_size_x),
+            u64::from(have.max_compute_workgroup_size_x),
+        ),
+        (
+            "max_compute_invocations_per_workgroup",
+            u64::from(want.max_compute_invocations_per_workgroup),
+            u64::from(have.max_compute_invocations_per_workgroup),
+        ),
+    ];
+    for (limit, need, has) in checks {
+        if need > has {
+            return Err(refuse(limit, need, has).into());
+        }
+    }
+    Ok(())
+}
+
+impl Gpu {
     /// The first error the device reported since the last check, if any.
     pub fn take_error(&self) -> Result<(), Error> {
         let mut errors = self.errors.lock().expect("error list lock");

@@ -13,14 +13,18 @@ pub enum GpuError {
     UnknownAdapter { choice: String, adapters: String },
     /// The render needs more of a device limit than the adapter offers.
     #[error(
-        "adapter {adapter:?} cannot hold this render: it needs {limit} >= {needed}, the adapter \
-         offers {offered} (render a smaller image or fewer samples, or use --backend cpu)"
+        "adapter {adapter:?} cannot hold this render: it needs {limit} >= {needed} for {what}, \
+         the adapter offers {offered} ({advice}, or use --backend cpu)"
     )]
     Limit {
         adapter: String,
         limit: &'static str,
         needed: u64,
         offered: u64,
+        /// What needs it (the buffer or the dispatch).
+        what: &'static str,
+        /// What would make the render fit.
+        advice: &'static str,
     },
     /// The adapter refused a device.
     #[error("cannot open a device on {adapter:?}: {message}")]

@@ -17,12 +17,6 @@ pub const NONE: u32 = u32::MAX;
 /// `params.shadows` instead of compiling one in.
 pub const SHADOW_RUNTIME: u32 = ShadowMode::ALL.len() as u32;
 
-/// Slots of the ray counters: a (low, high) pair of u32 for each kind.
-pub const COUNTER_PRIMARY: u32 = 0;
-pub const COUNTER_SECONDARY: u32 = 2;
-pub const COUNTER_SHADOW: u32 = 4;
-pub const COUNTER_SLOTS: u32 = 6;
-
 /// Side of the square of pixels one `trace_samples` workgroup covers.
 pub const BLOCK: u32 = 8;
 
@@ -61,8 +55,6 @@ pub enum Slot {
     /// One entry per pixel sample of the tile, sample-major.
     Samples,
     Pixels,
-    /// Ray counts as (low, high) u32 pairs: primary, secondary, shadow.
-    Counters,
     /// The BVH's nodes, depth first.
     Nodes,
     /// The BVH's primitives in leaf order.
@@ -84,7 +76,7 @@ pub enum Access {
 }
 
 impl Slot {
-    pub const ALL: [Slot; 13] = [
+    pub const ALL: [Slot; 12] = [
         Slot::Params,
         Slot::Objects,
         Slot::Materials,
@@ -93,7 +85,6 @@ impl Slot {
         Slot::Texels,
         Slot::Samples,
         Slot::Pixels,
-        Slot::Counters,
         Slot::Nodes,
         Slot::Prims,
         Slot::Vertices,
@@ -118,7 +109,6 @@ impl Slot {
             Slot::Texels => "texels",
             Slot::Samples => "samples",
             Slot::Pixels => "pixels",
-            Slot::Counters => "counters",
             Slot::Nodes => "nodes",
             Slot::Prims => "prims",
             Slot::Vertices => "vertices",
@@ -137,7 +127,6 @@ impl Slot {
             Slot::Texels => "array<u32>",
             Slot::Samples => "array<GpuSample>",
             Slot::Pixels => "array<GpuPixel>",
-            Slot::Counters => "array<atomic<u32>, COUNTER_SLOTS>",
             Slot::Nodes => "array<GpuNode>",
             Slot::Prims => "array<GpuPrim>",
             Slot::Vertices | Slot::Normals => "array<vec4<f32>>",
@@ -153,7 +142,7 @@ impl Slot {
             | Slot::Vertices
             | Slot::Normals => Access::Read,
             Slot::Objects | Slot::Materials | Slot::Lights | Slot::Textures => Access::Record,
-            Slot::Samples | Slot::Pixels | Slot::Counters => Access::ReadWrite,
+            Slot::Samples | Slot::Pixels => Access::ReadWrite,
         }
     }
 
@@ -370,9 +359,14 @@ pub struct GpuLight {
 pub struct GpuSample {
     /// The unclamped intensity (non-finite values already replaced by 0).
     pub color: [f32; 3],
-    /// Rays traced for the sample (low 24 bits, saturating) and the deepest
-    /// generation reached (high 8 bits).
-    pub info: u32,
+    /// Rays traced for the sample, all kinds (saturating).
+    pub rays: u32,
+    /// Of them, shadow rays (the rest past the primary are secondary).
+    pub shadow: u32,
+    /// The deepest generation reached.
+    pub deepest: u32,
+    pub _pad0: u32,
+    pub _pad1: u32,
 }
 
 /// One pixel of a tile, written by `resolve`.
@@ -387,8 +381,11 @@ pub struct GpuPixel {
     pub rays: u32,
     /// The deepest generation any of its samples reached.
     pub deepest: u32,
+    /// Of its rays, shadow rays (saturating). The ray counts are summed
+    /// here, per pixel, and by the host over the image, rather than with
+    /// atomics in every invocation (BENCHMARKS.md, issue 12).
+    pub shadow: u32,
     pub _pad0: u32,
-    pub _pad1: u32,
 }
 
 /// `(member, offset)` pairs of a struct, for the layout test.
@@ -514,6 +511,30 @@ pub fn struct_layouts() -> Vec<StructLayout> {
                 intensity
             }),
         ),
+        (
+            "GpuSample",
+            size_of::<GpuSample>(),
+            members!(GpuSample {
+                color,
+                rays,
+                shadow,
+                deepest,
+                _pad0,
+                _pad1
+            }),
+        ),
+        (
+            "GpuPixel",
+            size_of::<GpuPixel>(),
+            members!(GpuPixel {
+                hdr,
+                rgba,
+                rays,
+                deepest,
+                shadow,
+                _pad0
+            }),
+        ),
     ]
 }
 
@@ -536,10 +557,6 @@ pub fn wgsl_constants() -> String {
     u.extend(TextureKind::ALL.map(|k| (format!("TEXTURE_{}", k.name().to_uppercase()), k.code())));
     u.extend(
         [
-            ("COUNTER_PRIMARY", COUNTER_PRIMARY),
-            ("COUNTER_SECONDARY", COUNTER_SECONDARY),
-            ("COUNTER_SHADOW", COUNTER_SHADOW),
-            ("COUNTER_SLOTS", COUNTER_SLOTS),
             ("BLOCK", BLOCK),
             ("WORKGROUP_SIZE", WORKGROUP_SIZE),
             ("MAX_SHADOW_CROSSINGS", MAX_SHADOW_CROSSINGS),

@@ -20,6 +20,9 @@ pub use encode::{Encoded, encode, object_order};
 pub use error::GpuError;
 pub use lists::MAX_LIST_OBJECTS;
 pub use precision::{MIN_RESOLVED_RATIO, Unresolved, unresolved};
-pub use render::{DEFAULT_TILE, GpuOptions, GpuRenderer, MAX_SAMPLES_PER_DISPATCH, render};
+pub use render::{
+    DEFAULT_TILE, GpuOptions, GpuRenderer, HARDWARE_MAX_SAMPLES_PER_DISPATCH, HARDWARE_TILE,
+    MAX_SAMPLES_PER_DISPATCH, render, tile_defaults,
+};
 pub use setup::scene_source;
 pub use shader::Variant;

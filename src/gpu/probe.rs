@@ -137,7 +137,7 @@ impl GpuRenderer {
                 timestamp_writes: None,
             });
             pass.set_pipeline(&pipeline);
-            pass.set_bind_group(0, &self.buffers.bind_group, &[]);
+            pass.set_bind_group(0, &self.buffers.slots[0].bind_group, &[]);
             pass.set_bind_group(1, &group, &[]);
             pass.dispatch_workgroups((rays.len() as u32).div_ceil(64).max(1), 1, 1);
         }

@@ -1,5 +1,6 @@
 //! Buffers, pipelines and the tiled dispatch: each tile is its own
-//! submission, small enough that no dispatch trips a driver watchdog.
+//! submission, small enough that no dispatch trips a driver watchdog, and
+//! [`IN_FLIGHT`] of them are submitted ahead of the one being read back.
 
 use std::time::Instant;
 
@@ -7,26 +8,44 @@ use super::device::{Gpu, select_adapter};
 use super::encode::{Encoded, encode_with};
 use super::error::GpuError;
 use super::layout::{self, GpuParams, GpuPixel};
-use super::setup::{Buffers, Pipelines, Plan};
+use super::setup::{Buffers, IN_FLIGHT, Pipelines, Plan};
 use super::shader::Variant;
 use crate::Error;
 use crate::image::Image;
 use crate::render::{PixelData, RayCounts, Render};
 use crate::scene::Scene;
 
-/// Samples (invocations) one dispatch may run: bounds its time and the
-/// sample buffer (16 bytes each).
+/// Samples (invocations) one dispatch may run on a software adapter (the
+/// CPU runs it): bounds its time and the sample buffer (32 bytes each).
 pub const MAX_SAMPLES_PER_DISPATCH: u32 = 1 << 18;
 
-/// Default tile side in pixels (shrunk when supersampling needs it).
+/// Default tile side in pixels on a software adapter such as lavapipe
+/// (shrunk when supersampling needs it): measured there, larger tiles gain
+/// nothing and make the progress bar coarse.
 pub const DEFAULT_TILE: u32 = 256;
+
+/// A hardware GPU (discrete, integrated or virtual) wants large
+/// dispatches to fill its thousands of lanes: its default tile side and
+/// per-dispatch sample budget (16 384 workgroups of 64, 32 MiB of samples;
+/// at most `max_compute_workgroups_per_dimension` groups either way).
+pub const HARDWARE_TILE: u32 = 1024;
+pub const HARDWARE_MAX_SAMPLES_PER_DISPATCH: u32 = 1 << 20;
+
+/// The default tile side and sample budget for an adapter of `device_type`.
+pub fn tile_defaults(device_type: wgpu::DeviceType) -> (u32, u32) {
+    match device_type {
+        wgpu::DeviceType::Cpu | wgpu::DeviceType::Other => (DEFAULT_TILE, MAX_SAMPLES_PER_DISPATCH),
+        _ => (HARDWARE_TILE, HARDWARE_MAX_SAMPLES_PER_DISPATCH),
+    }
+}
 
 /// How to run the GPU tracer.
 #[derive(Clone, Copy, Default)]
 pub struct GpuOptions<'a> {
     /// Adapter index or part of its name; `None` picks the best.
     pub adapter: Option<&'a str>,
-    /// Tile side in pixels; 0 means [`DEFAULT_TILE`].
+    /// Tile side in pixels; 0 picks it by the adapter's type
+    /// ([`tile_defaults`]).
     pub tile: u32,
     /// Shader variant; `None` specialises it for the scene (and unrolls a
     /// small scene's object lists, see `lists`).
@@ -47,9 +66,9 @@ pub struct GpuOptions<'a> {
 
 /// A scene uploaded with its pipelines, ready to render (and re-render).
 pub struct GpuRenderer {
-    pub(super) gpu: Gpu,
+    pub(super) gpu: std::sync::Arc<Gpu>,
     encoded: Encoded,
-    pub(super) pipelines: Pipelines,
+    pub(super) pipelines: std::sync::Arc<Pipelines>,
     pub(super) buffers: Buffers,
     /// The camera's eye: the GPU's positions are relative to it.
     pub(super) eye: glam::DVec3,
@@ -84,9 +103,10 @@ impl GpuRenderer {
             options.accel,
             options.build_progress.unwrap_or(&|_, _| {}),
         );
-        let mut plan = Plan::new(scene, &encoded, options);
+        let adapter = select_adapter(options.adapter)?;
+        let mut plan = Plan::new(scene, &encoded, options, adapter.get_info().device_type);
         plan.needs.storage_buffers += extra_bindings;
-        let gpu = Gpu::open(select_adapter(options.adapter)?, &plan.needs)?;
+        let gpu = Gpu::shared(adapter, &plan.needs)?;
         let mut variant = options.variant.unwrap_or_else(|| Variant::for_scene(scene));
         variant.bvh = encoded.bvh;
         let pipelines = Pipelines::compile(&gpu, &variant, plan.lists.as_ref())?;
@@ -123,15 +143,28 @@ impl GpuRenderer {
         self.gpu.adapter.get_info().name
     }
 
+    /// The adapter's driver and its version, as `vitrum info` shows them
+    /// (Mesa's lavapipe: "llvmpipe Mesa 25.0.7-2~bpo12+1 (LLVM 19.1.4)").
+    pub fn driver(&self) -> String {
+        let info = self.gpu.adapter.get_info();
+        format!("{} {}", info.driver, info.driver_info)
+            .trim()
+            .to_string()
+    }
+
     /// The tile side actually used.
     pub fn tile(&self) -> u32 {
         self.tile
     }
 
-    fn wait(&self) -> Result<(), Error> {
+    /// Waits for `submission` (or everything submitted, `None`).
+    fn wait(&self, submission: Option<wgpu::SubmissionIndex>) -> Result<(), Error> {
         self.gpu
             .device
-            .poll(wgpu::PollType::wait_indefinitely())
+            .poll(wgpu::PollType::Wait {
+                submission_index: submission,
+                timeout: None,
+            })
             .map_err(|e| GpuError::Readback(format!("waiting for the GPU: {e}")))?;
         self.gpu.take_error()
     }
@@ -142,7 +175,16 @@ impl GpuRenderer {
         buffer.map_async(wgpu::MapMode::Read, ..len, move |r| {
             let _ = tx.send(r);
         });
-        self.wait()?;
+        self.wait(None)?;
+        Self::take_mapped(buffer, len, &rx)
+    }
+
+    /// The bytes of a buffer whose mapping has been waited for.
+    fn take_mapped(
+        buffer: &wgpu::Buffer,
+        len: u64,
+        rx: &std::sync::mpsc::Receiver<Result<(), wgpu::BufferAsyncError>>,
+    ) -> Result<Vec<u8>, Error> {
         rx.recv()
             .map_err(|_| GpuError::Readback("the GPU never answered".into()))?
             .map_err(|e| GpuError::Readback(e.to_string()))?;
@@ -154,18 +196,21 @@ impl GpuRenderer {
         Ok(bytes)
     }
 
-    /// Traces and resolves one tile and reads its packed pixels back.
-    fn trace_tile(&self, tx: u32, ty: u32, tw: u32, th: u32) -> Result<Vec<u8>, Error> {
+    /// Submits the trace and resolve of one tile into tile slot `slot`, with
+    /// the copy of its pixels to the slot's readback buffer, and asks for
+    /// that buffer's mapping.
+    fn submit_tile(&self, slot: usize, tile: Tile) -> Pending {
         let p = self.encoded.params;
         let queue = &self.gpu.queue;
+        let buffers = &self.buffers.slots[slot];
         let params = GpuParams {
-            tile_x: tx,
-            tile_y: ty,
-            tile_w: tw,
-            tile_h: th,
+            tile_x: tile.x,
+            tile_y: tile.y,
+            tile_w: tile.w,
+            tile_h: tile.h,
             ..p
         };
-        queue.write_buffer(&self.buffers.params, 0, bytemuck::bytes_of(&params));
+        queue.write_buffer(&buffers.params, 0, bytemuck::bytes_of(&params));
         let mut encoder = self
             .gpu
             .device
@@ -177,20 +222,56 @@ impl GpuRenderer {
                 label: Some("trace tile"),
                 timestamp_writes: None,
             });
-            pass.set_bind_group(0, &self.buffers.bind_group, &[]);
+            pass.set_bind_group(0, &buffers.bind_group, &[]);
             pass.set_pipeline(&self.pipelines.trace);
-            pass.dispatch_workgroups(trace_groups(tw, th, p.samples), 1, 1);
+            pass.dispatch_workgroups(trace_groups(tile.w, tile.h, p.samples), 1, 1);
             pass.set_pipeline(&self.pipelines.resolve);
-            pass.dispatch_workgroups((tw * th).div_ceil(layout::WORKGROUP_SIZE), 1, 1);
+            pass.dispatch_workgroups((tile.w * tile.h).div_ceil(layout::WORKGROUP_SIZE), 1, 1);
         }
-        let bytes = u64::from(tw * th) * size_of::<GpuPixel>() as u64;
-        encoder.copy_buffer_to_buffer(&self.buffers.pixels, 0, &self.buffers.readback, 0, bytes);
-        queue.submit([encoder.finish()]);
-        self.read(&self.buffers.readback, bytes)
+        let bytes = u64::from(tile.w * tile.h) * size_of::<GpuPixel>() as u64;
+        encoder.copy_buffer_to_buffer(&buffers.pixels, 0, &buffers.readback, 0, bytes);
+        let submission = queue.submit([encoder.finish()]);
+        let (tx, rx) = std::sync::mpsc::channel();
+        buffers
+            .readback
+            .map_async(wgpu::MapMode::Read, ..bytes, move |r| {
+                let _ = tx.send(r);
+            });
+        Pending {
+            slot,
+            tile,
+            bytes,
+            submission,
+            mapped: rx,
+        }
     }
 
-    /// Renders the whole image, tile by tile; `pixel_data` keeps the
-    /// per-pixel extras too.
+    /// Waits for a submitted tile and reads its packed pixels back.
+    fn finish_tile(&self, pending: Pending) -> Result<Vec<u8>, Error> {
+        self.wait(Some(pending.submission))?;
+        Self::take_mapped(
+            &self.buffers.slots[pending.slot].readback,
+            pending.bytes,
+            &pending.mapped,
+        )
+    }
+
+    /// Traces and resolves one tile and reads its packed pixels back.
+    fn trace_tile(&self, tx: u32, ty: u32, tw: u32, th: u32) -> Result<Vec<u8>, Error> {
+        let pending = self.submit_tile(
+            0,
+            Tile {
+                x: tx,
+                y: ty,
+                w: tw,
+                h: th,
+            },
+        );
+        self.finish_tile(pending)
+    }
+
+    /// Renders the whole image, tile by tile with [`IN_FLIGHT`] tiles
+    /// submitted ahead; `pixel_data` keeps the per-pixel extras too.
     pub fn render_with(
         &self,
         progress: Option<&(dyn Fn(u64) + Sync)>,
@@ -201,65 +282,62 @@ impl GpuRenderer {
         let (w, h) = (p.width, p.height);
         let mut rgb8 = crate::image::blank_rgb8(w, h)?;
         let mut data = pixel_data.then(|| PixelData::with_len(rgb8.len() / 3));
-        let queue = &self.gpu.queue;
-        let device = &self.gpu.device;
-        let mut clear = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("clear counters"),
-        });
-        clear.clear_buffer(&self.buffers.counters, 0, None);
-        queue.submit([clear.finish()]);
-
-        for ty in (0..h).step_by(self.tile as usize) {
-            let th = self.tile.min(h - ty);
-            for tx in (0..w).step_by(self.tile as usize) {
-                let tw = self.tile.min(w - tx);
-                let raw = self.trace_tile(tx, ty, tw, th)?;
-                let tile_pixels: &[GpuPixel] = bytemuck::cast_slice(&raw);
-                // The tile's rows are packed (tw pixels each): place them in the image.
-                for row in 0..th as usize {
-                    for col in 0..tw as usize {
-                        let px = &tile_pixels[row * tw as usize + col];
-                        let at = (ty as usize + row) * w as usize + tx as usize + col;
-                        rgb8[at * 3..at * 3 + 3].copy_from_slice(&px.rgba.to_le_bytes()[..3]);
-                        if let Some(d) = data.as_mut() {
-                            d.hdr[at] = px.hdr;
-                            d.rays[at] = px.rays;
-                            d.deepest[at] = u8::try_from(px.deepest).unwrap_or(u8::MAX);
-                        }
-                    }
-                }
-                if let Some(f) = progress {
-                    f(u64::from(tw * th));
-                }
+        let mut tiles = Vec::new();
+        for y in (0..h).step_by(self.tile as usize) {
+            for x in (0..w).step_by(self.tile as usize) {
+                tiles.push(Tile {
+                    x,
+                    y,
+                    w: self.tile.min(w - x),
+                    h: self.tile.min(h - y),
+                });
             }
         }
-
-        let counter_bytes = u64::from(layout::COUNTER_SLOTS) * 4;
-        let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
-            label: Some("read counters"),
-        });
-        encoder.copy_buffer_to_buffer(
-            &self.buffers.counters,
-            0,
-            &self.buffers.counter_readback,
-            0,
-            counter_bytes,
-        );
-        queue.submit([encoder.finish()]);
-        let raw = self.read(&self.buffers.counter_readback, counter_bytes)?;
-        let word = |slot: u32| -> u64 {
-            let i = slot as usize * 4;
-            u64::from(u32::from_le_bytes(
-                raw[i..i + 4].try_into().expect("4 bytes"),
-            ))
-        };
-        let pair = |slot: u32| word(slot) | word(slot + 1) << 32;
+        let (mut rays, mut shadow) = (0u64, 0u64);
+        let mut queued = std::collections::VecDeque::new();
+        let mut next = tiles.into_iter().enumerate();
+        loop {
+            while queued.len() < IN_FLIGHT {
+                let Some((k, tile)) = next.next() else { break };
+                queued.push_back(self.submit_tile(k % IN_FLIGHT, tile));
+            }
+            let Some(pending) = queued.pop_front() else {
+                break;
+            };
+            let Tile {
+                x: tx,
+                y: ty,
+                w: tw,
+                h: th,
+            } = pending.tile;
+            let raw = self.finish_tile(pending)?;
+            let tile_pixels: &[GpuPixel] = bytemuck::cast_slice(&raw);
+            // The tile's rows are packed (tw pixels each): place them in the image.
+            for row in 0..th as usize {
+                for col in 0..tw as usize {
+                    let px = &tile_pixels[row * tw as usize + col];
+                    let at = (ty as usize + row) * w as usize + tx as usize + col;
+                    rgb8[at * 3..at * 3 + 3].copy_from_slice(&px.rgba.to_le_bytes()[..3]);
+                    rays += u64::from(px.rays);
+                    shadow += u64::from(px.shadow);
+                    if let Some(d) = data.as_mut() {
+                        d.hdr[at] = px.hdr;
+                        d.rays[at] = px.rays;
+                        d.deepest[at] = u8::try_from(px.deepest).unwrap_or(u8::MAX);
+                    }
+                }
+            }
+            if let Some(f) = progress {
+                f(u64::from(tw * th));
+            }
+        }
+        let primary = u64::from(w) * u64::from(h) * u64::from(p.samples * p.samples);
         Ok(Render {
             image: Image::from_rgb8(w, h, rgb8),
             rays: RayCounts {
-                primary: pair(layout::COUNTER_PRIMARY),
-                secondary: pair(layout::COUNTER_SECONDARY),
-                shadow: pair(layout::COUNTER_SHADOW),
+                primary,
+                secondary: rays.saturating_sub(primary + shadow),
+                shadow,
                 deepest: data
                     .as_ref()
                     .map_or(0, |d| d.deepest.iter().copied().max().unwrap_or(0).into()),
@@ -274,6 +352,24 @@ impl GpuRenderer {
     pub fn render(&self, progress: Option<&(dyn Fn(u64) + Sync)>) -> Result<Render, Error> {
         self.render_with(progress, false)
     }
+}
+
+/// A rectangle of the image traced as one dispatch.
+#[derive(Clone, Copy, Debug)]
+struct Tile {
+    x: u32,
+    y: u32,
+    w: u32,
+    h: u32,
+}
+
+/// A tile submitted and not yet read back.
+struct Pending {
+    slot: usize,
+    tile: Tile,
+    bytes: u64,
+    submission: wgpu::SubmissionIndex,
+    mapped: std::sync::mpsc::Receiver<Result<(), wgpu::BufferAsyncError>>,
 }
 
 /// Renders `scene` on the GPU: setup, then the tiled render.

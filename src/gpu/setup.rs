@@ -12,7 +12,7 @@ use super::encode::Encoded;
 use super::error::GpuError;
 use super::layout::{self, Access, GpuParams, GpuPixel, GpuSample, Slot};
 use super::lists::SceneLists;
-use super::render::{DEFAULT_TILE, GpuOptions, MAX_SAMPLES_PER_DISPATCH, trace_groups};
+use super::render::{GpuOptions, tile_defaults, trace_groups};
 use super::shader::Variant;
 use crate::Error;
 use crate::scene::Scene;
@@ -50,13 +50,10 @@ fn records<T: bytemuck::Pod + Default>(
     filled(device, label, items, usage)
 }
 
-fn tile_side(requested: u32, samples: u32) -> u32 {
-    let by_budget = ((MAX_SAMPLES_PER_DISPATCH / (samples * samples)) as f64).sqrt() as u32;
-    let requested = if requested == 0 {
-        DEFAULT_TILE
-    } else {
-        requested
-    };
+fn tile_side(requested: u32, samples: u32, device_type: wgpu::DeviceType) -> u32 {
+    let (default, budget) = tile_defaults(device_type);
+    let by_budget = ((budget / (samples * samples)) as f64).sqrt() as u32;
+    let requested = if requested == 0 { default } else { requested };
     requested.min(by_budget).max(1)
 }
 
@@ -96,30 +93,47 @@ pub struct Plan {
 }
 
 impl Plan {
-    pub fn new(scene: &Scene, encoded: &Encoded, options: &GpuOptions) -> Self {
+    pub fn new(
+        scene: &Scene,
+        encoded: &Encoded,
+        options: &GpuOptions,
+        device_type: wgpu::DeviceType,
+    ) -> Self {
         let samples = scene.render.samples;
-        let tile = tile_side(options.tile, samples);
+        let tile = tile_side(options.tile, samples, device_type);
         let tile_samples = tile * tile * samples * samples;
         let sample_bytes = u64::from(tile_samples) * size_of::<GpuSample>() as u64;
-        let largest = [
-            byte_len::<layout::GpuObject>(encoded.objects.len()),
-            byte_len::<layout::GpuMaterial>(encoded.materials.len()),
-            byte_len::<layout::GpuLight>(encoded.lights.len()),
-            byte_len::<layout::GpuTexture>(encoded.textures.len()),
-            byte_len::<u32>(encoded.texels.len()),
-            byte_len::<layout::GpuNode>(encoded.nodes.len()),
-            byte_len::<layout::GpuPrim>(encoded.prims.len()),
-            byte_len::<[f32; 4]>(encoded.vertices.len()),
-            byte_len::<[f32; 4]>(encoded.normals.len()),
-            sample_bytes,
+        let records = "the scene records";
+        let mesh = "the BVH and mesh buffers";
+        let (largest, largest_name) = [
+            (
+                byte_len::<layout::GpuObject>(encoded.objects.len()),
+                records,
+            ),
+            (
+                byte_len::<layout::GpuMaterial>(encoded.materials.len()),
+                records,
+            ),
+            (byte_len::<layout::GpuLight>(encoded.lights.len()), records),
+            (
+                byte_len::<layout::GpuTexture>(encoded.textures.len()),
+                records,
+            ),
+            (byte_len::<u32>(encoded.texels.len()), "the texture texels"),
+            (byte_len::<layout::GpuNode>(encoded.nodes.len()), mesh),
+            (byte_len::<layout::GpuPrim>(encoded.prims.len()), mesh),
+            (byte_len::<[f32; 4]>(encoded.vertices.len()), mesh),
+            (byte_len::<[f32; 4]>(encoded.normals.len()), mesh),
+            (sample_bytes, "the samples of a tile"),
         ]
         .into_iter()
-        .max()
+        .max_by_key(|&(bytes, _)| bytes)
         .expect("non-empty list");
         let lists = lists_for(encoded, options);
         let uniform = lists.is_some();
         let needs = Needs {
             largest_buffer: largest,
+            largest_name,
             workgroups: trace_groups(tile, tile, samples),
             workgroup_size: layout::WORKGROUP_SIZE,
             storage_buffers: Slot::ALL.iter().filter(|s| !s.uniform(uniform)).count() as u32,
@@ -158,20 +172,26 @@ fn compile_error(message: &str, source: &str) -> GpuError {
 
 impl Pipelines {
     /// Composes the variant's WGSL (with the scene's lists, if any) and
-    /// builds both pipelines.
+    /// builds both pipelines, or takes those built for the same WGSL by an
+    /// earlier render on the device.
     pub fn compile(
         gpu: &Gpu,
         variant: &Variant,
         lists: Option<&SceneLists>,
-    ) -> Result<Self, Error> {
-        let device = &gpu.device;
+    ) -> Result<std::sync::Arc<Self>, Error> {
         let source = variant.source_with(lists);
+        gpu.compiled(&source, || {
+            Self::build(gpu, source.clone(), lists.is_some())
+        })
+    }
+
+    fn build(gpu: &Gpu, source: String, uniform: bool) -> Result<Self, Error> {
+        let device = &gpu.device;
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
             label: Some("trace.wgsl"),
             source: wgpu::ShaderSource::Wgsl(source.as_str().into()),
         });
-        let uniform = lists.is_some();
         let layout_entries = Slot::ALL.map(|slot| wgpu::BindGroupLayoutEntry {
             binding: slot.binding(),
             visibility: wgpu::ShaderStages::COMPUTE,
@@ -204,7 +224,7 @@ impl Pipelines {
                 module: &module,
                 entry_point: Some(entry),
                 compilation_options: Default::default(),
-                cache: None,
+                cache: gpu.cache.as_ref().map(|(c, _)| c),
             })
         };
         let trace = pipeline("trace_samples");
@@ -221,19 +241,29 @@ impl Pipelines {
     }
 }
 
-/// The buffers a render reads and writes, bound as group 0.
-pub struct Buffers {
+/// Tiles in flight: while the host waits for one tile's pixels and places
+/// them, the device traces the next (BENCHMARKS.md, issue 12).
+pub const IN_FLIGHT: usize = 2;
+
+/// What one tile in flight writes: its settings, samples and pixels, the
+/// pixels' readback copy, and the bind group over them and the scene.
+pub struct TileSlot {
     pub params: wgpu::Buffer,
-    pub pixels: wgpu::Buffer,
-    pub counters: wgpu::Buffer,
-    /// Separate buffers, because MAP_READ can only be combined with COPY_DST.
+    /// Separate from `pixels`, because MAP_READ can only be combined with
+    /// COPY_DST.
     pub readback: wgpu::Buffer,
-    pub counter_readback: wgpu::Buffer,
+    pub pixels: wgpu::Buffer,
     pub bind_group: wgpu::BindGroup,
 }
 
+/// The buffers a render reads and writes, bound as group 0: the scene's,
+/// shared, and one set of tile outputs per tile in flight.
+pub struct Buffers {
+    pub slots: Vec<TileSlot>,
+}
+
 impl Buffers {
-    /// Uploads the encoded scene and makes the tile's output buffers.
+    /// Uploads the encoded scene and makes the tiles' output buffers.
     pub fn upload(
         gpu: &Gpu,
         encoded: &Encoded,
@@ -251,11 +281,6 @@ impl Buffers {
             })
         };
         use wgpu::BufferUsages as U;
-        let params = storage(
-            "params",
-            size_of::<GpuParams>() as u64,
-            U::STORAGE | U::COPY_DST,
-        );
         let objects = records(device, "objects", &encoded.objects, uniform);
         let materials = records(device, "materials", &encoded.materials, uniform);
         let lights = records(device, "lights", &encoded.lights, uniform);
@@ -265,57 +290,43 @@ impl Buffers {
         let prims = filled(device, "prims", &encoded.prims, U::STORAGE);
         let vertices = filled(device, "vertices", &encoded.vertices, U::STORAGE);
         let normals = filled(device, "normals", &encoded.normals, U::STORAGE);
-        let sample_colors = storage("samples", plan.sample_bytes, U::STORAGE);
         let pixel_bytes = u64::from(plan.tile * plan.tile) * size_of::<GpuPixel>() as u64;
-        let pixels = storage("pixels", pixel_bytes, U::STORAGE | U::COPY_SRC);
-        let counter_bytes = u64::from(layout::COUNTER_SLOTS) * 4;
-        let counters = storage(
-            "counters",
-            counter_bytes,
-            U::STORAGE | U::COPY_SRC | U::COPY_DST,
-        );
-        let readback = storage("pixels readback", pixel_bytes, U::MAP_READ | U::COPY_DST);
-        let counter_readback = storage(
-            "counters readback",
-            counter_bytes,
-            U::MAP_READ | U::COPY_DST,
-        );
-        // In `Slot::ALL` order.
-        let bound = [
-            &params,
-            &objects,
-            &materials,
-            &lights,
-            &textures,
-            &texels,
-            &sample_colors,
-            &pixels,
-            &counters,
-            &nodes,
-            &prims,
-            &vertices,
-            &normals,
-        ];
-        let entries: Vec<wgpu::BindGroupEntry> = Slot::ALL
-            .iter()
-            .zip(bound)
-            .map(|(slot, buffer)| wgpu::BindGroupEntry {
-                binding: slot.binding(),
-                resource: buffer.as_entire_binding(),
+        let slots = (0..IN_FLIGHT)
+            .map(|_| {
+                let params = storage(
+                    "params",
+                    size_of::<GpuParams>() as u64,
+                    U::STORAGE | U::COPY_DST,
+                );
+                let samples = storage("samples", plan.sample_bytes, U::STORAGE);
+                let pixels = storage("pixels", pixel_bytes, U::STORAGE | U::COPY_SRC);
+                let readback = storage("pixels readback", pixel_bytes, U::MAP_READ | U::COPY_DST);
+                // In `Slot::ALL` order.
+                let bound = [
+                    &params, &objects, &materials, &lights, &textures, &texels, &samples, &pixels,
+                    &nodes, &prims, &vertices, &normals,
+                ];
+                let entries: Vec<wgpu::BindGroupEntry> = Slot::ALL
+                    .iter()
+                    .zip(bound)
+                    .map(|(slot, buffer)| wgpu::BindGroupEntry {
+                        binding: slot.binding(),
+                        resource: buffer.as_entire_binding(),
+                    })
+                    .collect();
+                let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
+                    label: Some("trace bind group"),
+                    layout: bind_group_layout,
+                    entries: &entries,
+                });
+                TileSlot {
+                    params,
+                    readback,
+                    pixels,
+                    bind_group,
+                }
             })
             .collect();
-        let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
-            label: Some("trace bind group"),
-            layout: bind_group_layout,
-            entries: &entries,
-        });
-        Self {
-            params,
-            pixels,
-            counters,
-            readback,
-            counter_readback,
-            bind_group,
-        }
+        Self { slots }
     }
 }
