@@ -140,7 +140,8 @@ pub struct RenderArgs {
     /// GPU adapter: an index from `vitrum info` or part of its name.
     #[arg(long)]
     pub adapter: Option<String>,
-    /// GPU tile side in pixels (default 256; smaller with many samples).
+    /// GPU tile side in pixels (default by adapter: 256 on lavapipe, 1024 on a
+    /// hardware GPU; smaller with many samples).
     #[arg(long)]
     pub tile: Option<u32>,
     /// Write a false-colour map instead of the image: rays traced per
