@@ -88,3 +88,35 @@ fn cpu_progress_moves_a_row_at_a_time_in_pixels() {
     });
     assert_eq!(calls, vec![40; 24]);
 }
+
+/// A second renderer of the same scene in one process takes the first
+/// one's device and compiled pipelines; another shader variant compiles its
+/// own. Both give the image a renderer of their own would.
+#[cfg_attr(
+    vitrum_no_gpu,
+    ignore = "no Vulkan driver: install mesa-vulkan-drivers"
+)]
+#[test]
+fn renderers_share_the_device_and_pipelines_of_a_variant() {
+    if !gpu_available("renderers_share_the_device_and_pipelines_of_a_variant") {
+        return;
+    }
+    use vitrum::gpu::{GpuOptions, GpuRenderer};
+    let scene = builtin("glass", 32, 24);
+    let options = GpuOptions::default();
+    let first = GpuRenderer::new(&scene, &options).unwrap();
+    let second = GpuRenderer::new(&scene, &options).unwrap();
+    assert!(first.shares_pipelines_with(&second));
+    let mut other = scene.clone();
+    other.render.shadows = vitrum::scene::ShadowMode::None;
+    let third = GpuRenderer::new(&other, &options).unwrap();
+    assert!(!first.shares_pipelines_with(&third));
+    let a = first.render(None).unwrap();
+    let b = second.render(None).unwrap();
+    assert_eq!(a.image.rgb8, b.image.rgb8);
+    assert_eq!(a.rays, b.rays);
+    assert_eq!(a.rays.primary, 32 * 24);
+    let c = third.render(None).unwrap();
+    assert_eq!(c.rays.shadow, 0, "shadows none traces no shadow rays");
+    assert!(a.rays.shadow > 0);
+}

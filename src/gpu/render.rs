@@ -152,6 +152,14 @@ impl GpuRenderer {
             .to_string()
     }
 
+    /// Whether this renderer and `other` run on one device with the same
+    /// compiled pipelines (a second renderer of a scene variant compiles
+    /// nothing: docs/gpu.md, "Dispatch").
+    pub fn shares_pipelines_with(&self, other: &GpuRenderer) -> bool {
+        std::sync::Arc::ptr_eq(&self.gpu, &other.gpu)
+            && std::sync::Arc::ptr_eq(&self.pipelines, &other.pipelines)
+    }
+
     /// The tile side actually used.
     pub fn tile(&self) -> u32 {
         self.tile
