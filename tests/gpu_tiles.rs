@@ -76,17 +76,21 @@ fn gpu_progress_moves_a_tile_at_a_time_in_pixels() {
     assert_eq!(calls, [256, 256, 128, 128, 128, 64]);
 }
 
+/// The CPU reports a band of `cpu::BAND` rows at a time (the bands run in
+/// parallel, so in any order); 20 rows are two full bands and a half.
 #[test]
-fn cpu_progress_moves_a_row_at_a_time_in_pixels() {
-    let scene = builtin("glass", 40, 24);
-    let calls = progress_calls(|tick| {
+fn cpu_progress_moves_a_band_of_rows_at_a_time_in_pixels() {
+    let scene = builtin("glass", 40, 20);
+    let mut calls = progress_calls(|tick| {
         let options = vitrum::cpu::CpuOptions {
             progress: Some(tick),
             ..Default::default()
         };
         vitrum::cpu::render(&scene, &options).unwrap();
     });
-    assert_eq!(calls, vec![40; 24]);
+    calls.sort_unstable();
+    assert_eq!(vitrum::cpu::BAND, 8);
+    assert_eq!(calls, [160, 320, 320]);
 }
 
 /// A second renderer of the same scene in one process takes the first

@@ -115,25 +115,40 @@ fn spawn_offset(n: DVec3, p: DVec3, err: DVec3, extra: f64) -> f64 {
     SPAWN_SAFETY * (n.abs().dot(err + gamma(1) * p.abs()) + extra)
 }
 
-#[derive(Clone, Copy, Debug)]
+/// A primitive's shape. A triangle is kept inline and its normal is made
+/// when a ray hits it, so that a mesh's primitive is 96 bytes in the leaf
+/// order the walk reads them (BENCHMARKS.md, "Meshes"); the rarer quadrics
+/// and disks, with their frames and culling boxes, are boxed.
+#[derive(Clone, Debug)]
 enum Prim {
     /// Vertices as given, not edges: a vertex shared by two triangles is then
     /// the same number in both, which watertightness needs.
-    Triangle { p: [DVec3; 3], n: DVec3 },
-    /// `sign` is `(1, 1, 1)` for an ellipsoid, `(1, 1, -1)` for a hyperboloid.
-    Quadric {
-        center: DVec3,
-        inv_axes: DVec3,
-        sign: DVec3,
-        z_range: [f64; 2],
-        frame: Frame,
+    Triangle {
+        p: [DVec3; 3],
     },
-    Disk {
-        center: DVec3,
-        r2: f64,
-        inner2: f64,
-        frame: Frame,
-    },
+    Quadric(Box<Quadric>),
+    Disk(Box<Disk>),
+}
+
+/// `sign` is `(1, 1, 1)` for an ellipsoid, `(1, 1, -1)` for a hyperboloid.
+#[derive(Clone, Copy, Debug)]
+struct Quadric {
+    center: DVec3,
+    inv_axes: DVec3,
+    sign: DVec3,
+    z_range: [f64; 2],
+    frame: Frame,
+    /// The padded culling box, if the surface is bounded.
+    bounds: Option<(DVec3, DVec3)>,
+}
+
+#[derive(Clone, Copy, Debug)]
+struct Disk {
+    center: DVec3,
+    r2: f64,
+    inner2: f64,
+    frame: Frame,
+    bounds: Option<(DVec3, DVec3)>,
 }
 
 /// The rotation of a quadric's or a disk's own frame (docs/model.md §3.9):
@@ -213,10 +228,6 @@ impl Frame {
 #[derive(Clone, Debug)]
 struct Prepared {
     prim: Prim,
-    lo: DVec3,
-    hi: DVec3,
-    /// Whether the box test is worth doing (not for a single triangle).
-    boxed: bool,
     flip: f64,
     /// The scene object, and for a mesh which triangle.
     object: u32,
@@ -229,8 +240,8 @@ struct Prepared {
 pub struct Geometry {
     /// Every surface, in the tree's leaf order when there is a tree.
     prims: Vec<Prepared>,
-    /// The tree's nodes; empty for the lists.
-    nodes: Vec<Node>,
+    /// The tree; `None` for the lists.
+    tree: Option<Tree>,
     /// Surfaces tested on every ray: all of them without a tree, the
     /// unbounded ones with one.
     always: Vec<u32>,
@@ -240,61 +251,53 @@ pub struct Geometry {
 
 fn prepare(o: &Object, object: u32, index: u32) -> Prepared {
     let flip = if o.flip_normal { -1.0 } else { 1.0 };
+    let bounds = o.shape.culling_box();
     let prim = match o.shape {
-        Shape::Triangle { vertices: v, .. } => Prim::Triangle {
-            p: v,
-            n: flip * (v[1] - v[0]).cross(v[2] - v[0]).normalize(),
+        Shape::Triangle { vertices: v, .. } => Prim::Triangle { p: v },
+        Shape::Mesh { ref mesh } => Prim::Triangle {
+            p: mesh.vertices(index as usize),
         },
-        Shape::Mesh { ref mesh } => {
-            let v = mesh.vertices(index as usize);
-            Prim::Triangle {
-                p: v,
-                n: flip * (v[1] - v[0]).cross(v[2] - v[0]).normalize(),
-            }
-        }
         Shape::Ellipsoid {
             center,
             axes,
             z_range,
             rotation,
-        } => Prim::Quadric {
+        } => Prim::Quadric(Box::new(Quadric {
             center,
             inv_axes: axes.recip(),
             sign: DVec3::ONE,
             z_range,
             frame: Frame::new(rotation),
-        },
+            bounds,
+        })),
         Shape::Hyperboloid {
             center,
             axes,
             z_range,
             rotation,
-        } => Prim::Quadric {
+        } => Prim::Quadric(Box::new(Quadric {
             center,
             inv_axes: axes.recip(),
             sign: DVec3::new(1.0, 1.0, -1.0),
             z_range,
             frame: Frame::new(rotation),
-        },
+            bounds,
+        })),
         Shape::Disk {
             center,
             radius,
             inner_radius,
             rotation,
-        } => Prim::Disk {
+        } => Prim::Disk(Box::new(Disk {
             center,
             r2: radius * radius,
             inner2: inner_radius * inner_radius,
             frame: Frame::new(rotation),
-        },
+            bounds,
+        })),
     };
-    let culling = o.shape.culling_box();
-    let (lo, hi) = culling.unwrap_or((DVec3::NEG_INFINITY, DVec3::INFINITY));
     Prepared {
         prim,
-        lo,
-        hi,
-        boxed: culling.is_some(),
         flip,
         object,
         index,
@@ -313,18 +316,110 @@ fn hits_box(lo: DVec3, hi: DVec3, ray: &Ray, inv: DVec3, t_max: f64) -> bool {
     t_near <= t_far
 }
 
-/// The BVH's slab test: as [`hits_box`], with the far distance enlarged by
-/// `1 + 2 gamma(3)` so that rounding in the six slab distances never culls a
-/// ray that meets the box (pbrt-v4's `Bounds3::IntersectP`).
-#[inline]
-fn hits_node(n: &Node, ray: &Ray, inv: DVec3, t_max: f64) -> bool {
-    let t1 = (n.lo - ray.origin) * inv;
-    let t2 = (n.hi - ray.origin) * inv;
-    let near = t1.min(t2);
-    let far = t1.max(t2);
-    let t_near = near.x.max(near.y).max(near.z).max(0.0);
-    let t_far = far.x.min(far.y).min(far.z) * (1.0 + 2.0 * gamma(3));
-    t_near <= t_far.min(t_max)
+/// An interior BVH node as the CPU walks it: the boxes of both children in
+/// one 64-byte cache line, so that a child the ray misses is never fetched
+/// and the nearer one is taken first. The boxes are rounded outward to f32:
+/// they still hold everything under them, and the slab test, done in f64,
+/// culls nothing the exact boxes would keep.
+#[derive(Clone, Copy, Debug)]
+#[repr(C, align(64))]
+struct Pair {
+    lo: [[f32; 3]; 2],
+    hi: [[f32; 3]; 2],
+    /// Interior child: its pair. Leaf child: its first primitive.
+    offset: [u32; 2],
+    /// A leaf child's primitive count; 0 for an interior child.
+    count: [u32; 2],
+}
+
+/// The CPU's form of a BVH: its interior nodes as [`Pair`]s (the root
+/// first), or the single leaf a tree of a few primitives is.
+#[derive(Clone, Debug)]
+enum Tree {
+    Pairs(Vec<Pair>),
+    Leaf { first: u32, count: u32 },
+}
+
+impl Tree {
+    /// From the depth-first nodes of the build (first child next, second at
+    /// `offset`).
+    fn new(nodes: &[Node]) -> Self {
+        if nodes[0].count > 0 {
+            return Tree::Leaf {
+                first: nodes[0].offset,
+                count: nodes[0].count,
+            };
+        }
+        let down = |x: f64| {
+            let f = x as f32;
+            if f64::from(f) > x { f.next_down() } else { f }
+        };
+        let up = |x: f64| {
+            let f = x as f32;
+            if f64::from(f) < x { f.next_up() } else { f }
+        };
+        let mut pair_of = vec![u32::MAX; nodes.len()];
+        let mut next = 0;
+        for (i, n) in nodes.iter().enumerate() {
+            if n.count == 0 {
+                pair_of[i] = next;
+                next += 1;
+            }
+        }
+        let pairs = nodes
+            .iter()
+            .enumerate()
+            .filter(|(_, n)| n.count == 0)
+            .map(|(i, n)| {
+                let mut p = Pair {
+                    lo: [[0.0; 3]; 2],
+                    hi: [[0.0; 3]; 2],
+                    offset: [0; 2],
+                    count: [0; 2],
+                };
+                for (c, j) in [i + 1, n.offset as usize].into_iter().enumerate() {
+                    let child = &nodes[j];
+                    p.lo[c] = [down(child.lo.x), down(child.lo.y), down(child.lo.z)];
+                    p.hi[c] = [up(child.hi.x), up(child.hi.y), up(child.hi.z)];
+                    if child.count == 0 {
+                        p.offset[c] = pair_of[j];
+                    } else {
+                        p.offset[c] = child.offset;
+                        p.count[c] = child.count;
+                    }
+                }
+                p
+            })
+            .collect();
+        Tree::Pairs(pairs)
+    }
+}
+
+impl Pair {
+    /// Where the ray enters child `c`'s box, if it meets it in `[0, t_max]`:
+    /// the slab test of [`hits_box`] with the far distance enlarged by
+    /// `1 + 2 gamma(3)`, so that rounding in the six slab distances never
+    /// culls a ray that meets the box (pbrt-v4's `Bounds3::IntersectP`).
+    #[inline]
+    fn enters(&self, c: usize, ray: &Ray, inv: DVec3, t_max: f64) -> Option<f64> {
+        let lo = DVec3::new(
+            self.lo[c][0].into(),
+            self.lo[c][1].into(),
+            self.lo[c][2].into(),
+        );
+        let hi = DVec3::new(
+            self.hi[c][0].into(),
+            self.hi[c][1].into(),
+            self.hi[c][2].into(),
+        );
+        let t1 = (lo - ray.origin) * inv;
+        let t2 = (hi - ray.origin) * inv;
+        let near = t1.min(t2);
+        let far = t1.max(t2);
+        let t_near = near.x.max(near.y).max(near.z).max(0.0);
+        let t_far = far.x.min(far.y).min(far.z) * (1.0 + 2.0 * gamma(3));
+        (t_near <= t_far.min(t_max)).then_some(t_near)
+    }
 }
 
 /// A ray in the coordinates of the watertight triangle test (Woop, Benthin,
@@ -549,6 +644,17 @@ fn quadric_interaction(
 }
 
 impl Prepared {
+    /// The culling box tested before the surface (none for a triangle:
+    /// its test is as cheap).
+    #[inline]
+    fn culling(&self) -> Option<(DVec3, DVec3)> {
+        match &self.prim {
+            Prim::Triangle { .. } => None,
+            Prim::Quadric(q) => q.bounds,
+            Prim::Disk(d) => d.bounds,
+        }
+    }
+
     /// Calls `f(t, n_out, bary)` for every crossing with `0 < t < t_max`,
     /// nearest first; `bary` holds a triangle's three barycentric weights.
     /// `f` returns `false` to stop.
@@ -560,19 +666,22 @@ impl Prepared {
         t_max: f64,
         f: &mut impl FnMut(f64, DVec3, DVec3) -> bool,
     ) {
-        match self.prim {
-            Prim::Triangle { p, n } => {
-                if let Some((t, b)) = triangle_basic(&p, ray, sh, t_max) {
+        match &self.prim {
+            Prim::Triangle { p } => {
+                if let Some((t, b)) = triangle_basic(p, ray, sh, t_max) {
+                    let n = self.flip * (p[1] - p[0]).cross(p[2] - p[0]).normalize();
                     f(t, n, b);
                 }
             }
-            Prim::Quadric {
-                center,
-                inv_axes,
-                sign,
-                z_range,
-                frame,
-            } => {
+            Prim::Quadric(q) => {
+                let Quadric {
+                    center,
+                    inv_axes,
+                    sign,
+                    z_range,
+                    frame,
+                    ..
+                } = **q;
                 // In the quadric's own frame, relative to its centre.
                 let local = frame.ray(ray, center);
                 // The quadric's crossings, nearest first (a double root once).
@@ -596,12 +705,14 @@ impl Prepared {
                     }
                 }
             }
-            Prim::Disk {
-                center,
-                r2,
-                inner2,
-                frame,
-            } => {
+            Prim::Disk(d) => {
+                let Disk {
+                    center,
+                    r2,
+                    inner2,
+                    frame,
+                    ..
+                } = **d;
                 let t = match frame.rotation {
                     None => disk_basic(center, r2, inner2, ray, t_max),
                     Some(_) => disk_basic(DVec3::ZERO, r2, inner2, &frame.ray(ray, center), t_max),
@@ -618,23 +729,17 @@ impl Prepared {
     /// refined by the kind's interaction function and that point's spawn
     /// offset.
     fn interaction(&self, ray: &Ray, t: f64, n: DVec3, b: DVec3, mesh: Option<&Mesh>) -> Hit {
-        let (point, n, extra) = match self.prim {
-            Prim::Triangle { p: v, .. } => (triangle_interaction(&v, b), n, 0.0),
-            Prim::Quadric {
-                center,
-                inv_axes,
-                sign,
-                ref frame,
-                ..
-            } => quadric_interaction(center, inv_axes, sign, frame, self.flip, ray, t, n),
-            Prim::Disk {
-                center, ref frame, ..
-            } => match frame.rotation {
-                None => (disk_interaction(center, ray, t), n, 0.0),
+        let (point, n, extra) = match &self.prim {
+            Prim::Triangle { p: v } => (triangle_interaction(v, b), n, 0.0),
+            Prim::Quadric(q) => {
+                quadric_interaction(q.center, q.inv_axes, q.sign, &q.frame, self.flip, ray, t, n)
+            }
+            Prim::Disk(d) => match d.frame.rotation {
+                None => (disk_interaction(d.center, ray, t), n, 0.0),
                 Some(_) => {
-                    let mut l = frame.ray(ray, center).at(t);
+                    let mut l = d.frame.ray(ray, d.center).at(t);
                     l.z = 0.0;
-                    (frame.world_point(center, l, DVec3::ZERO), n, 0.0)
+                    (d.frame.world_point(d.center, l, DVec3::ZERO), n, 0.0)
                 }
             },
         };
@@ -772,7 +877,7 @@ impl Geometry {
             return Self {
                 always: (0..prims.len() as u32).collect(),
                 prims,
-                nodes: Vec::new(),
+                tree: None,
                 meshes,
             };
         }
@@ -792,21 +897,21 @@ impl Geometry {
         Self {
             always: (first..prims.len() as u32).collect(),
             prims,
-            nodes: tree.bvh.nodes,
+            tree: Some(Tree::new(&tree.bvh.nodes)),
             meshes,
         }
     }
 
     /// Whether the BVH serves this geometry.
     pub fn has_bvh(&self) -> bool {
-        !self.nodes.is_empty()
+        self.tree.is_some()
     }
 
     /// The padded bounding box of object `i` (of a scene traced with the
     /// lists), if it has a finite one worth testing.
     pub fn bounds(&self, i: usize) -> Option<(DVec3, DVec3)> {
         let o = &self.prims[i];
-        o.boxed.then_some((o.lo, o.hi))
+        o.culling()
     }
 
     /// Calls `visit(k, t_max)` for every surface `k` the ray may meet in
@@ -821,39 +926,61 @@ impl Geometry {
         mut t_max: f64,
         visit: &mut impl FnMut(usize, &mut f64) -> bool,
     ) {
-        if !self.nodes.is_empty() {
-            let neg = [inv.x < 0.0, inv.y < 0.0, inv.z < 0.0];
-            let mut stack = [0u32; crate::accel::MAX_DEPTH];
-            let mut sp = 0;
-            let mut node = 0usize;
-            loop {
-                let n = &self.nodes[node];
-                if hits_node(n, ray, inv, t_max) {
-                    if n.count > 0 {
-                        for k in n.offset..n.offset + n.count {
+        match &self.tree {
+            Some(Tree::Leaf { first, count }) => {
+                for k in *first..first + count {
+                    if !visit(k as usize, &mut t_max) {
+                        return;
+                    }
+                }
+            }
+            Some(Tree::Pairs(pairs)) => {
+                // A child waiting on the stack: (offset, count, entry t).
+                let mut stack = [(0u32, 0u32, 0.0f64); crate::accel::MAX_DEPTH];
+                let mut sp = 0;
+                // The child in hand; the root pair is interior.
+                let mut child = (0u32, 0u32);
+                'walk: loop {
+                    let (offset, count) = child;
+                    if count > 0 {
+                        for k in offset..offset + count {
                             if !visit(k as usize, &mut t_max) {
                                 return;
                             }
                         }
                     } else {
-                        // The nearer child first; the other waits.
-                        let (near, far) = if neg[n.axis as usize] {
-                            (n.offset as usize, node + 1)
-                        } else {
-                            (node + 1, n.offset as usize)
+                        let p = &pairs[offset as usize];
+                        let a = p.enters(0, ray, inv, t_max);
+                        let b = p.enters(1, ray, inv, t_max);
+                        let (near, far) = match (a, b) {
+                            (Some(ta), Some(tb)) if tb < ta => ((1, tb), Some((0, ta))),
+                            (Some(ta), Some(tb)) => ((0, ta), Some((1, tb))),
+                            (Some(ta), None) => ((0, ta), None),
+                            (None, Some(tb)) => ((1, tb), None),
+                            (None, None) => ((2, 0.0), None),
                         };
-                        stack[sp] = far as u32;
-                        sp += 1;
-                        node = near;
-                        continue;
+                        if near.0 < 2 {
+                            if let Some((c, t)) = far {
+                                stack[sp] = (p.offset[c], p.count[c], t);
+                                sp += 1;
+                            }
+                            child = (p.offset[near.0], p.count[near.0]);
+                            continue;
+                        }
                     }
-                }
-                if sp == 0 {
+                    // The next waiting child the ray may still meet before t_max.
+                    while sp > 0 {
+                        sp -= 1;
+                        let (offset, count, t) = stack[sp];
+                        if t <= t_max {
+                            child = (offset, count);
+                            continue 'walk;
+                        }
+                    }
                     break;
                 }
-                sp -= 1;
-                node = stack[sp] as usize;
             }
+            None => {}
         }
         for &k in &self.always {
             if !visit(k as usize, &mut t_max) {
@@ -869,7 +996,9 @@ impl Geometry {
         let mut best: Option<(usize, f64, DVec3, DVec3)> = None;
         self.walk(ray, inv, f64::INFINITY, &mut |i, t_max| {
             let o = &self.prims[i];
-            if o.boxed && !hits_box(o.lo, o.hi, ray, inv, *t_max) {
+            if let Some((lo, hi)) = o.culling()
+                && !hits_box(lo, hi, ray, inv, *t_max)
+            {
                 return true;
             }
             o.crossings(ray, &sh, *t_max, &mut |t, n, b| {
@@ -897,7 +1026,9 @@ impl Geometry {
         let sh = Sheared::new(ray.dir);
         self.walk(ray, inv, t_max, &mut |i, _| {
             let o = &self.prims[i];
-            if o.boxed && !hits_box(o.lo, o.hi, ray, inv, t_max) {
+            if let Some((lo, hi)) = o.culling()
+                && !hits_box(lo, hi, ray, inv, t_max)
+            {
                 return true;
             }
             let mut go = true;
@@ -968,7 +1099,9 @@ mod tests {
     }
 
     fn prim(scene: &Scene, i: usize) -> Prim {
-        Geometry::with_accel(scene, Accel::List).prims[i].prim
+        Geometry::with_accel(scene, Accel::List).prims[i]
+            .prim
+            .clone()
     }
 
     #[test]
@@ -976,12 +1109,12 @@ mod tests {
         let s = scene(
             "[[objects]]\ntype = \"disk\"\ncenter = [0, 0, 0]\nradius = 1\ninner_radius = 0.5\nmaterial = \"m\"\n",
         );
-        let Prim::Disk {
-            center, r2, inner2, ..
-        } = prim(&s, 0)
-        else {
+        let Prim::Disk(d) = prim(&s, 0) else {
             panic!("a disk")
         };
+        let Disk {
+            center, r2, inner2, ..
+        } = *d;
         let down = [0.0, 0.0, -1.0];
         let cases = [
             (ray([0.75, 0.0, 1.0], down), Some(1.0)),

@@ -1,4 +1,5 @@
-//! The CPU reference tracer: recursive, f64, parallel over rows with rayon and
+//! The CPU reference tracer: recursive, f64, parallel over bands of rows with rayon
+//! (each traced in 8x8 blocks, for the caches) and
 //! deterministic whatever the thread count.
 
 mod geometry;
@@ -30,7 +31,7 @@ pub struct CpuOptions<'a> {
     /// (one per core).
     pub threads: Option<usize>,
     /// Called with the number of pixels finished since the last call (a
-    /// row at a time).
+    /// band of [`BAND`] rows at a time).
     pub progress: Option<&'a (dyn Fn(u64) + Sync)>,
     /// Also keep [`PixelData`]: unclamped colour, rays and depth per pixel.
     pub pixel_data: bool,
@@ -60,12 +61,27 @@ pub fn quantize(v: f64) -> u8 {
 /// A row's slices of the [`PixelData`] vectors: `hdr`, `rays`, `deepest`.
 type RowExtra<'a> = (&'a mut [[f32; 3]], &'a mut [u32], &'a mut [u8]);
 
-/// One row of pixels, with its extras when `extra` is given.
-fn render_row(tracer: &Tracer, j: u32, row: &mut [u8], mut extra: Option<RowExtra>) -> RayCounts {
+/// Rows in a band and columns in a block: a band of rows is one task of the
+/// pool, traced a `BAND` x `BAND` block at a time, so that neighbouring
+/// rays follow one another and find the BVH nodes and triangles the last
+/// ones fetched still in the cache (a large mesh is far bigger than the
+/// caches: BENCHMARKS.md, "Meshes").
+pub const BAND: usize = 8;
+
+/// The pixels `x0..x0 + row.len() / 3` of row `j`, with their extras when
+/// `extra` is given.
+fn render_span(
+    tracer: &Tracer,
+    j: u32,
+    x0: usize,
+    row: &mut [u8],
+    mut extra: Option<RowExtra>,
+) -> RayCounts {
     let n = tracer.scene.render.samples;
     let mut counts = RayCounts::default();
     let inv = 1.0 / f64::from(n * n);
-    for (i, px) in row.chunks_exact_mut(3).enumerate() {
+    for (k, px) in row.chunks_exact_mut(3).enumerate() {
+        let i = x0 + k;
         let mut sum = DVec3::ZERO;
         let mut raw = DVec3::ZERO;
         let mut here = RayCounts::default();
@@ -82,9 +98,9 @@ fn render_row(tracer: &Tracer, j: u32, row: &mut [u8], mut extra: Option<RowExtr
         let mean = sum * inv;
         px.copy_from_slice(&[quantize(mean.x), quantize(mean.y), quantize(mean.z)]);
         if let Some((hdr, rays, deepest)) = extra.as_mut() {
-            hdr[i] = (raw * inv).as_vec3().to_array();
-            rays[i] = u32::try_from(here.total()).unwrap_or(u32::MAX);
-            deepest[i] = u8::try_from(here.deepest).unwrap_or(u8::MAX);
+            hdr[k] = (raw * inv).as_vec3().to_array();
+            rays[k] = u32::try_from(here.total()).unwrap_or(u32::MAX);
+            deepest[k] = u8::try_from(here.deepest).unwrap_or(u8::MAX);
         }
         counts.add(&here);
     }
@@ -125,24 +141,42 @@ pub fn render(scene: &Scene, options: &CpuOptions) -> Result<Render, Error> {
     let mut data = options.pixel_data.then(|| PixelData::with_len(len / 3));
     let work = |pixels: &mut Vec<u8>, data: &mut Option<PixelData>| {
         let row_len = w as usize;
+        let band_len = row_len * BAND;
         let extras: Vec<Option<RowExtra>> = match data {
             Some(d) => d
                 .hdr
-                .chunks_mut(row_len)
-                .zip(d.rays.chunks_mut(row_len))
-                .zip(d.deepest.chunks_mut(row_len))
+                .chunks_mut(band_len)
+                .zip(d.rays.chunks_mut(band_len))
+                .zip(d.deepest.chunks_mut(band_len))
                 .map(|((a, b), c)| Some((a, b, c)))
                 .collect(),
-            None => (0..h).map(|_| None).collect(),
+            None => (0..h.div_ceil(BAND as u32)).map(|_| None).collect(),
         };
         pixels
-            .par_chunks_mut(row_len * 3)
+            .par_chunks_mut(band_len * 3)
             .zip(extras)
             .enumerate()
-            .map(|(j, (row, extra))| {
-                let c = render_row(&tracer, j as u32, row, extra);
+            .map(|(band, (rows, mut extra))| {
+                let mut c = RayCounts::default();
+                let height = rows.len() / (row_len * 3);
+                for x0 in (0..row_len).step_by(BAND) {
+                    let x1 = (x0 + BAND).min(row_len);
+                    for r in 0..height {
+                        let at = r * row_len;
+                        let span = &mut rows[(at + x0) * 3..(at + x1) * 3];
+                        let extra = extra.as_mut().map(|(a, b, d)| {
+                            (
+                                &mut a[at + x0..at + x1],
+                                &mut b[at + x0..at + x1],
+                                &mut d[at + x0..at + x1],
+                            )
+                        });
+                        let j = (band * BAND + r) as u32;
+                        c.add(&render_span(&tracer, j, x0, span, extra));
+                    }
+                }
                 if let Some(p) = options.progress {
-                    p(u64::from(w));
+                    p((row_len * height) as u64);
                 }
                 c
             })
