@@ -28,4 +28,7 @@ pub enum Error {
     /// A comparison went over a limit it was held to.
     #[error("comparison failed: {0}")]
     Threshold(String),
+    /// Parts of an image that do not join into one (`vitrum merge`).
+    #[error("cannot merge: {0}")]
+    Merge(#[from] crate::tiles::MergeError),
 }

@@ -23,6 +23,7 @@ pub mod image;
 pub mod io;
 pub mod render;
 pub mod scene;
+pub mod tiles;
 
 pub use error::Error;
 
@@ -31,5 +32,5 @@ pub use error::Error;
 #[doc = include_str!("../README.md")]
 pub struct ReadmeDoctests;
 pub use image::Image;
-pub use render::{PixelData, RayCounts, Render};
+pub use render::{PixelData, RayCounts, Region, Render};
 pub use scene::{Scene, SceneError};

@@ -26,6 +26,61 @@ impl RayCounts {
     }
 }
 
+/// A rectangle of the image, in pixels from its top left: what a render of
+/// part of the image traces (`--region`, `--tile K/N`). Its pixels are
+/// those of the full render, to the byte: every pixel's rays depend only on
+/// its position in the whole image.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
+pub struct Region {
+    pub x: u32,
+    pub y: u32,
+    pub width: u32,
+    pub height: u32,
+}
+
+impl Region {
+    /// The whole `width x height` image.
+    pub fn full(width: u32, height: u32) -> Self {
+        Self {
+            x: 0,
+            y: 0,
+            width,
+            height,
+        }
+    }
+
+    /// Band `k` (1-based) of `n` horizontal bands of equal height, as near
+    /// as whole rows allow: rows `floor((k-1) H / n)` up to `floor(k H / n)`.
+    /// `None` unless `1 <= k <= n <= height`.
+    pub fn band(k: u32, n: u32, width: u32, height: u32) -> Option<Self> {
+        if k == 0 || k > n || n > height {
+            return None;
+        }
+        let row = |i: u32| (u64::from(i) * u64::from(height) / u64::from(n)) as u32;
+        let (y0, y1) = (row(k - 1), row(k));
+        Some(Self {
+            x: 0,
+            y: y0,
+            width,
+            height: y1 - y0,
+        })
+    }
+
+    /// Whether the region is non-empty and lies inside a `width x height`
+    /// image.
+    pub fn fits(&self, width: u32, height: u32) -> bool {
+        self.width > 0
+            && self.height > 0
+            && u64::from(self.x) + u64::from(self.width) <= u64::from(width)
+            && u64::from(self.y) + u64::from(self.height) <= u64::from(height)
+    }
+
+    /// Pixels in the region.
+    pub fn pixels(&self) -> u64 {
+        u64::from(self.width) * u64::from(self.height)
+    }
+}
+
 /// Per-pixel extras of a render, row-major like the image.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct PixelData {

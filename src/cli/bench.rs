@@ -80,8 +80,8 @@ pub struct BenchArgs {
     #[arg(long)]
     pub adapter: Option<String>,
     /// GPU tile side in pixels (default 256).
-    #[arg(long)]
-    pub tile: Option<u32>,
+    #[arg(long = "gpu-tile", value_name = "SIDE")]
+    pub gpu_tile: Option<u32>,
 }
 
 struct Row {
@@ -139,7 +139,7 @@ pub fn run(a: &BenchArgs) -> Result<(), Error> {
         for (label, variant, loops) in variants {
             let options = gpu::GpuOptions {
                 adapter: a.adapter.as_deref(),
-                tile: a.tile.unwrap_or(0),
+                tile: a.gpu_tile.unwrap_or(0),
                 variant,
                 loops,
                 ..Default::default()
@@ -203,7 +203,7 @@ fn run_sweep(a: &BenchArgs, kind: Sweep, scene: &vitrum::Scene, name: String) ->
         max_depth: a.max_depth,
         povray: a.povray.clone(),
         adapter: a.adapter.as_deref(),
-        tile: a.tile.unwrap_or(0),
+        tile: a.gpu_tile.unwrap_or(0),
         quiet: a.quiet,
     };
     let report = match &a.from_json {

@@ -49,8 +49,8 @@ pub struct CheckArgs {
     #[arg(long)]
     pub adapter: Option<String>,
     /// GPU tile side in pixels (default 256).
-    #[arg(long)]
-    pub tile: Option<u32>,
+    #[arg(long = "gpu-tile", value_name = "SIDE")]
+    pub gpu_tile: Option<u32>,
     /// No progress bar (notes and warnings still go to stderr).
     #[arg(short, long)]
     pub quiet: bool,
@@ -181,8 +181,8 @@ fn print_errors(a: &CheckArgs, d: &Difference) -> Result<(), Error> {
 pub fn run(a: &CheckArgs) -> Result<(), Error> {
     let (mut scene, name) = load_scene(&a.file, &a.scene)?;
     apply_overrides(&mut scene, &a.overrides)?;
-    if a.tile == Some(0) {
-        return Err(setting("--tile", "must be >= 1".into()));
+    if a.gpu_tile == Some(0) {
+        return Err(setting("--gpu-tile", "must be >= 1".into()));
     }
     for (flag, v, max) in [
         ("--max-bad", Some(a.max_bad), 100.0),
@@ -239,7 +239,7 @@ pub fn run(a: &CheckArgs) -> Result<(), Error> {
     }
     let options = gpu::GpuOptions {
         adapter: a.adapter.as_deref(),
-        tile: a.tile.unwrap_or(0),
+        tile: a.gpu_tile.unwrap_or(0),
         ..Default::default()
     };
     // Set-up compiles the pipeline (lavapipe does it on the first

@@ -8,6 +8,7 @@ mod check;
 mod compare;
 mod r#gen;
 mod legend;
+mod merge;
 mod render;
 mod sweep;
 mod zoom;
@@ -40,6 +41,8 @@ enum Command {
     Check(check::CheckArgs),
     /// Time the CPU reference, the GPU path and optionally POV-Ray side by side, or run a sweep.
     Bench(bench::BenchArgs),
+    /// Join the parts of an image rendered with --tile K/N or --region into the whole image.
+    Merge(merge::MergeArgs),
     /// Write a generated mesh (wineglass, tumbler, bottle, liquid, geodesic) as OBJ.
     Gen(r#gen::GenArgs),
     /// List the GPU adapters.
@@ -83,6 +86,7 @@ pub fn run() -> Result<(), Error> {
         Some(Command::Check(args)) => check::run(&args),
         Some(Command::Bench(args)) => bench::run(&args),
         Some(Command::Gen(args)) => r#gen::run(&args),
+        Some(Command::Merge(args)) => merge::run(&args),
         Some(Command::Info) => {
             let list = vitrum::gpu::summaries();
             if list.is_empty() {

@@ -142,8 +142,16 @@ pub struct RenderArgs {
     pub adapter: Option<String>,
     /// GPU tile side in pixels (default by adapter: 256 on lavapipe, 1024 on a
     /// hardware GPU; smaller with many samples).
-    #[arg(long)]
-    pub tile: Option<u32>,
+    #[arg(long = "gpu-tile", value_name = "SIDE")]
+    pub gpu_tile: Option<u32>,
+    /// Render only band K of N horizontal bands (1 <= K <= N, rows
+    /// floor((K-1)H/N) up to floor(KH/N)); `vitrum merge` joins the bands.
+    #[arg(long, value_name = "K/N", conflicts_with = "region")]
+    pub tile: Option<String>,
+    /// Render only the rectangle X,Y,W,H (pixels from the top left); the
+    /// image holds its position for `vitrum merge`.
+    #[arg(long, value_name = "X,Y,W,H")]
+    pub region: Option<String>,
     /// Write a false-colour map instead of the image: rays traced per
     /// pixel, or the deepest generation reached; its legend goes beside it
     /// as NAME.legend.svg.
@@ -204,7 +212,7 @@ fn load_scene_quietly(
 pub const PREVIEW_DEPTH: u32 = 6;
 
 /// Applies --preview and the explicit overrides, validated like the scene
-/// keys, and checks --tile and --threads.
+/// keys, and checks --gpu-tile and --threads.
 fn apply_render_args(scene: &mut Scene, a: &RenderArgs) -> Result<(), Error> {
     if a.preview {
         let r = &mut scene.render;
@@ -214,8 +222,14 @@ fn apply_render_args(scene: &mut Scene, a: &RenderArgs) -> Result<(), Error> {
         r.max_depth = r.max_depth.min(PREVIEW_DEPTH);
     }
     apply_overrides(scene, &a.overrides)?;
-    if a.tile == Some(0) {
-        return Err(setting("--tile", "must be >= 1".into()));
+    if a.preview && (a.tile.is_some() || a.region.is_some()) {
+        return Err(setting(
+            "--preview",
+            "cannot be combined with --tile or --region (a preview is a smaller image)".into(),
+        ));
+    }
+    if a.gpu_tile == Some(0) {
+        return Err(setting("--gpu-tile", "must be >= 1".into()));
     }
     if let Some(t) = a.threads.filter(|t| !(1..=cpu::MAX_THREADS).contains(t)) {
         return Err(setting(
@@ -302,7 +316,7 @@ fn choose_gpu(a: &RenderArgs, scene: &Scene) -> bool {
         Backend::Cpu => {
             for (flag, given) in [
                 ("--adapter", a.adapter.is_some()),
-                ("--tile", a.tile.is_some()),
+                ("--gpu-tile", a.gpu_tile.is_some()),
             ] {
                 if given {
                     note!("warning: {flag} applies to the GPU only; ignored with --backend cpu");
@@ -332,14 +346,81 @@ fn choose_gpu(a: &RenderArgs, scene: &Scene) -> bool {
     }
 }
 
+/// The part of the image `--tile K/N` or `--region X,Y,W,H` asks for, if
+/// either.
+pub fn requested_region(a: &RenderArgs, scene: &Scene) -> Result<Option<vitrum::Region>, Error> {
+    let (w, h) = (scene.render.width, scene.render.height);
+    if let Some(t) = &a.tile {
+        let parsed = t.split_once('/').and_then(|(k, n)| {
+            Some((k.trim().parse::<u32>().ok()?, n.trim().parse::<u32>().ok()?))
+        });
+        let Some((k, n)) = parsed else {
+            return Err(setting(
+                "--tile",
+                format!("must be K/N (band K of N), got {t:?}"),
+            ));
+        };
+        return vitrum::Region::band(k, n, w, h).map(Some).ok_or_else(|| {
+            setting(
+                "--tile",
+                format!("band {k}/{n} must have 1 <= K <= N <= the image's {h} rows"),
+            )
+        });
+    }
+    if let Some(r) = &a.region {
+        let parts: Vec<Option<u32>> = r.split(',').map(|p| p.trim().parse().ok()).collect();
+        let [Some(x), Some(y), Some(width), Some(height)] = parts[..] else {
+            return Err(setting(
+                "--region",
+                format!("must be X,Y,W,H (four whole numbers), got {r:?}"),
+            ));
+        };
+        let region = vitrum::Region {
+            x,
+            y,
+            width,
+            height,
+        };
+        if !region.fits(w, h) {
+            return Err(setting(
+                "--region",
+                format!("{x},{y},{width},{height} is empty or not inside the {w}x{h} image"),
+            ));
+        }
+        return Ok(Some(region));
+    }
+    Ok(None)
+}
+
 pub fn run(a: &RenderArgs) -> Result<(), Error> {
     let (mut scene, stem) = load_scene(&a.file, &a.scene)?;
     apply_render_args(&mut scene, a)?;
+    let region = requested_region(a, &scene)?;
+    if region.is_some() && a.heatmap.is_some() {
+        return Err(setting(
+            "--heatmap",
+            "cannot be combined with --tile or --region".into(),
+        ));
+    }
     let out = a
         .output
         .clone()
         .unwrap_or_else(|| PathBuf::from(format!("{stem}.png")));
     check_render_output(a, &scene, &out)?;
+    if region.is_some()
+        && !out
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("png"))
+    {
+        return Err(setting(
+            "--output",
+            format!(
+                "{}: a part of an image (--region, --tile) is written as .png, whose text chunk \
+                 records its position for `vitrum merge`",
+                out.display()
+            ),
+        ));
+    }
     let pixel_data = image::is_exr(&out) || a.heatmap.is_some();
 
     let r = &scene.render;
@@ -353,7 +434,8 @@ pub fn run(a: &RenderArgs) -> Result<(), Error> {
         }
     };
     let start_bar = || {
-        let b = progress_bar(u64::from(r.width) * u64::from(r.height), a.quiet);
+        let pixels = region.map_or(u64::from(r.width) * u64::from(r.height), |g| g.pixels());
+        let b = progress_bar(pixels, a.quiet);
         if let Some(b) = &b {
             b.set_message(format!("{backend} {}x{}", r.width, r.height));
         }
@@ -363,7 +445,7 @@ pub fn run(a: &RenderArgs) -> Result<(), Error> {
         let build = BuildBar::new(a.quiet);
         let options = gpu::GpuOptions {
             adapter: a.adapter.as_deref(),
-            tile: a.tile.unwrap_or(0),
+            tile: a.gpu_tile.unwrap_or(0),
             accel: a.accel.accel(),
             build_progress: Some(&|p, t| build.tick(p, t)),
             ..Default::default()
@@ -380,7 +462,7 @@ pub fn run(a: &RenderArgs) -> Result<(), Error> {
         }
         let setup_seconds = setup.elapsed().as_secs_f64();
         start_bar();
-        let mut render = renderer.render_with(Some(&tick), pixel_data)?;
+        let mut render = renderer.render_region(region, Some(&tick), pixel_data)?;
         render.setup_seconds = setup_seconds;
         render
     } else {
@@ -394,6 +476,7 @@ pub fn run(a: &RenderArgs) -> Result<(), Error> {
             pixel_data,
             accel: a.accel.accel(),
             build_progress: Some(&build_tick),
+            region,
         };
         let mut render = cpu::render(&scene, &options)?;
         build.finish();
@@ -403,13 +486,30 @@ pub fn run(a: &RenderArgs) -> Result<(), Error> {
     if let Some(Some(b)) = bar.get() {
         b.finish_and_clear();
     }
-    let legend = write_output(&render, a.heatmap, &out, r.max_depth)?;
+    let legend = match region {
+        Some(region) => {
+            let part = vitrum::tiles::Part {
+                region,
+                width: r.width,
+                height: r.height,
+                render: render_id(a, &scene, backend)?,
+            };
+            vitrum::tiles::save_part(&out, &render.image, &part)?;
+            None
+        }
+        None => write_output(&render, a.heatmap, &out, r.max_depth)?,
+    };
     let rays = render.rays;
+    let size = match region {
+        Some(g) => format!(
+            "{}x{} at ({}, {}) of {}x{}",
+            g.width, g.height, g.x, g.y, r.width, r.height
+        ),
+        None => format!("{}x{}", r.width, r.height),
+    };
     outln!(
-        "{}: {}x{} {backend}, depth {}, {} sample(s)/px, shadows {}: set-up {:.3} s, render {:.3} s, {} rays ({} primary, {} secondary, {} shadow), {:.2} Mrays/s",
+        "{}: {size} {backend}, depth {}, {} sample(s)/px, shadows {}: set-up {:.3} s, render {:.3} s, {} rays ({} primary, {} secondary, {} shadow), {:.2} Mrays/s",
         out.display(),
-        r.width,
-        r.height,
         r.max_depth,
         r.samples * r.samples,
         r.shadows.name(),
@@ -425,6 +525,31 @@ pub fn run(a: &RenderArgs) -> Result<(), Error> {
         outln!("{line}")?;
     }
     Ok(())
+}
+
+/// The identity a part of this render records (`vitrum::tiles::render_id`):
+/// the scene's text, the settings that change pixels, the backend.
+fn render_id(a: &RenderArgs, scene: &Scene, backend: &str) -> Result<String, Error> {
+    let text: Vec<u8> = match &a.file {
+        Some(path) => std::fs::read(path).map_err(|e| Error::Input {
+            path: path.clone(),
+            message: e.to_string(),
+        })?,
+        None => builtin(a.scene.as_deref().unwrap_or("glass"))
+            .map(|b| b.toml.as_bytes().to_vec())
+            .unwrap_or_default(),
+    };
+    let r = &scene.render;
+    let settings = format!(
+        "{}x{} depth {} samples {} shadows {} cutoff {}",
+        r.width,
+        r.height,
+        r.max_depth,
+        r.samples,
+        r.shadows.name(),
+        r.cutoff
+    );
+    Ok(vitrum::tiles::render_id(&text, &settings, backend))
 }
 
 /// Writes the image, its HDR values (`.exr`) or a heat map with its

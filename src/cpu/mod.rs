@@ -39,6 +39,9 @@ pub struct CpuOptions<'a> {
     pub accel: Accel,
     /// Called during the BVH build with (primitives placed, total).
     pub build_progress: Option<&'a (dyn Fn(usize, usize) + Sync)>,
+    /// Trace only this part of the image (the render's image is the
+    /// region's size); `None` is the whole image.
+    pub region: Option<crate::render::Region>,
 }
 
 /// Renders one pixel sample: the (unclamped) intensity of a primary ray.
@@ -135,7 +138,18 @@ pub fn render(scene: &Scene, options: &CpuOptions) -> Result<Render, Error> {
     };
     let setup_seconds = setup.elapsed().as_secs_f64();
     let start = Instant::now();
-    let (w, h) = (scene.render.width, scene.render.height);
+    let full = crate::render::Region::full(scene.render.width, scene.render.height);
+    let region = options.region.unwrap_or(full);
+    if !region.fits(full.width, full.height) {
+        return Err(Error::Setting {
+            key: "region".into(),
+            message: format!(
+                "{region:?} is empty or not inside the {}x{} image",
+                full.width, full.height
+            ),
+        });
+    }
+    let (w, h) = (region.width, region.height);
     let mut pixels = crate::image::blank_rgb8(w, h)?;
     let len = pixels.len();
     let mut data = options.pixel_data.then(|| PixelData::with_len(len / 3));
@@ -161,6 +175,7 @@ pub fn render(scene: &Scene, options: &CpuOptions) -> Result<Render, Error> {
                 let height = rows.len() / (row_len * 3);
                 for x0 in (0..row_len).step_by(BAND) {
                     let x1 = (x0 + BAND).min(row_len);
+                    let column = region.x as usize + x0;
                     for r in 0..height {
                         let at = r * row_len;
                         let span = &mut rows[(at + x0) * 3..(at + x1) * 3];
@@ -171,8 +186,8 @@ pub fn render(scene: &Scene, options: &CpuOptions) -> Result<Render, Error> {
                                 &mut d[at + x0..at + x1],
                             )
                         });
-                        let j = (band * BAND + r) as u32;
-                        c.add(&render_span(&tracer, j, x0, span, extra));
+                        let j = region.y + (band * BAND + r) as u32;
+                        c.add(&render_span(&tracer, j, column, span, extra));
                     }
                 }
                 if let Some(p) = options.progress {

@@ -62,6 +62,9 @@ pub struct GpuOptions<'a> {
     pub accel: crate::accel::Accel,
     /// Called during the BVH build with (primitives placed, total).
     pub build_progress: Option<&'a (dyn Fn(usize, usize) + Sync)>,
+    /// Trace only this part of the image (the render's image is the
+    /// region's size); `None` is the whole image.
+    pub region: Option<crate::render::Region>,
 }
 
 /// A scene uploaded with its pipelines, ready to render (and re-render).
@@ -285,19 +288,41 @@ impl GpuRenderer {
         progress: Option<&(dyn Fn(u64) + Sync)>,
         pixel_data: bool,
     ) -> Result<Render, Error> {
+        self.render_region(None, progress, pixel_data)
+    }
+
+    /// Renders `region` of the image (`None`: all of it), tile by tile with
+    /// [`IN_FLIGHT`] tiles submitted ahead; the image is the region's size.
+    pub fn render_region(
+        &self,
+        region: Option<crate::render::Region>,
+        progress: Option<&(dyn Fn(u64) + Sync)>,
+        pixel_data: bool,
+    ) -> Result<Render, Error> {
         let start = Instant::now();
         let p = self.encoded.params;
-        let (w, h) = (p.width, p.height);
+        let full = crate::render::Region::full(p.width, p.height);
+        let region = region.unwrap_or(full);
+        if !region.fits(full.width, full.height) {
+            return Err(Error::Setting {
+                key: "region".into(),
+                message: format!(
+                    "{region:?} is empty or not inside the {}x{} image",
+                    full.width, full.height
+                ),
+            });
+        }
+        let (w, h) = (region.width, region.height);
         let mut rgb8 = crate::image::blank_rgb8(w, h)?;
         let mut data = pixel_data.then(|| PixelData::with_len(rgb8.len() / 3));
         let mut tiles = Vec::new();
-        for y in (0..h).step_by(self.tile as usize) {
-            for x in (0..w).step_by(self.tile as usize) {
+        for y in (region.y..region.y + h).step_by(self.tile as usize) {
+            for x in (region.x..region.x + w).step_by(self.tile as usize) {
                 tiles.push(Tile {
                     x,
                     y,
-                    w: self.tile.min(w - x),
-                    h: self.tile.min(h - y),
+                    w: self.tile.min(region.x + w - x),
+                    h: self.tile.min(region.y + h - y),
                 });
             }
         }
@@ -324,7 +349,10 @@ impl GpuRenderer {
             for row in 0..th as usize {
                 for col in 0..tw as usize {
                     let px = &tile_pixels[row * tw as usize + col];
-                    let at = (ty as usize + row) * w as usize + tx as usize + col;
+                    let at = (ty - region.y) as usize * w as usize
+                        + row * w as usize
+                        + (tx - region.x) as usize
+                        + col;
                     rgb8[at * 3..at * 3 + 3].copy_from_slice(&px.rgba.to_le_bytes()[..3]);
                     rays += u64::from(px.rays);
                     shadow += u64::from(px.shadow);
@@ -339,7 +367,7 @@ impl GpuRenderer {
                 f(u64::from(tw * th));
             }
         }
-        let primary = u64::from(w) * u64::from(h) * u64::from(p.samples * p.samples);
+        let primary = region.pixels() * u64::from(p.samples * p.samples);
         Ok(Render {
             image: Image::from_rgb8(w, h, rgb8),
             rays: RayCounts {
@@ -383,5 +411,5 @@ struct Pending {
 /// Renders `scene` on the GPU: setup, then the tiled render.
 pub fn render(scene: &Scene, options: &GpuOptions) -> Result<Render, Error> {
     let renderer = GpuRenderer::new(scene, options)?;
-    renderer.render_with(options.progress, options.pixel_data)
+    renderer.render_region(options.region, options.progress, options.pixel_data)
 }

@@ -1,0 +1,39 @@
+//! `vitrum merge`: join the parts of an image rendered with `--tile K/N` or
+//! `--region` into the whole image, refusing gaps, overlaps and parts of
+//! different renders.
+
+use std::path::PathBuf;
+
+use clap::Args;
+
+use vitrum::{Error, image, tiles};
+
+#[derive(Args)]
+pub struct MergeArgs {
+    /// The parts (PNG files written by `vitrum render --tile` or `--region`).
+    #[arg(required = true, value_name = "PART")]
+    pub parts: Vec<PathBuf>,
+    /// The whole image; the extension picks the format, as for `render`.
+    #[arg(short, long)]
+    pub output: PathBuf,
+}
+
+pub fn run(a: &MergeArgs) -> Result<(), Error> {
+    image::check_output(&a.output, image::Formats::Image)?;
+    image::refuse_overwrite(&a.output, a.parts.iter().map(PathBuf::as_path))?;
+    let mut parts = Vec::with_capacity(a.parts.len());
+    for path in &a.parts {
+        let (part, pixels) = tiles::read_part(path)?;
+        parts.push((path.clone(), part, pixels));
+    }
+    let whole = tiles::merge(&parts)?;
+    whole.save(&a.output)?;
+    outln!(
+        "{}: {}x{} from {} parts",
+        a.output.display(),
+        whole.width,
+        whole.height,
+        parts.len()
+    )?;
+    Ok(())
+}
