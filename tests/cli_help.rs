@@ -103,7 +103,7 @@ fn docs_cli_lists_every_flag_of_every_command() {
     let docs =
         std::fs::read_to_string(concat!(env!("CARGO_MANIFEST_DIR"), "/docs/cli.md")).unwrap();
     for cmd in [
-        "render", "shader", "compare", "zoom", "check", "bench", "gen",
+        "render", "shader", "compare", "zoom", "check", "bench", "gen", "merge",
     ] {
         let section_start = docs
             .find(&format!("## `vitrum {cmd}"))

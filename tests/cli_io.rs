@@ -374,7 +374,7 @@ fn adapter_and_tile_with_the_cpu_backend_warn() {
             "cpu",
             "--adapter",
             "0",
-            "--tile",
+            "--gpu-tile",
             "8",
             "--width",
             "8",
@@ -391,7 +391,7 @@ fn adapter_and_tile_with_the_cpu_backend_warn() {
         "{err}"
     );
     assert!(
-        err.contains("warning: --tile applies to the GPU only"),
+        err.contains("warning: --gpu-tile applies to the GPU only"),
         "{err}"
     );
 }
@@ -443,7 +443,7 @@ fn the_progress_bar_names_the_gpu_backend_and_moves_by_tiles() {
     // library's progress calls, in gpu_tiles).
     let screen = on_a_terminal(
         &dir,
-        "render --backend gpu --width 64 --height 64 --tile 16 --samples 4 -o b.png",
+        "render --backend gpu --width 64 --height 64 --gpu-tile 16 --samples 4 -o b.png",
     );
     assert!(screen.contains("gpu 64x64"), "{screen}");
     assert!(!screen.contains("cpu 64x64"), "{screen}");

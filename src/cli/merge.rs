@@ -10,7 +10,7 @@ use vitrum::{Error, image, tiles};
 
 #[derive(Args)]
 pub struct MergeArgs {
-    /// The parts (PNG files written by `vitrum render --tile` or `--region`).
+    /// The parts: PNG files that `vitrum render` wrote for a band or a region.
     #[arg(required = true, value_name = "PART")]
     pub parts: Vec<PathBuf>,
     /// The whole image; the extension picks the format, as for `render`.
