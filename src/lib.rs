@@ -32,5 +32,5 @@ pub use error::Error;
 #[doc = include_str!("../README.md")]
 pub struct ReadmeDoctests;
 pub use image::Image;
-pub use render::{PixelData, RayCounts, Region, Render};
+pub use render::{PixelData, Progress, RayCounts, Region, Render, Tick};
 pub use scene::{Scene, SceneError};

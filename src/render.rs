@@ -26,6 +26,17 @@ impl RayCounts {
     }
 }
 
+/// What a render reports as it goes: pixels finished since the last report
+/// (a CPU band or a GPU tile) and the rays they took.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Tick {
+    pub pixels: u64,
+    pub rays: u64,
+}
+
+/// A render's progress callback.
+pub type Progress<'a> = &'a (dyn Fn(Tick) + Sync);
+
 /// A rectangle of the image, in pixels from its top left: what a render of
 /// part of the image traces (`--region`, `--tile K/N`). Its pixels are
 /// those of the full render, to the byte: every pixel's rays depend only on

@@ -48,10 +48,21 @@ fn image_and_ray_counts_do_not_depend_on_tile_size() {
 }
 
 /// The progress calls of a render, in the order they came.
-fn progress_calls(render: impl FnOnce(&(dyn Fn(u64) + Sync))) -> Vec<u64> {
+/// The pixel counts of the progress calls; checks that their rays add up
+/// to the render's.
+fn progress_calls(
+    render: impl FnOnce(&(dyn Fn(vitrum::Tick) + Sync)) -> vitrum::Render,
+) -> Vec<u64> {
     let calls = std::sync::Mutex::new(Vec::new());
-    render(&|n| calls.lock().unwrap().push(n));
-    calls.into_inner().unwrap()
+    let r = render(&|t| calls.lock().unwrap().push(t));
+    let calls = calls.into_inner().unwrap();
+    let rays: u64 = calls.iter().map(|t: &vitrum::Tick| t.rays).sum();
+    assert_eq!(
+        rays,
+        r.rays.total(),
+        "the progress calls' rays add up to the render's"
+    );
+    calls.iter().map(|t| t.pixels).collect()
 }
 
 #[cfg_attr(
@@ -71,7 +82,7 @@ fn gpu_progress_moves_a_tile_at_a_time_in_pixels() {
             progress: Some(tick),
             ..Default::default()
         };
-        vitrum::gpu::render(&scene, &options).unwrap();
+        vitrum::gpu::render(&scene, &options).unwrap()
     });
     assert_eq!(calls, [256, 256, 128, 128, 128, 64]);
 }
@@ -86,7 +97,7 @@ fn cpu_progress_moves_a_band_of_rows_at_a_time_in_pixels() {
             progress: Some(tick),
             ..Default::default()
         };
-        vitrum::cpu::render(&scene, &options).unwrap();
+        vitrum::cpu::render(&scene, &options).unwrap()
     });
     calls.sort_unstable();
     assert_eq!(vitrum::cpu::BAND, 8);

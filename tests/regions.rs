@@ -218,7 +218,7 @@ fn merge_and_render_refuse_bad_parts_and_arguments_by_name() {
     let dir = TempDir::new("merge-refusals");
     let s = size();
     let sz: Vec<&str> = s.iter().map(String::as_str).collect();
-    let mut render = |extra: &[&str]| {
+    let render = |extra: &[&str]| {
         let mut args = vec!["render", "--backend", "cpu", "-q"];
         args.extend_from_slice(&sz);
         args.extend_from_slice(extra);

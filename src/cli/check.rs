@@ -227,9 +227,9 @@ pub fn run(a: &CheckArgs) -> Result<(), Error> {
     }
 
     let bar = progress_bar(2 * u64::from(r.width) * u64::from(r.height), a.quiet);
-    let tick = |n: u64| {
+    let tick = |t: vitrum::Tick| {
         if let Some(b) = &bar {
-            b.inc(n);
+            b.inc(t.pixels);
         }
     };
     // The GPU goes first: lavapipe's threads run slower after a rayon render

@@ -81,6 +81,76 @@ impl BuildBar {
     }
 }
 
+/// `--progress`: how a render reports its progress.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
+pub enum ProgressArg {
+    /// A progress bar on stderr when it is a terminal, else nothing.
+    #[default]
+    Bar,
+    /// One JSON object per line on stderr: each band or tile done, then a
+    /// summary (for schedulers and farms).
+    Json,
+}
+
+/// Progress as JSON lines on stderr (`--progress json`): one object per
+/// band or tile done, with the pixels and rays so far, the seconds elapsed
+/// and an estimate of those left.
+pub struct JsonProgress {
+    start: std::sync::OnceLock<Instant>,
+    total: u64,
+    done: std::sync::atomic::AtomicU64,
+    rays: std::sync::atomic::AtomicU64,
+}
+
+impl JsonProgress {
+    pub fn new(total: u64) -> Self {
+        Self {
+            start: std::sync::OnceLock::new(),
+            total,
+            done: 0.into(),
+            rays: 0.into(),
+        }
+    }
+
+    /// Starts the clock (the first band's report is measured from here).
+    pub fn begin(&self) {
+        let _ = self.start.set(Instant::now());
+    }
+
+    pub fn tick(&self, t: vitrum::Tick) {
+        use std::sync::atomic::Ordering::Relaxed;
+        let done = self.done.fetch_add(t.pixels, Relaxed) + t.pixels;
+        let rays = self.rays.fetch_add(t.rays, Relaxed) + t.rays;
+        let elapsed = self.start.get_or_init(Instant::now).elapsed().as_secs_f64();
+        let eta = if done > 0 {
+            elapsed * (self.total.saturating_sub(done)) as f64 / done as f64
+        } else {
+            0.0
+        };
+        json_line(&serde_json::json!({
+            "event": "progress",
+            "pixels_done": done,
+            "pixels": self.total,
+            "rays": rays,
+            "elapsed_s": round3(elapsed),
+            "eta_s": round3(eta),
+        }));
+    }
+}
+
+fn round3(x: f64) -> f64 {
+    (x * 1000.0).round() / 1000.0
+}
+
+/// Writes one JSON object as a line on stderr, whole (a closed stderr is
+/// ignored: progress is never a reason to fail).
+pub fn json_line(v: &serde_json::Value) {
+    use std::io::Write;
+    let mut line = v.to_string();
+    line.push('\n');
+    let _ = std::io::stderr().lock().write_all(line.as_bytes());
+}
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
 pub enum Heatmap {
     Rays,
@@ -163,6 +233,10 @@ pub struct RenderArgs {
     /// No progress bar (notes and warnings still go to stderr).
     #[arg(short, long)]
     pub quiet: bool,
+    /// Progress report: bar (on a terminal) or json (one object per line on
+    /// stderr: each band or tile, then a summary).
+    #[arg(long, value_enum, default_value_t = ProgressArg::Bar)]
+    pub progress: ProgressArg,
 }
 
 pub fn setting(key: &str, message: String) -> Error {
@@ -428,14 +502,21 @@ pub fn run(a: &RenderArgs) -> Result<(), Error> {
     let use_gpu = choose_gpu(a, &scene);
     let backend = if use_gpu { "gpu" } else { "cpu" };
     let bar: std::sync::OnceLock<Option<ProgressBar>> = std::sync::OnceLock::new();
-    let tick = |n: u64| {
+    let pixels = region.map_or(u64::from(r.width) * u64::from(r.height), |g| g.pixels());
+    let json = (a.progress == ProgressArg::Json).then(|| JsonProgress::new(pixels));
+    let tick = |t: vitrum::Tick| {
+        if let Some(j) = &json {
+            j.tick(t);
+        }
         if let Some(Some(b)) = bar.get() {
-            b.inc(n);
+            b.inc(t.pixels);
         }
     };
     let start_bar = || {
-        let pixels = region.map_or(u64::from(r.width) * u64::from(r.height), |g| g.pixels());
-        let b = progress_bar(pixels, a.quiet);
+        if let Some(j) = &json {
+            j.begin();
+        }
+        let b = progress_bar(pixels, a.quiet || json.is_some());
         if let Some(b) = &b {
             b.set_message(format!("{backend} {}x{}", r.width, r.height));
         }
@@ -523,6 +604,25 @@ pub fn run(a: &RenderArgs) -> Result<(), Error> {
     )?;
     if let Some(line) = legend {
         outln!("{line}")?;
+    }
+    if json.is_some() {
+        json_line(&serde_json::json!({
+            "event": "done",
+            "output": out.display().to_string(),
+            "backend": backend,
+            "width": r.width,
+            "height": r.height,
+            "region": region.map(|g| [g.x, g.y, g.width, g.height]),
+            "setup_s": round3(render.setup_seconds),
+            "render_s": round3(render.seconds),
+            "rays": {
+                "primary": rays.primary,
+                "secondary": rays.secondary,
+                "shadow": rays.shadow,
+                "total": rays.total(),
+            },
+            "mrays_per_s": round3(render.mrays_per_second()),
+        }));
     }
     Ok(())
 }

@@ -30,9 +30,9 @@ pub struct CpuOptions<'a> {
     /// Worker threads, 1..=[`MAX_THREADS`]; `None` uses rayon's default
     /// (one per core).
     pub threads: Option<usize>,
-    /// Called with the number of pixels finished since the last call (a
-    /// band of [`BAND`] rows at a time).
-    pub progress: Option<&'a (dyn Fn(u64) + Sync)>,
+    /// Called with the pixels finished since the last call (a band of
+    /// [`BAND`] rows at a time) and their rays.
+    pub progress: Option<crate::render::Progress<'a>>,
     /// Also keep [`PixelData`]: unclamped colour, rays and depth per pixel.
     pub pixel_data: bool,
     /// The lists or the BVH (part of set-up).
@@ -191,7 +191,10 @@ pub fn render(scene: &Scene, options: &CpuOptions) -> Result<Render, Error> {
                     }
                 }
                 if let Some(p) = options.progress {
-                    p((row_len * height) as u64);
+                    p(crate::render::Tick {
+                        pixels: (row_len * height) as u64,
+                        rays: c.total(),
+                    });
                 }
                 c
             })

@@ -55,7 +55,7 @@ pub struct GpuOptions<'a> {
     pub loops: bool,
     /// Called with the number of pixels finished since the last call (a
     /// tile at a time).
-    pub progress: Option<&'a (dyn Fn(u64) + Sync)>,
+    pub progress: Option<crate::render::Progress<'a>>,
     /// Also keep the per-pixel extras (unclamped colour, rays, depth).
     pub pixel_data: bool,
     /// The loops (or unrolled lists) or the BVH.
@@ -285,7 +285,7 @@ impl GpuRenderer {
     /// submitted ahead; `pixel_data` keeps the per-pixel extras too.
     pub fn render_with(
         &self,
-        progress: Option<&(dyn Fn(u64) + Sync)>,
+        progress: Option<crate::render::Progress>,
         pixel_data: bool,
     ) -> Result<Render, Error> {
         self.render_region(None, progress, pixel_data)
@@ -296,7 +296,7 @@ impl GpuRenderer {
     pub fn render_region(
         &self,
         region: Option<crate::render::Region>,
-        progress: Option<&(dyn Fn(u64) + Sync)>,
+        progress: Option<crate::render::Progress>,
         pixel_data: bool,
     ) -> Result<Render, Error> {
         let start = Instant::now();
@@ -344,6 +344,7 @@ impl GpuRenderer {
                 h: th,
             } = pending.tile;
             let raw = self.finish_tile(pending)?;
+            let rays_before = rays;
             let tile_pixels: &[GpuPixel] = bytemuck::cast_slice(&raw);
             // The tile's rows are packed (tw pixels each): place them in the image.
             for row in 0..th as usize {
@@ -364,7 +365,10 @@ impl GpuRenderer {
                 }
             }
             if let Some(f) = progress {
-                f(u64::from(tw * th));
+                f(crate::render::Tick {
+                    pixels: u64::from(tw * th),
+                    rays: rays - rays_before,
+                });
             }
         }
         let primary = region.pixels() * u64::from(p.samples * p.samples);
@@ -385,7 +389,7 @@ impl GpuRenderer {
     }
 
     /// Renders the whole image, tile by tile.
-    pub fn render(&self, progress: Option<&(dyn Fn(u64) + Sync)>) -> Result<Render, Error> {
+    pub fn render(&self, progress: Option<crate::render::Progress>) -> Result<Render, Error> {
         self.render_with(progress, false)
     }
 }
