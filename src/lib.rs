@@ -14,6 +14,7 @@
 //! ```
 
 pub mod accel;
+pub mod anim;
 pub mod cpu;
 mod error;
 // `gen` is a reserved word from edition 2024 on, hence the raw name.

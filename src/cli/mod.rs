@@ -6,6 +6,7 @@ pub mod out;
 mod bench;
 mod check;
 mod compare;
+mod frames;
 mod r#gen;
 mod legend;
 mod merge;

@@ -233,6 +233,18 @@ pub struct RenderArgs {
     /// No progress bar (notes and warnings still go to stderr).
     #[arg(short, long)]
     pub quiet: bool,
+    /// Render N frames orbiting the camera through 360 degrees about the
+    /// vertical through its look_at (-o with a %04d pattern, .gif or .apng).
+    #[arg(long, value_name = "N")]
+    pub turntable: Option<u32>,
+    /// The frames to render, A..B (both included) or one frame A, of the
+    /// turntable or of the scene's [[keyframes]].
+    #[arg(long, value_name = "A..B")]
+    pub frames: Option<String>,
+    /// Frames per second of a keyframed scene (default its [animation] fps,
+    /// else 24); frame n shows time n / fps.
+    #[arg(long)]
+    pub fps: Option<f64>,
     /// Progress report: bar (on a terminal) or json (one object per line on
     /// stderr: each band or tile, then a summary).
     #[arg(long, value_enum, default_value_t = ProgressArg::Bar)]
@@ -373,7 +385,7 @@ fn check_render_output(a: &RenderArgs, scene: &Scene, out: &Path) -> Result<(), 
             "a heat map is an 8-bit image: use .png, not .exr".into(),
         ));
     }
-    image::check_output(out, image::Formats::ImageOrExr)?;
+    image::check_output(out, image::Formats::Animation)?;
     let inputs = a.file.iter().map(PathBuf::as_path);
     image::refuse_overwrite(
         out,
@@ -496,10 +508,30 @@ pub fn run(a: &RenderArgs) -> Result<(), Error> {
         ));
     }
     let pixel_data = image::is_exr(&out) || a.heatmap.is_some();
+    let frames = super::frames::plan(a, &scene, &out)?;
+    let use_gpu = choose_gpu(a, &scene);
+    match frames {
+        None => {
+            render_frame(a, &scene, region, &out, use_gpu, pixel_data, true)?;
+            Ok(())
+        }
+        Some(plan) => super::frames::run(a, &scene, region, plan, use_gpu),
+    }
+}
 
+/// Renders one image (a still or a frame) and, if `write`, writes it to
+/// `out` and prints its summary line.
+pub fn render_frame(
+    a: &RenderArgs,
+    scene: &Scene,
+    region: Option<vitrum::Region>,
+    out: &Path,
+    use_gpu: bool,
+    pixel_data: bool,
+    write: bool,
+) -> Result<vitrum::Render, Error> {
     let r = &scene.render;
     let setup = Instant::now();
-    let use_gpu = choose_gpu(a, &scene);
     let backend = if use_gpu { "gpu" } else { "cpu" };
     let bar: std::sync::OnceLock<Option<ProgressBar>> = std::sync::OnceLock::new();
     let pixels = region.map_or(u64::from(r.width) * u64::from(r.height), |g| g.pixels());
@@ -531,7 +563,7 @@ pub fn run(a: &RenderArgs) -> Result<(), Error> {
             build_progress: Some(&|p, t| build.tick(p, t)),
             ..Default::default()
         };
-        let renderer = gpu::GpuRenderer::new(&scene, &options)?;
+        let renderer = gpu::GpuRenderer::new(scene, &options)?;
         build.finish();
         let triangles = scene.mesh_triangles();
         if triangles > 0 {
@@ -559,7 +591,7 @@ pub fn run(a: &RenderArgs) -> Result<(), Error> {
             build_progress: Some(&build_tick),
             region,
         };
-        let mut render = cpu::render(&scene, &options)?;
+        let mut render = cpu::render(scene, &options)?;
         build.finish();
         render.setup_seconds += probe;
         render
@@ -567,13 +599,17 @@ pub fn run(a: &RenderArgs) -> Result<(), Error> {
     if let Some(Some(b)) = bar.get() {
         b.finish_and_clear();
     }
+    if !write {
+        return Ok(render);
+    }
+    let out = out.to_path_buf();
     let legend = match region {
         Some(region) => {
             let part = vitrum::tiles::Part {
                 region,
                 width: r.width,
                 height: r.height,
-                render: render_id(a, &scene, backend)?,
+                render: render_id(a, scene, backend)?,
             };
             vitrum::tiles::save_part(&out, &render.image, &part)?;
             None
@@ -624,7 +660,7 @@ pub fn run(a: &RenderArgs) -> Result<(), Error> {
             "mrays_per_s": round3(render.mrays_per_second()),
         }));
     }
-    Ok(())
+    Ok(render)
 }
 
 /// The identity a part of this render records (`vitrum::tiles::render_id`):

@@ -15,6 +15,15 @@ pub enum Formats {
     Image,
     /// An 8-bit image or OpenEXR (`.exr`, unclamped floats).
     ImageOrExr,
+    /// Those, or an animated `.gif` or `.apng` (frames of a render).
+    Animation,
+}
+
+/// Whether a path names an animated image: `.gif` or `.apng`.
+pub fn is_animated(path: &Path) -> bool {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .is_some_and(|e| e.eq_ignore_ascii_case("gif") || e.eq_ignore_ascii_case("apng"))
 }
 
 fn refuse(path: &Path, message: impl Into<String>) -> Error {
@@ -30,13 +39,23 @@ fn refuse(path: &Path, message: impl Into<String>) -> Error {
 /// removed). A later write can still fail (a full disk), but not for a
 /// reason known now.
 pub fn check_output(path: &Path, formats: Formats) -> Result<(), Error> {
-    if !(formats == Formats::ImageOrExr && is_exr(path)) {
+    let exr_ok = formats != Formats::Image && is_exr(path);
+    let animated_ok = formats == Formats::Animation && is_animated(path);
+    if !(exr_ok || animated_ok) {
         output_format(path).map_err(|e| match formats {
             Formats::Image => e,
             Formats::ImageOrExr => refuse(
                 path,
                 format!(
                     "unsupported image extension (use {}, or .exr for unclamped floats)",
+                    WRITABLE_EXTENSIONS
+                ),
+            ),
+            Formats::Animation => refuse(
+                path,
+                format!(
+                    "unsupported image extension (use {}, .exr for unclamped floats, or .gif \
+                     or .apng for an animation)",
                     WRITABLE_EXTENSIONS
                 ),
             ),

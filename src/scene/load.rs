@@ -99,6 +99,8 @@ fn opt<T>(
 
 /// The keys a scene file may have at its top level.
 const TOP_LEVEL_KEYS: &[&str] = &[
+    "animation",
+    "keyframes",
     "ambient",
     "background",
     "render",
@@ -180,8 +182,10 @@ fn read_scene(root: &Table, base_dir: &Path) -> Result<Scene, SceneError> {
         None => (Vec::new(), Vec::new()),
     };
     let (objects, object_sources) = objects;
+    let animation = crate::anim::read(root, &camera, lights.len())?;
 
     Ok(Scene {
+        animation,
         ambient,
         background,
         render,
@@ -297,16 +301,18 @@ fn read_camera(
         if radius <= 0.0 {
             return Err(radius_node.error("radius must be > 0"));
         }
-        let azimuth = t.require("azimuth")?.f64()?.to_radians();
+        let azimuth = t.require("azimuth")?.f64()?;
         let el_node = t.require("elevation")?;
         let elevation = el_node.f64()?;
         if elevation.abs() >= 90.0 {
             return Err(el_node.error("|elevation| must be < 90 degrees"));
         }
-        let el = elevation.to_radians();
-        let offset = DVec3::new(el.cos() * azimuth.cos(), el.cos() * azimuth.sin(), el.sin());
-        let eye = look_at + radius * offset;
-        Camera::look_at(eye, look_at, DVec3::Z, fov)
+        let orbit = super::Orbit {
+            radius,
+            azimuth,
+            elevation,
+        };
+        Camera::orbit(look_at, orbit, fov)
             .ok_or_else(|| {
                 radius_node.error(
                     "radius puts the eye where no camera frame can be built (too far from or too close to look_at)",

@@ -4,7 +4,7 @@
 mod builtin;
 mod load;
 mod mesh_file;
-mod reader;
+pub(crate) mod reader;
 mod suggest;
 mod texture;
 mod transform;
@@ -139,6 +139,20 @@ pub struct Camera {
     pub fov: f64,
     /// The material the camera sits in; `None` is air.
     pub medium: Option<usize>,
+    /// The up hint the frame was built with (`+z` for the orbit form).
+    pub up_hint: DVec3,
+    /// The orbit the eye was placed by, for a camera of the orbit form
+    /// (docs/model.md §2.1): what animation varies.
+    pub orbit: Option<Orbit>,
+}
+
+/// The orbit form's placement of the eye (docs/model.md §2.1); angles in
+/// degrees.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Orbit {
+    pub radius: f64,
+    pub azimuth: f64,
+    pub elevation: f64,
 }
 
 impl Camera {
@@ -155,7 +169,21 @@ impl Camera {
             up,
             fov,
             medium: None,
+            up_hint,
+            orbit: None,
         })
+    }
+
+    /// The orbit form: the eye at `radius` from `look_at`, `azimuth`
+    /// around +z from +x, `elevation` above the xy-plane, up hint +z.
+    pub fn orbit(look_at: DVec3, orbit: Orbit, fov: f64) -> Option<Self> {
+        let azimuth = orbit.azimuth.to_radians();
+        let el = orbit.elevation.to_radians();
+        let offset = DVec3::new(el.cos() * azimuth.cos(), el.cos() * azimuth.sin(), el.sin());
+        let eye = look_at + orbit.radius * offset;
+        let mut c = Self::look_at(eye, look_at, DVec3::Z, fov)?;
+        c.orbit = Some(orbit);
+        Some(c)
     }
 
     /// The unit direction through image position (`i + sx`, `j + sy`).
@@ -418,6 +446,8 @@ pub struct Scene {
     pub object_sources: Vec<usize>,
     /// Warnings from loading (an open mesh, dropped faces), one line each.
     pub warnings: Vec<String>,
+    /// `[animation]` and `[[keyframes]]`, if the scene has them.
+    pub animation: Option<crate::anim::Animation>,
 }
 
 impl Scene {
