@@ -200,6 +200,36 @@ fn trace_samples(@builtin(workgroup_id) group: vec3<u32>, @builtin(local_invocat
     samples[index] = GpuSample(c, 1u + count_secondary + count_shadow, count_shadow, deepest, 0u, 0u);
 }
 
+// Adaptive antialiasing's second pass (docs/model.md §5.8): invocation g
+// traces sample g / count of marked pixel g % count (sample-major, as
+// `resolve` reads them), on the n x n grid of `samples = n`, so a marked
+// pixel is exactly that grid's pixel. `marked` holds `x | y << 16`.
+@compute @workgroup_size(WORKGROUP_SIZE)
+fn trace_marked(@builtin(global_invocation_id) gid: vec3<u32>) {
+    params = params_in;
+    let count = params.tile_w;
+    let n = params.samples;
+    let g = gid.x;
+    if g >= count * n * n {
+        return;
+    }
+    let s = g / count;
+    let m = g % count;
+    let col = marked[m] & 0xffffu;
+    let row = marked[m] >> 16u;
+    let px = f32(col) + (f32(s % n) + 0.5) / f32(n);
+    let py = f32(row) + (f32(s / n) + 0.5) / f32(n);
+    let w = f32(params.width);
+    let h = f32(params.height);
+    let x = (2.0 * px / w - 1.0) * params.half_height * params.aspect;
+    let y = (1.0 - 2.0 * py / h) * params.half_height;
+    let dir = normalize(params.forward.xyz + x * params.right.xyz + y * params.up.xyz);
+    var c = trace_ray(dir);
+    let bits = bitcast<vec3<u32>>(c) & vec3<u32>(0x7fffffffu);
+    c = select(c, vec3<f32>(0.0), bits >= vec3<u32>(0x7f800000u));
+    samples[s * count + m] = GpuSample(c, 1u + count_secondary + count_shadow, count_shadow, deepest, 0u, 0u);
+}
+
 @compute @workgroup_size(WORKGROUP_SIZE)
 fn resolve(@builtin(global_invocation_id) gid: vec3<u32>) {
     params = params_in;

@@ -92,6 +92,52 @@ impl Region {
     }
 }
 
+/// Adaptive antialiasing's first pass covers the region and one pixel
+/// around it (within the image), so that a pixel on the region's edge is
+/// judged against the same neighbours as in the whole image.
+pub fn adaptive_pass_region(region: Region, width: u32, height: u32) -> Region {
+    let x = region.x.saturating_sub(1);
+    let y = region.y.saturating_sub(1);
+    let x1 = (region.x + region.width + 1).min(width);
+    let y1 = (region.y + region.height + 1).min(height);
+    Region {
+        x,
+        y,
+        width: x1 - x,
+        height: y1 - y,
+    }
+}
+
+/// The pixels of a first pass (RGB8, `w x h`) that adaptive antialiasing
+/// supersamples (docs/model.md §5.8): those whose colour differs from a
+/// 4-neighbour's by more than `threshold`, the difference being
+/// `(|dr| + |dg| + |db|) / 255` of the 8-bit values. Both pixels of a
+/// differing pair are marked, so the rule does not depend on scan order.
+pub fn adaptive_marks(rgb8: &[u8], w: u32, h: u32, threshold: f64) -> Vec<bool> {
+    let (w, h) = (w as usize, h as usize);
+    let mut marks = vec![false; w * h];
+    let differ = |a: usize, b: usize| {
+        let d: u32 = (0..3)
+            .map(|c| u32::from(rgb8[a * 3 + c].abs_diff(rgb8[b * 3 + c])))
+            .sum();
+        f64::from(d) / 255.0 > threshold
+    };
+    for y in 0..h {
+        for x in 0..w {
+            let at = y * w + x;
+            if x + 1 < w && differ(at, at + 1) {
+                marks[at] = true;
+                marks[at + 1] = true;
+            }
+            if y + 1 < h && differ(at, at + w) {
+                marks[at] = true;
+                marks[at + w] = true;
+            }
+        }
+    }
+    marks
+}
+
 /// Per-pixel extras of a render, row-major like the image.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct PixelData {
@@ -101,6 +147,9 @@ pub struct PixelData {
     pub rays: Vec<u32>,
     /// The deepest generation any of the pixel's rays reached.
     pub deepest: Vec<u8>,
+    /// Samples traced for the pixel (the grid's, or 1 for an adaptive
+    /// render's unmarked pixels).
+    pub samples: Vec<u16>,
 }
 
 impl PixelData {
@@ -110,6 +159,7 @@ impl PixelData {
             hdr: vec![[0.0; 3]; n],
             rays: vec![0; n],
             deepest: vec![0; n],
+            samples: vec![0; n],
         }
     }
 }

@@ -85,7 +85,18 @@ pub fn plan(a: &RenderArgs, scene: &Scene, out: &Path) -> Result<Option<Plan>, E
                 ));
             }
         }
-        if pattern || animated.is_some() {
+        if animated.is_some() {
+            return Err(Error::Output {
+                path: out.to_path_buf(),
+                message: format!(
+                    "unsupported image extension for a still image (use {}, or .exr for \
+                     unclamped floats; .gif and .apng hold the frames of --turntable N or of a \
+                     scene with [[keyframes]])",
+                    vitrum::image::WRITABLE_EXTENSIONS
+                ),
+            });
+        }
+        if pattern {
             return Err(setting(
                 "--output",
                 format!(

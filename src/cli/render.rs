@@ -155,6 +155,8 @@ pub fn json_line(v: &serde_json::Value) {
 pub enum Heatmap {
     Rays,
     Depth,
+    /// Samples traced per pixel (where adaptive antialiasing spent them).
+    Samples,
 }
 
 /// The scene's render settings a command line may override.
@@ -223,8 +225,8 @@ pub struct RenderArgs {
     #[arg(long, value_name = "X,Y,W,H")]
     pub region: Option<String>,
     /// Write a false-colour map instead of the image: rays traced per
-    /// pixel, or the deepest generation reached; its legend goes beside it
-    /// as NAME.legend.svg.
+    /// pixel, the deepest generation reached, or samples traced per pixel;
+    /// its legend goes beside it as NAME.legend.svg.
     #[arg(long, value_enum)]
     pub heatmap: Option<Heatmap>,
     /// How rays find surfaces: auto, bvh or list (docs/gpu.md, "BVH").
@@ -624,11 +626,18 @@ pub fn render_frame(
         ),
         None => format!("{}x{}", r.width, r.height),
     };
+    let samples = match r.adaptive {
+        Some(ad) => format!(
+            "adaptive 1 or {} samples/px (threshold {})",
+            ad.max_samples * ad.max_samples,
+            ad.threshold
+        ),
+        None => format!("{} sample(s)/px", r.samples * r.samples),
+    };
     outln!(
-        "{}: {size} {backend}, depth {}, {} sample(s)/px, shadows {}: set-up {:.3} s, render {:.3} s, {} rays ({} primary, {} secondary, {} shadow), {:.2} Mrays/s",
+        "{}: {size} {backend}, depth {}, {samples}, shadows {}: set-up {:.3} s, render {:.3} s, {} rays ({} primary, {} secondary, {} shadow), {:.2} Mrays/s",
         out.display(),
         r.max_depth,
-        r.samples * r.samples,
         r.shadows.name(),
         render.setup_seconds,
         render.seconds,
@@ -704,6 +713,11 @@ fn write_output(
             // Full scale at the busiest pixel, so any scene uses the whole ramp.
             let full = values.iter().copied().fold(1.0, f64::max);
             (values, full, "rays traced per pixel")
+        }
+        Some(Heatmap::Samples) => {
+            let values: Vec<f64> = data().samples.iter().map(|&n| f64::from(n)).collect();
+            let full = values.iter().copied().fold(1.0, f64::max);
+            (values, full, "samples traced per pixel")
         }
         Some(Heatmap::Depth) => {
             let values: Vec<f64> = data().deepest.iter().map(|&d| f64::from(d)).collect();

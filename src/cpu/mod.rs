@@ -61,8 +61,33 @@ pub fn quantize(v: f64) -> u8 {
     (255.0 * v + 0.5).floor().clamp(0.0, 255.0) as u8
 }
 
-/// A row's slices of the [`PixelData`] vectors: `hdr`, `rays`, `deepest`.
-type RowExtra<'a> = (&'a mut [[f32; 3]], &'a mut [u32], &'a mut [u8]);
+/// A row's slices of the [`PixelData`] vectors: `hdr`, `rays`, `deepest`,
+/// `samples`.
+type RowExtra<'a> = (
+    &'a mut [[f32; 3]],
+    &'a mut [u32],
+    &'a mut [u8],
+    &'a mut [u16],
+);
+
+/// Pixel `(i, j)` on an `n x n` grid (docs/model.md §5.7): the mean of the
+/// clamped samples and the mean of the unclamped ones.
+fn pixel(tracer: &Tracer, i: u32, j: u32, n: u32, here: &mut RayCounts) -> (DVec3, DVec3) {
+    let inv = 1.0 / f64::from(n * n);
+    let mut sum = DVec3::ZERO;
+    let mut raw = DVec3::ZERO;
+    for b in 0..n {
+        for a in 0..n {
+            let sx = (f64::from(a) + 0.5) / f64::from(n);
+            let sy = (f64::from(b) + 0.5) / f64::from(n);
+            let v = sample(tracer, f64::from(i) + sx, f64::from(j) + sy, here);
+            // Each sample is clamped before the average (docs/model.md §5).
+            sum += v.clamp(DVec3::ZERO, DVec3::ONE);
+            raw += v;
+        }
+    }
+    (sum * inv, raw * inv)
+}
 
 /// Rows in a band and columns in a block: a band of rows is one task of the
 /// pool, traced a `BAND` x `BAND` block at a time, so that neighbouring
@@ -82,28 +107,15 @@ fn render_span(
 ) -> RayCounts {
     let n = tracer.scene.render.samples;
     let mut counts = RayCounts::default();
-    let inv = 1.0 / f64::from(n * n);
     for (k, px) in row.chunks_exact_mut(3).enumerate() {
-        let i = x0 + k;
-        let mut sum = DVec3::ZERO;
-        let mut raw = DVec3::ZERO;
         let mut here = RayCounts::default();
-        for b in 0..n {
-            for a in 0..n {
-                let sx = (f64::from(a) + 0.5) / f64::from(n);
-                let sy = (f64::from(b) + 0.5) / f64::from(n);
-                let v = sample(tracer, i as f64 + sx, f64::from(j) + sy, &mut here);
-                // Each sample is clamped before the average (docs/model.md §5).
-                sum += v.clamp(DVec3::ZERO, DVec3::ONE);
-                raw += v;
-            }
-        }
-        let mean = sum * inv;
+        let (mean, raw) = pixel(tracer, (x0 + k) as u32, j, n, &mut here);
         px.copy_from_slice(&[quantize(mean.x), quantize(mean.y), quantize(mean.z)]);
-        if let Some((hdr, rays, deepest)) = extra.as_mut() {
-            hdr[k] = (raw * inv).as_vec3().to_array();
+        if let Some((hdr, rays, deepest, samples)) = extra.as_mut() {
+            hdr[k] = raw.as_vec3().to_array();
             rays[k] = u32::try_from(here.total()).unwrap_or(u32::MAX);
             deepest[k] = u8::try_from(here.deepest).unwrap_or(u8::MAX);
+            samples[k] = (n * n) as u16;
         }
         counts.add(&here);
     }
@@ -149,10 +161,18 @@ pub fn render(scene: &Scene, options: &CpuOptions) -> Result<Render, Error> {
             ),
         });
     }
+    let adaptive = scene.render.adaptive;
+    // The first pass of adaptive antialiasing also covers the pixels
+    // around the region, whose colours its edge is judged against.
+    let target = region;
+    let region = match adaptive {
+        Some(_) => crate::render::adaptive_pass_region(region, full.width, full.height),
+        None => region,
+    };
     let (w, h) = (region.width, region.height);
     let mut pixels = crate::image::blank_rgb8(w, h)?;
     let len = pixels.len();
-    let mut data = options.pixel_data.then(|| PixelData::with_len(len / 3));
+    let mut data = (options.pixel_data || adaptive.is_some()).then(|| PixelData::with_len(len / 3));
     let work = |pixels: &mut Vec<u8>, data: &mut Option<PixelData>| {
         let row_len = w as usize;
         let band_len = row_len * BAND;
@@ -162,7 +182,8 @@ pub fn render(scene: &Scene, options: &CpuOptions) -> Result<Render, Error> {
                 .chunks_mut(band_len)
                 .zip(d.rays.chunks_mut(band_len))
                 .zip(d.deepest.chunks_mut(band_len))
-                .map(|((a, b), c)| Some((a, b, c)))
+                .zip(d.samples.chunks_mut(band_len))
+                .map(|(((a, b), c), e)| Some((a, b, c, e)))
                 .collect(),
             None => (0..h.div_ceil(BAND as u32)).map(|_| None).collect(),
         };
@@ -179,11 +200,12 @@ pub fn render(scene: &Scene, options: &CpuOptions) -> Result<Render, Error> {
                     for r in 0..height {
                         let at = r * row_len;
                         let span = &mut rows[(at + x0) * 3..(at + x1) * 3];
-                        let extra = extra.as_mut().map(|(a, b, d)| {
+                        let extra = extra.as_mut().map(|(a, b, d, e)| {
                             (
                                 &mut a[at + x0..at + x1],
                                 &mut b[at + x0..at + x1],
                                 &mut d[at + x0..at + x1],
+                                &mut e[at + x0..at + x1],
                             )
                         });
                         let j = region.y + (band * BAND + r) as u32;
@@ -203,10 +225,31 @@ pub fn render(scene: &Scene, options: &CpuOptions) -> Result<Render, Error> {
                 a
             })
     };
-    let rays = match &pool {
+    let mut rays = match &pool {
         Some(pool) => pool.install(|| work(&mut pixels, &mut data)),
         None => work(&mut pixels, &mut data),
     };
+    let (mut w, mut h) = (w, h);
+    if let Some(a) = adaptive {
+        let refine = || {
+            refine_marked(
+                &tracer,
+                a,
+                region,
+                target,
+                &pixels,
+                data.as_ref().expect("kept"),
+            )
+        };
+        let (p, d, extra) = match &pool {
+            Some(pool) => pool.install(refine)?,
+            None => refine()?,
+        };
+        pixels = p;
+        data = options.pixel_data.then_some(d);
+        rays.add(&extra);
+        (w, h) = (target.width, target.height);
+    }
     Ok(Render {
         image: Image::from_rgb8(w, h, pixels),
         rays,
@@ -214,4 +257,63 @@ pub fn render(scene: &Scene, options: &CpuOptions) -> Result<Render, Error> {
         setup_seconds,
         pixels: data,
     })
+}
+
+/// Adaptive antialiasing's second pass (docs/model.md §5.8): from the
+/// first pass over `pass` (one sample a pixel, with its pixel data), the
+/// pixels of `target` its marks select are traced on the
+/// `max_samples x max_samples` grid, the others keep their one sample.
+/// Returns `target`'s pixels, their data and the second pass's rays.
+fn refine_marked(
+    tracer: &Tracer,
+    a: crate::scene::Adaptive,
+    pass: crate::render::Region,
+    target: crate::render::Region,
+    first: &[u8],
+    first_data: &PixelData,
+) -> Result<(Vec<u8>, PixelData, RayCounts), Error> {
+    let marks = crate::render::adaptive_marks(first, pass.width, pass.height, a.threshold);
+    let (w, h) = (target.width as usize, target.height as usize);
+    let mut pixels = crate::image::blank_rgb8(target.width, target.height)?;
+    let mut data = PixelData::with_len(w * h);
+    let mut marked = Vec::new();
+    for y in 0..h {
+        for x in 0..w {
+            let (px, py) = (target.x as usize + x, target.y as usize + y);
+            let src = (py - pass.y as usize) * pass.width as usize + (px - pass.x as usize);
+            let dst = y * w + x;
+            pixels[dst * 3..dst * 3 + 3].copy_from_slice(&first[src * 3..src * 3 + 3]);
+            data.hdr[dst] = first_data.hdr[src];
+            data.rays[dst] = first_data.rays[src];
+            data.deepest[dst] = first_data.deepest[src];
+            data.samples[dst] = first_data.samples[src];
+            if marks[src] {
+                marked.push((dst, px as u32, py as u32));
+            }
+        }
+    }
+    let n = a.max_samples;
+    let done: Vec<(usize, DVec3, DVec3, RayCounts)> = marked
+        .par_iter()
+        .map(|&(dst, x, y)| {
+            let mut here = RayCounts::default();
+            let (mean, raw) = pixel(tracer, x, y, n, &mut here);
+            (dst, mean, raw, here)
+        })
+        .collect();
+    let mut rays = RayCounts::default();
+    for (dst, mean, raw, here) in done {
+        pixels[dst * 3..dst * 3 + 3].copy_from_slice(&[
+            quantize(mean.x),
+            quantize(mean.y),
+            quantize(mean.z),
+        ]);
+        data.hdr[dst] = raw.as_vec3().to_array();
+        data.rays[dst] =
+            data.rays[dst].saturating_add(u32::try_from(here.total()).unwrap_or(u32::MAX));
+        data.deepest[dst] = data.deepest[dst].max(u8::try_from(here.deepest).unwrap_or(u8::MAX));
+        data.samples[dst] = (1 + n * n) as u16;
+        rays.add(&here);
+    }
+    Ok((pixels, data, rays))
 }

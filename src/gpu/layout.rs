@@ -63,6 +63,8 @@ pub enum Slot {
     Vertices,
     /// Mesh vertex normals (xyz), for smooth shading.
     Normals,
+    /// Adaptive antialiasing's marked pixels, `x | y << 16`.
+    Marked,
 }
 
 /// How a binding is declared.
@@ -76,7 +78,7 @@ pub enum Access {
 }
 
 impl Slot {
-    pub const ALL: [Slot; 12] = [
+    pub const ALL: [Slot; 13] = [
         Slot::Params,
         Slot::Objects,
         Slot::Materials,
@@ -89,6 +91,7 @@ impl Slot {
         Slot::Prims,
         Slot::Vertices,
         Slot::Normals,
+        Slot::Marked,
     ];
 
     /// The scene's record arrays, in the order of `SceneLists::counts`.
@@ -113,6 +116,7 @@ impl Slot {
             Slot::Prims => "prims",
             Slot::Vertices => "vertices",
             Slot::Normals => "normals",
+            Slot::Marked => "marked",
         }
     }
 
@@ -130,6 +134,7 @@ impl Slot {
             Slot::Nodes => "array<GpuNode>",
             Slot::Prims => "array<GpuPrim>",
             Slot::Vertices | Slot::Normals => "array<vec4<f32>>",
+            Slot::Marked => "array<u32>",
         }
     }
 
@@ -140,7 +145,8 @@ impl Slot {
             | Slot::Nodes
             | Slot::Prims
             | Slot::Vertices
-            | Slot::Normals => Access::Read,
+            | Slot::Normals
+            | Slot::Marked => Access::Read,
             Slot::Objects | Slot::Materials | Slot::Lights | Slot::Textures => Access::Record,
             Slot::Samples | Slot::Pixels => Access::ReadWrite,
         }

@@ -76,6 +76,8 @@ pub struct GpuRenderer {
     /// The camera's eye: the GPU's positions are relative to it.
     pub(super) eye: glam::DVec3,
     tile: u32,
+    /// The scene's adaptive antialiasing, if it asks for it.
+    adaptive: Option<crate::scene::Adaptive>,
     /// Seconds spent choosing the adapter, compiling and uploading.
     pub setup_seconds: f64,
 }
@@ -112,7 +114,12 @@ impl GpuRenderer {
         let gpu = Gpu::shared(adapter, &plan.needs)?;
         let mut variant = options.variant.unwrap_or_else(|| Variant::for_scene(scene));
         variant.bvh = encoded.bvh;
-        let pipelines = Pipelines::compile(&gpu, &variant, plan.lists.as_ref())?;
+        let pipelines = Pipelines::compile(
+            &gpu,
+            &variant,
+            plan.lists.as_ref(),
+            scene.render.adaptive.is_some(),
+        )?;
         let buffers = Buffers::upload(&gpu, &encoded, &plan, &pipelines.bind_group_layout);
         gpu.take_error()?;
         let mut renderer = Self {
@@ -122,12 +129,18 @@ impl GpuRenderer {
             buffers,
             eye: scene.camera.eye,
             tile: plan.tile,
+            adaptive: scene.render.adaptive,
             setup_seconds: 0.0,
         };
         // Drivers such as lavapipe compile the pipeline on its first
         // dispatch: one pixel traced here makes that part of the set-up,
         // not of the first render's time.
         renderer.trace_tile(0, 0, 1, 1)?;
+        if let (Some(a), Some(p)) = (renderer.adaptive, &renderer.pipelines.trace_marked) {
+            // And the second pass's pipeline, on one marked pixel.
+            let pending = renderer.submit_marked(0, &[0], a.max_samples, p);
+            renderer.finish_tile(pending)?;
+        }
         renderer.setup_seconds = start.elapsed().as_secs_f64();
         Ok(renderer)
     }
@@ -312,9 +325,17 @@ impl GpuRenderer {
                 ),
             });
         }
+        // Adaptive antialiasing's first pass also covers the pixels around
+        // the region, whose colours its edge is judged against.
+        let target = region;
+        let region = match self.adaptive {
+            Some(_) => crate::render::adaptive_pass_region(region, full.width, full.height),
+            None => region,
+        };
         let (w, h) = (region.width, region.height);
         let mut rgb8 = crate::image::blank_rgb8(w, h)?;
-        let mut data = pixel_data.then(|| PixelData::with_len(rgb8.len() / 3));
+        let mut data =
+            (pixel_data || self.adaptive.is_some()).then(|| PixelData::with_len(rgb8.len() / 3));
         let mut tiles = Vec::new();
         for y in (region.y..region.y + h).step_by(self.tile as usize) {
             for x in (region.x..region.x + w).step_by(self.tile as usize) {
@@ -361,6 +382,7 @@ impl GpuRenderer {
                         d.hdr[at] = px.hdr;
                         d.rays[at] = px.rays;
                         d.deepest[at] = u8::try_from(px.deepest).unwrap_or(u8::MAX);
+                        d.samples[at] = (p.samples * p.samples) as u16;
                     }
                 }
             }
@@ -371,7 +393,18 @@ impl GpuRenderer {
                 });
             }
         }
-        let primary = region.pixels() * u64::from(p.samples * p.samples);
+        let mut primary = region.pixels() * u64::from(p.samples * p.samples);
+        let (mut w, mut h) = (w, h);
+        if let Some(a) = self.adaptive {
+            let first = data.take().expect("kept for the marks");
+            let (pixels, d, more) = self.refine_marked(a, region, target, &rgb8, &first)?;
+            rgb8 = pixels;
+            data = pixel_data.then_some(d);
+            primary += more.primary;
+            rays += more.primary + more.secondary + more.shadow;
+            shadow += more.shadow;
+            (w, h) = (target.width, target.height);
+        }
         Ok(Render {
             image: Image::from_rgb8(w, h, rgb8),
             rays: RayCounts {
@@ -391,6 +424,143 @@ impl GpuRenderer {
     /// Renders the whole image, tile by tile.
     pub fn render(&self, progress: Option<crate::render::Progress>) -> Result<Render, Error> {
         self.render_with(progress, false)
+    }
+}
+
+impl GpuRenderer {
+    /// Adaptive antialiasing's second pass (docs/model.md §5.8), as the
+    /// CPU's `refine_marked`: the marked pixels of `target`, from the first
+    /// pass over `pass`, compacted into a list and traced on the
+    /// `max_samples` grid by `trace_marked`, `IN_FLIGHT` chunks at a time.
+    fn refine_marked(
+        &self,
+        a: crate::scene::Adaptive,
+        pass: crate::render::Region,
+        target: crate::render::Region,
+        first: &[u8],
+        first_data: &PixelData,
+    ) -> Result<(Vec<u8>, PixelData, RayCounts), Error> {
+        let marks = crate::render::adaptive_marks(first, pass.width, pass.height, a.threshold);
+        let (w, h) = (target.width as usize, target.height as usize);
+        let mut pixels = crate::image::blank_rgb8(target.width, target.height)?;
+        let mut data = PixelData::with_len(w * h);
+        let mut marked: Vec<(usize, u32)> = Vec::new();
+        for y in 0..h {
+            for x in 0..w {
+                let (px, py) = (target.x as usize + x, target.y as usize + y);
+                let src = (py - pass.y as usize) * pass.width as usize + (px - pass.x as usize);
+                let dst = y * w + x;
+                pixels[dst * 3..dst * 3 + 3].copy_from_slice(&first[src * 3..src * 3 + 3]);
+                data.hdr[dst] = first_data.hdr[src];
+                data.rays[dst] = first_data.rays[src];
+                data.deepest[dst] = first_data.deepest[src];
+                data.samples[dst] = first_data.samples[src];
+                if marks[src] {
+                    marked.push((dst, px as u32 | (py as u32) << 16));
+                }
+            }
+        }
+        let n = a.max_samples;
+        let pipeline = self
+            .pipelines
+            .trace_marked
+            .as_ref()
+            .expect("compiled for an adaptive scene");
+        // As many marked pixels per dispatch as a tile's sample buffer holds.
+        let per = ((self.tile * self.tile) / (n * n)).max(1) as usize;
+        let mut more = RayCounts::default();
+        let mut queued = std::collections::VecDeque::new();
+        let mut chunks = marked.chunks(per).enumerate();
+        loop {
+            while queued.len() < IN_FLIGHT {
+                let Some((k, chunk)) = chunks.next() else {
+                    break;
+                };
+                let slot = k % IN_FLIGHT;
+                let list: Vec<u32> = chunk.iter().map(|&(_, p)| p).collect();
+                queued.push_back((chunk, self.submit_marked(slot, &list, n, pipeline)));
+            }
+            let Some((chunk, pending)) = queued.pop_front() else {
+                break;
+            };
+            let raw = self.finish_tile(pending)?;
+            let done: &[GpuPixel] = bytemuck::cast_slice(&raw);
+            for (&(dst, _), px) in chunk.iter().zip(done) {
+                pixels[dst * 3..dst * 3 + 3].copy_from_slice(&px.rgba.to_le_bytes()[..3]);
+                data.hdr[dst] = px.hdr;
+                data.rays[dst] = data.rays[dst].saturating_add(px.rays);
+                data.deepest[dst] =
+                    data.deepest[dst].max(u8::try_from(px.deepest).unwrap_or(u8::MAX));
+                data.samples[dst] = (1 + n * n) as u16;
+                more.primary += u64::from(n * n);
+                more.shadow += u64::from(px.shadow);
+                more.secondary += u64::from(px.rays) - u64::from(n * n) - u64::from(px.shadow);
+            }
+        }
+        Ok((pixels, data, more))
+    }
+
+    /// Submits one chunk of marked pixels into tile slot `slot`: their
+    /// list, `trace_marked` over their `n x n` samples, `resolve` and the
+    /// copy out, as `submit_tile` does for a tile.
+    fn submit_marked(
+        &self,
+        slot: usize,
+        list: &[u32],
+        n: u32,
+        pipeline: &wgpu::ComputePipeline,
+    ) -> Pending {
+        let queue = &self.gpu.queue;
+        let buffers = &self.buffers.slots[slot];
+        let count = list.len() as u32;
+        let params = GpuParams {
+            tile_x: 0,
+            tile_y: 0,
+            tile_w: count,
+            tile_h: 1,
+            samples: n,
+            ..self.encoded.params
+        };
+        queue.write_buffer(&buffers.params, 0, bytemuck::bytes_of(&params));
+        queue.write_buffer(&buffers.marked, 0, bytemuck::cast_slice(list));
+        let mut encoder = self
+            .gpu
+            .device
+            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
+                label: Some("marked pixels"),
+            });
+        {
+            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
+                label: Some("trace marked pixels"),
+                timestamp_writes: None,
+            });
+            pass.set_bind_group(0, &buffers.bind_group, &[]);
+            pass.set_pipeline(pipeline);
+            pass.dispatch_workgroups((count * n * n).div_ceil(layout::WORKGROUP_SIZE), 1, 1);
+            pass.set_pipeline(&self.pipelines.resolve);
+            pass.dispatch_workgroups(count.div_ceil(layout::WORKGROUP_SIZE), 1, 1);
+        }
+        let bytes = u64::from(count) * size_of::<GpuPixel>() as u64;
+        encoder.copy_buffer_to_buffer(&buffers.pixels, 0, &buffers.readback, 0, bytes);
+        let submission = queue.submit([encoder.finish()]);
+        let (tx, rx) = std::sync::mpsc::channel();
+        buffers
+            .readback
+            .map_async(wgpu::MapMode::Read, ..bytes, move |r| {
+                let _ = tx.send(r);
+            });
+        Pending {
+            slot,
+            tile: Tile {
+                x: 0,
+                y: 0,
+                w: count,
+                h: 1,
+            },
+            bytes,
+            submission,
+            mapped: rx,
+        }
     }
 }
 

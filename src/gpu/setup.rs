@@ -154,6 +154,9 @@ pub struct Pipelines {
     pub bind_group_layout: wgpu::BindGroupLayout,
     pub trace: wgpu::ComputePipeline,
     pub resolve: wgpu::ComputePipeline,
+    /// Adaptive antialiasing's second pass, made only for a scene that
+    /// asks for it (a pipeline costs its own compile on lavapipe).
+    pub trace_marked: Option<wgpu::ComputePipeline>,
 }
 
 /// Writes a shader that failed to compile where a bug report can take it.
@@ -178,14 +181,16 @@ impl Pipelines {
         gpu: &Gpu,
         variant: &Variant,
         lists: Option<&SceneLists>,
+        adaptive: bool,
     ) -> Result<std::sync::Arc<Self>, Error> {
         let source = variant.source_with(lists);
-        gpu.compiled(&source, || {
-            Self::build(gpu, source.clone(), lists.is_some())
+        let key = format!("{source}\n// adaptive pass: {adaptive}\n");
+        gpu.compiled(&key, || {
+            Self::build(gpu, source.clone(), lists.is_some(), adaptive)
         })
     }
 
-    fn build(gpu: &Gpu, source: String, uniform: bool) -> Result<Self, Error> {
+    fn build(gpu: &Gpu, source: String, uniform: bool, adaptive: bool) -> Result<Self, Error> {
         let device = &gpu.device;
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
         let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
@@ -229,6 +234,7 @@ impl Pipelines {
         };
         let trace = pipeline("trace_samples");
         let resolve = pipeline("resolve");
+        let trace_marked = adaptive.then(|| pipeline("trace_marked"));
         if let Some(e) = pollster::block_on(scope.pop()) {
             return Err(compile_error(&e.to_string(), &source).into());
         }
@@ -237,6 +243,7 @@ impl Pipelines {
             bind_group_layout,
             trace,
             resolve,
+            trace_marked,
         })
     }
 }
@@ -253,6 +260,8 @@ pub struct TileSlot {
     /// COPY_DST.
     pub readback: wgpu::Buffer,
     pub pixels: wgpu::Buffer,
+    /// Adaptive antialiasing's marked pixels for this slot's dispatch.
+    pub marked: wgpu::Buffer,
     pub bind_group: wgpu::BindGroup,
 }
 
@@ -301,10 +310,15 @@ impl Buffers {
                 let samples = storage("samples", plan.sample_bytes, U::STORAGE);
                 let pixels = storage("pixels", pixel_bytes, U::STORAGE | U::COPY_SRC);
                 let readback = storage("pixels readback", pixel_bytes, U::MAP_READ | U::COPY_DST);
+                let marked = storage(
+                    "marked pixels",
+                    u64::from(plan.tile * plan.tile).max(1) * 4,
+                    U::STORAGE | U::COPY_DST,
+                );
                 // In `Slot::ALL` order.
                 let bound = [
                     &params, &objects, &materials, &lights, &textures, &texels, &samples, &pixels,
-                    &nodes, &prims, &vertices, &normals,
+                    &nodes, &prims, &vertices, &normals, &marked,
                 ];
                 let entries: Vec<wgpu::BindGroupEntry> = Slot::ALL
                     .iter()
@@ -323,6 +337,7 @@ impl Buffers {
                     params,
                     readback,
                     pixels,
+                    marked,
                     bind_group,
                 }
             })

@@ -99,8 +99,6 @@ fn opt<T>(
 
 /// The keys a scene file may have at its top level.
 const TOP_LEVEL_KEYS: &[&str] = &[
-    "animation",
-    "keyframes",
     "ambient",
     "background",
     "render",
@@ -108,6 +106,8 @@ const TOP_LEVEL_KEYS: &[&str] = &[
     "lights",
     "materials",
     "objects",
+    "animation",
+    "keyframes",
 ];
 
 fn read_scene(root: &Table, base_dir: &Path) -> Result<Scene, SceneError> {
@@ -228,8 +228,19 @@ fn read_render(t: &Table) -> Result<RenderSettings, SceneError> {
             bounded_u32(n, 0, MAX_DEPTH, "max_depth")
         })?
         .unwrap_or(d.max_depth),
-        samples: opt(t, "samples", |n| bounded_u32(n, 1, MAX_SAMPLES, "samples"))?
-            .unwrap_or(d.samples),
+        samples: match t.get("samples") {
+            Some(n) if n.str().is_ok() => {
+                if n.str()? != "adaptive" {
+                    return Err(n.error(format!(
+                        "samples must be an integer in 1..={MAX_SAMPLES} or \"adaptive\", got \"{}\"",
+                        n.str()?
+                    )));
+                }
+                1
+            }
+            Some(n) => bounded_u32(&n, 1, MAX_SAMPLES, "samples")?,
+            None => d.samples,
+        },
         shadows: opt(t, "shadows", |n| {
             let s = n.str()?;
             ShadowMode::parse(s).ok_or_else(|| {
@@ -248,7 +259,36 @@ fn read_render(t: &Table) -> Result<RenderSettings, SceneError> {
             Ok(v)
         })?
         .unwrap_or(d.cutoff),
+        adaptive: None,
     };
+    let adaptive = t.get("samples").is_some_and(|n| n.str().is_ok());
+    let mut settings = settings;
+    if adaptive {
+        let threshold = opt(t, "threshold", |n| {
+            let v = n.f64()?;
+            if !(0.0..=3.0).contains(&v) {
+                return Err(
+                    n.error("threshold must be in 0..=3 (a sum of three channel differences)")
+                );
+            }
+            Ok(v)
+        })?
+        .unwrap_or(super::Adaptive::DEFAULT_THRESHOLD);
+        let max_samples = opt(t, "max_samples", |n| {
+            bounded_u32(n, 2, MAX_SAMPLES, "max_samples")
+        })?
+        .unwrap_or(super::Adaptive::DEFAULT_MAX_SAMPLES);
+        settings.adaptive = Some(super::Adaptive {
+            threshold,
+            max_samples,
+        });
+    } else {
+        for key in ["threshold", "max_samples"] {
+            if let Some(n) = t.get(key) {
+                return Err(n.error(format!("{key} applies only with samples = \"adaptive\"")));
+            }
+        }
+    }
     t.finish()?;
     Ok(settings)
 }

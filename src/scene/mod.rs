@@ -109,6 +109,25 @@ pub struct RenderSettings {
     pub shadows: ShadowMode,
     /// A secondary ray whose path weight is below this is not traced.
     pub cutoff: f64,
+    /// `samples = "adaptive"`: one sample per pixel, then the grid for the
+    /// pixels that differ from a neighbour (docs/model.md §5.8); `samples`
+    /// is 1 then.
+    pub adaptive: Option<Adaptive>,
+}
+
+/// Adaptive antialiasing's settings (docs/model.md §5.8).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Adaptive {
+    /// A pixel is supersampled when its 8-bit colour differs from a 4-
+    /// neighbour's by more than this, as `(|dr| + |dg| + |db|) / 255`.
+    pub threshold: f64,
+    /// The grid side of a supersampled pixel (`max_samples^2` samples).
+    pub max_samples: u32,
+}
+
+impl Adaptive {
+    pub const DEFAULT_THRESHOLD: f64 = 0.1;
+    pub const DEFAULT_MAX_SAMPLES: u32 = 4;
 }
 
 impl Default for RenderSettings {
@@ -120,6 +139,7 @@ impl Default for RenderSettings {
             samples: 1,
             shadows: ShadowMode::Realistic,
             cutoff: 0.001,
+            adaptive: None,
         }
     }
 }
