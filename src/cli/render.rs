@@ -307,6 +307,7 @@ fn apply_render_args(scene: &mut Scene, a: &RenderArgs) -> Result<(), Error> {
         r.width = r.width.div_ceil(4);
         r.height = r.height.div_ceil(4);
         r.samples = 1;
+        r.adaptive = None;
         r.max_depth = r.max_depth.min(PREVIEW_DEPTH);
     }
     apply_overrides(scene, &a.overrides)?;
@@ -342,6 +343,8 @@ pub fn apply_overrides(scene: &mut Scene, a: &Overrides) -> Result<(), Error> {
     }
     if let Some(s) = a.samples {
         r.samples = in_range("--samples", s, 1, MAX_SAMPLES)?;
+        // A fixed grid replaces adaptive antialiasing too.
+        r.adaptive = None;
     }
     if let Some(s) = &a.shadows {
         r.shadows = ShadowMode::parse(s).ok_or_else(|| {
