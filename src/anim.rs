@@ -157,7 +157,7 @@ pub fn scene_at(scene: &Scene, t: f64) -> Result<Scene, FrameError> {
                 azimuth: a.scalar(t, o.azimuth, |k| k.azimuth),
                 elevation: a.scalar(t, o.elevation, |k| k.elevation),
             };
-            if !(orbit.radius > 0.0) || orbit.elevation.abs() >= 90.0 {
+            if orbit.radius.is_nan() || orbit.radius <= 0.0 || orbit.elevation.abs() >= 90.0 {
                 return Err(fail(
                     "the interpolated orbit needs radius > 0 and |elevation| < 90",
                 ));
