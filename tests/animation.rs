@@ -242,12 +242,34 @@ fn gpu_frames_go_to_sequences_and_animated_images() {
         return;
     }
     sequences_and_animated_images("gpu");
-    // The second frame's renderer takes the first one's pipelines.
+    // A second renderer would take the first one's pipelines; a frame set
+    // into the first renderer draws what a renderer of its own would, for
+    // a scene of lists and for a mesh in a BVH.
+    use vitrum::gpu::{GpuOptions, GpuRenderer};
     let base = scene(&orbit(6.0, -90.0, 20.0), "");
-    let options = vitrum::gpu::GpuOptions::default();
-    let a = vitrum::gpu::GpuRenderer::new(&turntable(&base, 0, 8), &options).unwrap();
-    let b = vitrum::gpu::GpuRenderer::new(&turntable(&base, 1, 8), &options).unwrap();
+    let options = GpuOptions::default();
+    let a = GpuRenderer::new(&turntable(&base, 0, 8), &options).unwrap();
+    let b = GpuRenderer::new(&turntable(&base, 1, 8), &options).unwrap();
     assert!(a.shares_pipelines_with(&b));
+    for base in [base, support::gpu::builtin("wineglass", 40, 30)] {
+        let mut kept = GpuRenderer::new(&turntable(&base, 0, 8), &options).unwrap();
+        for k in [3, 5] {
+            let frame = turntable(&base, k, 8);
+            kept.set_frame(&frame).unwrap();
+            let reused = kept.render(None).unwrap();
+            let fresh = GpuRenderer::new(&frame, &options)
+                .unwrap()
+                .render(None)
+                .unwrap();
+            assert!(reused.image.rgb8 == fresh.image.rgb8, "frame {k}");
+            assert_eq!(reused.rays, fresh.rays, "frame {k}");
+        }
+        let mut other = base.clone();
+        other.objects.pop();
+        other.object_sources.pop();
+        let e = kept.set_frame(&other).unwrap_err().to_string();
+        assert!(e.contains("only the camera and the lights"), "{e}");
+    }
 }
 
 #[test]

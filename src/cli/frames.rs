@@ -1,8 +1,9 @@
 //! Frames of `vitrum render`: `--turntable N`, or a scene's `[[keyframes]]`
 //! at `--fps`, a chosen `--frames A..B`, written as a numbered sequence
 //! (`-o frames/glass_%04d.png`) or one animated `.gif` or `.apng`. The
-//! device and the compiled pipelines are made by the first frame and kept
-//! by the rest (docs/gpu.md, "Dispatch").
+//! first frame makes the GPU renderer (device, pipelines, buffers); each
+//! later frame writes its camera and lights into it
+//! (`GpuRenderer::set_frame`).
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -229,13 +230,24 @@ pub fn run(
     let mut images: Vec<Image> = Vec::new();
     let mut times = Vec::new();
     let count = plan.frames.len();
+    // The GPU renderer of the first frame serves the others.
+    let mut kept = None;
     for (n, frame) in &plan.frames {
         let start = Instant::now();
         let (path, write) = match &plan.output {
             Output::Files(p) => (frame_path(p, *n).unwrap_or_else(|| p.clone()), true),
             Output::Animated(p, _) => (p.clone(), false),
         };
-        let render = render_frame(a, frame, region, &path, use_gpu, false, write)?;
+        let render = render_frame(
+            a,
+            frame,
+            region,
+            &path,
+            use_gpu,
+            false,
+            write,
+            Some(&mut kept),
+        )?;
         times.push(start.elapsed().as_secs_f64());
         if !write {
             images.push(render.image);

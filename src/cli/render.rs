@@ -517,7 +517,7 @@ pub fn run(a: &RenderArgs) -> Result<(), Error> {
     let use_gpu = choose_gpu(a, &scene);
     match frames {
         None => {
-            render_frame(a, &scene, region, &out, use_gpu, pixel_data, true)?;
+            render_frame(a, &scene, region, &out, use_gpu, pixel_data, true, None)?;
             Ok(())
         }
         Some(plan) => super::frames::run(a, &scene, region, plan, use_gpu),
@@ -525,7 +525,10 @@ pub fn run(a: &RenderArgs) -> Result<(), Error> {
 }
 
 /// Renders one image (a still or a frame) and, if `write`, writes it to
-/// `out` and prints its summary line.
+/// `out` and prints its summary line. `kept` holds the GPU renderer across
+/// the frames of an animation: the first frame makes it, the others set
+/// their camera and lights in it (`GpuRenderer::set_frame`).
+#[allow(clippy::too_many_arguments)]
 pub fn render_frame(
     a: &RenderArgs,
     scene: &Scene,
@@ -534,6 +537,7 @@ pub fn render_frame(
     use_gpu: bool,
     pixel_data: bool,
     write: bool,
+    kept: Option<&mut Option<gpu::GpuRenderer>>,
 ) -> Result<vitrum::Render, Error> {
     let r = &scene.render;
     let setup = Instant::now();
@@ -568,16 +572,28 @@ pub fn render_frame(
             build_progress: Some(&|p, t| build.tick(p, t)),
             ..Default::default()
         };
-        let renderer = gpu::GpuRenderer::new(scene, &options)?;
-        build.finish();
-        let triangles = scene.mesh_triangles();
-        if triangles > 0 {
-            let bytes = renderer.bvh_bytes();
-            note!(
-                "gpu: {triangles} mesh triangles, BVH and mesh buffers {bytes} bytes ({:.1} bytes/triangle)",
-                bytes as f64 / triangles as f64
-            );
+        let mut fresh = None;
+        let slot = match kept {
+            Some(k) => k,
+            None => &mut fresh,
+        };
+        match slot {
+            Some(renderer) => renderer.set_frame(scene)?,
+            None => {
+                let renderer = gpu::GpuRenderer::new(scene, &options)?;
+                build.finish();
+                let triangles = scene.mesh_triangles();
+                if triangles > 0 {
+                    let bytes = renderer.bvh_bytes();
+                    note!(
+                        "gpu: {triangles} mesh triangles, BVH and mesh buffers {bytes} bytes ({:.1} bytes/triangle)",
+                        bytes as f64 / triangles as f64
+                    );
+                }
+                *slot = Some(renderer);
+            }
         }
+        let renderer = slot.as_ref().expect("made above");
         let setup_seconds = setup.elapsed().as_secs_f64();
         start_bar();
         let mut render = renderer.render_region(region, Some(&tick), pixel_data)?;

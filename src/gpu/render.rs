@@ -78,6 +78,8 @@ pub struct GpuRenderer {
     tile: u32,
     /// The scene's adaptive antialiasing, if it asks for it.
     adaptive: Option<crate::scene::Adaptive>,
+    /// How the scene was encoded (lists or BVH), for `set_frame`.
+    accel: crate::accel::Accel,
     /// Seconds spent choosing the adapter, compiling and uploading.
     pub setup_seconds: f64,
 }
@@ -130,6 +132,7 @@ impl GpuRenderer {
             eye: scene.camera.eye,
             tile: plan.tile,
             adaptive: scene.render.adaptive,
+            accel: options.accel,
             setup_seconds: 0.0,
         };
         // Drivers such as lavapipe compile the pipeline on its first
@@ -143,6 +146,51 @@ impl GpuRenderer {
         }
         renderer.setup_seconds = start.elapsed().as_secs_f64();
         Ok(renderer)
+    }
+
+    /// Makes the renderer draw `scene`, a frame of the scene it was made
+    /// for: the same objects, materials and lights, another camera and
+    /// other light positions and intensities (an animation's frame). The
+    /// camera-relative records are encoded again and written into the
+    /// existing buffers; device, pipelines and buffers stay. A scene of
+    /// another structure is refused.
+    pub fn set_frame(&mut self, scene: &Scene) -> Result<(), Error> {
+        fn bytes_of<T: bytemuck::Pod>(v: &[T]) -> &[u8] {
+            bytemuck::cast_slice(v)
+        }
+        let encoded = encode_with(scene, self.accel, &|_, _| {});
+        let e = &self.encoded;
+        let same = encoded.objects.len() == e.objects.len()
+            && encoded.lights.len() == e.lights.len()
+            && encoded.nodes.len() == e.nodes.len()
+            && encoded.vertices.len() == e.vertices.len()
+            && bytes_of(&encoded.materials) == bytes_of(&e.materials)
+            && bytes_of(&encoded.prims) == bytes_of(&e.prims)
+            && encoded.bvh == e.bvh
+            && scene.render.adaptive == self.adaptive
+            && encoded.params.samples == e.params.samples;
+        if !same {
+            return Err(Error::Setting {
+                key: "frame".into(),
+                message: "a frame may change only the camera and the lights' positions and \
+                          intensities"
+                    .into(),
+            });
+        }
+        let queue = &self.gpu.queue;
+        let b = &self.buffers;
+        let write = |buffer: &wgpu::Buffer, bytes: &[u8]| {
+            if !bytes.is_empty() {
+                queue.write_buffer(buffer, 0, bytes);
+            }
+        };
+        write(&b.objects, bytemuck::cast_slice(&encoded.objects));
+        write(&b.lights, bytemuck::cast_slice(&encoded.lights));
+        write(&b.nodes, bytemuck::cast_slice(&encoded.nodes));
+        write(&b.vertices, bytemuck::cast_slice(&encoded.vertices));
+        self.encoded = encoded;
+        self.eye = scene.camera.eye;
+        self.gpu.take_error()
     }
 
     /// Bytes of the BVH and mesh buffers (nodes, primitives, vertices,

@@ -42,11 +42,12 @@ fn records<T: bytemuck::Pod + Default>(
     items: &[T],
     uniform: bool,
 ) -> wgpu::Buffer {
+    // COPY_DST: a frame of an animation writes its camera-relative records.
     let usage = if uniform {
         wgpu::BufferUsages::UNIFORM
     } else {
         wgpu::BufferUsages::STORAGE
-    };
+    } | wgpu::BufferUsages::COPY_DST;
     filled(device, label, items, usage)
 }
 
@@ -269,6 +270,13 @@ pub struct TileSlot {
 /// shared, and one set of tile outputs per tile in flight.
 pub struct Buffers {
     pub slots: Vec<TileSlot>,
+    /// The scene buffers whose contents depend on the camera (positions
+    /// are eye-relative), rewritten in place for each frame of an
+    /// animation (`GpuRenderer::set_frame`).
+    pub objects: wgpu::Buffer,
+    pub lights: wgpu::Buffer,
+    pub nodes: wgpu::Buffer,
+    pub vertices: wgpu::Buffer,
 }
 
 impl Buffers {
@@ -295,9 +303,14 @@ impl Buffers {
         let lights = records(device, "lights", &encoded.lights, uniform);
         let textures = records(device, "textures", &encoded.textures, uniform);
         let texels = filled(device, "texels", &encoded.texels, U::STORAGE);
-        let nodes = filled(device, "nodes", &encoded.nodes, U::STORAGE);
+        let nodes = filled(device, "nodes", &encoded.nodes, U::STORAGE | U::COPY_DST);
         let prims = filled(device, "prims", &encoded.prims, U::STORAGE);
-        let vertices = filled(device, "vertices", &encoded.vertices, U::STORAGE);
+        let vertices = filled(
+            device,
+            "vertices",
+            &encoded.vertices,
+            U::STORAGE | U::COPY_DST,
+        );
         let normals = filled(device, "normals", &encoded.normals, U::STORAGE);
         let pixel_bytes = u64::from(plan.tile * plan.tile) * size_of::<GpuPixel>() as u64;
         let slots = (0..IN_FLIGHT)
@@ -342,6 +355,12 @@ impl Buffers {
                 }
             })
             .collect();
-        Self { slots }
+        Self {
+            slots,
+            objects,
+            lights,
+            nodes,
+            vertices,
+        }
     }
 }
