@@ -302,7 +302,7 @@ fn quadric_blocks(i: u32, o: vec3<f32>, d: vec3<f32>, t_max: f32) -> bool {
     return c.x > 0.0 || c.y > 0.0;
 }
 
-// An object's geometry fields, read once per shaded hit for surface_at and
+// An object's geometry fields, read once per shaded hit for surface_with and
 // interaction (each field read by a lane-varying index costs a gather on a
 // software GPU, so only these are read, never the whole record).
 struct Geometry {
@@ -328,13 +328,9 @@ fn mesh_geometry(k: u32, owner: u32) -> Geometry {
     return Geometry(v0, v1, v2, normalize(cross(v1 - v0, v2 - v0)), objects[owner].flip, owner);
 }
 
-// Everything shading needs about object i of `kind` at point p, read once
-// for the nearest crossing (not in the loops: a SIMD lane mask would run it
-// for every crossing any lane accepts).
-fn surface_at(i: u32, kind: u32, t: f32, p: vec3<f32>, bary: vec2<f32>, shade: bool) -> Hit {
-    return surface_with(i, geometry_of(i), kind, t, p, bary, shade);
-}
-
+// Everything shading needs about object i of `kind` at point p, with its
+// geometry `g`, read once for the nearest crossing (not in the loops: a
+// SIMD lane mask would run it for every crossing any lane accepts).
 fn surface_with(i: u32, g: Geometry, kind: u32, t: f32, p: vec3<f32>, bary: vec2<f32>, shade: bool) -> Hit {
     var n = to_world(i, vec3<f32>(0.0, 0.0, 1.0));
     if kind == KIND_TRIANGLE {
