@@ -230,6 +230,26 @@ fn trace_marked(@builtin(global_invocation_id) gid: vec3<u32>) {
     samples[s * count + m] = GpuSample(c, 1u + count_secondary + count_shadow, count_shadow, deepest, 0u, 0u);
 }
 
+// A sample's channels after exposure and the tone curve (docs/model.md
+// §5.9): clamped to [0, 1], or the ACES filmic fit. At exposure 0 and the
+// clamp this is exactly §5.7's clamp (x * 1 is x).
+fn tone(c: vec3<f32>) -> vec3<f32> {
+    let x = c * params.exposure;
+    if params.tone == 1u {
+        let y = max(x, vec3<f32>(0.0));
+        return clamp(y * (2.51 * y + 0.03) / (y * (2.43 * y + 0.59) + 0.14), vec3<f32>(0.0), vec3<f32>(1.0));
+    }
+    return clamp(x, vec3<f32>(0.0), vec3<f32>(1.0));
+}
+
+// A pixel's mean encoded: as is, or by the sRGB transfer curve.
+fn encode(v: vec3<f32>) -> vec3<f32> {
+    if params.encoding == 1u {
+        return select(1.055 * pow(v, vec3<f32>(1.0 / 2.4)) - 0.055, 12.92 * v, v <= vec3<f32>(0.0031308));
+    }
+    return v;
+}
+
 @compute @workgroup_size(WORKGROUP_SIZE)
 fn resolve(@builtin(global_invocation_id) gid: vec3<u32>) {
     params = params_in;
@@ -246,15 +266,15 @@ fn resolve(@builtin(global_invocation_id) gid: vec3<u32>) {
     var deep = 0u;
     for (var s = 0u; s < nn; s++) {
         let sample = samples[s * tile_pixels + pix];
-        // Each sample is clamped before the average (docs/model.md §5).
-        sum += clamp(sample.color, vec3<f32>(0.0), vec3<f32>(1.0));
+        // Each sample is clamped (or toned) before the average (docs/model.md §5.7, §5.9).
+        sum += tone(sample.color);
         raw += sample.color;
         rays = select(rays + sample.rays, 0xffffffffu, rays > 0xffffffffu - sample.rays);
         shadow = select(shadow + sample.shadow, 0xffffffffu, shadow > 0xffffffffu - sample.shadow);
         deep = max(deep, sample.deepest);
     }
     let inv = 1.0 / f32(nn);
-    let mean = sum * inv;
+    let mean = encode(sum * inv);
     let q = vec3<u32>(clamp(floor(255.0 * mean + 0.5), vec3<f32>(0.0), vec3<f32>(255.0)));
     let rgba = q.x | (q.y << 8u) | (q.z << 16u) | (255u << 24u);
     pixels[pix] = GpuPixel(raw * inv, rgba, rays, deep, shadow, 0u);

@@ -30,7 +30,11 @@ struct GpuParams {
     first_mesh: u32,
     num_nodes: u32,
     num_unbounded: u32,
+    exposure: f32,
+    tone: u32,
+    encoding: u32,
     _pad0: u32,
+    _pad1: u32,
 }
 
 struct GpuObject {

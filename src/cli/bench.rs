@@ -107,6 +107,7 @@ pub fn run(a: &BenchArgs) -> Result<(), Error> {
         samples: a.samples,
         shadows: a.shadows.clone(),
         cutoff: a.cutoff,
+        ..Default::default()
     };
     apply_overrides(&mut scene, &overrides)?;
     if let Some(kind) = a.sweep {

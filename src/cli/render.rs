@@ -182,6 +182,18 @@ pub struct Overrides {
     /// (replaces render.cutoff).
     #[arg(long, value_name = "C")]
     pub cutoff: Option<f64>,
+    /// Exposure in stops, -20..=20: samples are scaled by 2^E before the
+    /// tone curve (replaces render.exposure).
+    #[arg(long, value_name = "E", allow_negative_numbers = true)]
+    pub exposure: Option<f64>,
+    /// Tone curve: clamp, or filmic (ACES fit) for bright scenes (replaces
+    /// render.tone).
+    #[arg(long, value_name = "CURVE")]
+    pub tone: Option<String>,
+    /// Pixel encoding: linear, or srgb for screens (replaces
+    /// render.encoding).
+    #[arg(long, value_name = "ENC")]
+    pub encoding: Option<String>,
 }
 
 #[derive(Args, Default)]
@@ -345,6 +357,23 @@ pub fn apply_overrides(scene: &mut Scene, a: &Overrides) -> Result<(), Error> {
         r.samples = in_range("--samples", s, 1, MAX_SAMPLES)?;
         // A fixed grid replaces adaptive antialiasing too.
         r.adaptive = None;
+    }
+    if let Some(e) = a.exposure {
+        if !(-20.0..=20.0).contains(&e) {
+            return Err(setting(
+                "--exposure",
+                format!("must be in -20..=20 stops, got {e}"),
+            ));
+        }
+        r.exposure = e;
+    }
+    if let Some(t) = &a.tone {
+        r.tone = vitrum::scene::Tone::parse(t)
+            .ok_or_else(|| setting("--tone", format!("expected clamp or filmic, got {t:?}")))?;
+    }
+    if let Some(e) = &a.encoding {
+        r.encoding = vitrum::scene::Encoding::parse(e)
+            .ok_or_else(|| setting("--encoding", format!("expected linear or srgb, got {e:?}")))?;
     }
     if let Some(s) = &a.shadows {
         r.shadows = ShadowMode::parse(s).ok_or_else(|| {

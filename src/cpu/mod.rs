@@ -70,9 +70,11 @@ type RowExtra<'a> = (
     &'a mut [u16],
 );
 
-/// Pixel `(i, j)` on an `n x n` grid (docs/model.md §5.7): the mean of the
-/// clamped samples and the mean of the unclamped ones.
+/// Pixel `(i, j)` on an `n x n` grid (docs/model.md §5.7, §5.9): the
+/// encoded mean of the toned samples, and the mean of the raw ones.
 fn pixel(tracer: &Tracer, i: u32, j: u32, n: u32, here: &mut RayCounts) -> (DVec3, DVec3) {
+    let r = &tracer.scene.render;
+    let (tone, scale, encoding) = (r.tone, r.exposure.exp2(), r.encoding);
     let inv = 1.0 / f64::from(n * n);
     let mut sum = DVec3::ZERO;
     let mut raw = DVec3::ZERO;
@@ -81,12 +83,23 @@ fn pixel(tracer: &Tracer, i: u32, j: u32, n: u32, here: &mut RayCounts) -> (DVec
             let sx = (f64::from(a) + 0.5) / f64::from(n);
             let sy = (f64::from(b) + 0.5) / f64::from(n);
             let v = sample(tracer, f64::from(i) + sx, f64::from(j) + sy, here);
-            // Each sample is clamped before the average (docs/model.md §5).
-            sum += v.clamp(DVec3::ZERO, DVec3::ONE);
+            // Each sample is clamped (or toned) before the average
+            // (docs/model.md §5.7, §5.9).
+            sum += DVec3::new(
+                tone.apply(v.x, scale),
+                tone.apply(v.y, scale),
+                tone.apply(v.z, scale),
+            );
             raw += v;
         }
     }
-    (sum * inv, raw * inv)
+    let mean = sum * inv;
+    let encoded = DVec3::new(
+        encoding.apply(mean.x),
+        encoding.apply(mean.y),
+        encoding.apply(mean.z),
+    );
+    (encoded, raw * inv)
 }
 
 /// Rows in a band and columns in a block: a band of rows is one task of the

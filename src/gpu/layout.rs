@@ -236,7 +236,13 @@ pub struct GpuParams {
     /// With a tree: the unbounded hyperboloids, tested on every ray, are
     /// the first `num_unbounded` of the hyperboloids.
     pub num_unbounded: u32,
+    /// `2^exposure`, the factor samples are scaled by (docs/model.md §5.9).
+    pub exposure: f32,
+    /// `Tone::code` and `Encoding::code`.
+    pub tone: u32,
+    pub encoding: u32,
     pub _pad0: u32,
+    pub _pad1: u32,
 }
 
 /// One surface. Its material's shading terms are copied in (`color`,
@@ -439,7 +445,11 @@ pub fn struct_layouts() -> Vec<StructLayout> {
                 first_mesh,
                 num_nodes,
                 num_unbounded,
-                _pad0
+                exposure,
+                tone,
+                encoding,
+                _pad0,
+                _pad1
             }),
         ),
         (

@@ -260,6 +260,28 @@ fn read_render(t: &Table) -> Result<RenderSettings, SceneError> {
         })?
         .unwrap_or(d.cutoff),
         adaptive: None,
+        exposure: opt(t, "exposure", |n| {
+            let v = n.f64()?;
+            if !(-20.0..=20.0).contains(&v) {
+                return Err(n.error("exposure must be in -20..=20 stops"));
+            }
+            Ok(v)
+        })?
+        .unwrap_or(d.exposure),
+        tone: opt(t, "tone", |n| {
+            let s = n.str()?;
+            super::Tone::parse(s).ok_or_else(|| {
+                n.error(format!("unknown tone curve \"{s}\" (expected \"clamp\" or \"filmic\")"))
+            })
+        })?
+        .unwrap_or(d.tone),
+        encoding: opt(t, "encoding", |n| {
+            let s = n.str()?;
+            super::Encoding::parse(s).ok_or_else(|| {
+                n.error(format!("unknown encoding \"{s}\" (expected \"linear\" or \"srgb\")"))
+            })
+        })?
+        .unwrap_or(d.encoding),
     };
     let adaptive = t.get("samples").is_some_and(|n| n.str().is_ok());
     let mut settings = settings;

@@ -113,6 +113,86 @@ pub struct RenderSettings {
     /// pixels that differ from a neighbour (docs/model.md §5.8); `samples`
     /// is 1 then.
     pub adaptive: Option<Adaptive>,
+    /// How samples become bytes (docs/model.md §5.9): exposure in stops,
+    /// the tone curve, the encoding. The defaults keep §5.7 exactly.
+    pub exposure: f64,
+    pub tone: Tone,
+    pub encoding: Encoding,
+}
+
+/// What a sample's intensity passes through before the average
+/// (docs/model.md §5.9).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Tone {
+    /// Clamped to [0, 1] (§5.7).
+    #[default]
+    Clamp,
+    /// The ACES filmic curve as fitted by Narkowicz (2015), which rolls
+    /// highlights off instead of clipping them.
+    Filmic,
+}
+
+/// How a pixel's value is stored (docs/model.md §5.9).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Encoding {
+    /// The value itself (§5.7): the default for TOML scenes.
+    #[default]
+    Linear,
+    /// The sRGB transfer curve (IEC 61966-2-1), for screens.
+    Srgb,
+}
+
+impl Tone {
+    pub const NAMES: [&'static str; 2] = ["clamp", "filmic"];
+
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "clamp" => Some(Self::Clamp),
+            "filmic" => Some(Self::Filmic),
+            _ => None,
+        }
+    }
+
+    pub fn code(self) -> u32 {
+        self as u32
+    }
+
+    /// A channel's value after exposure `scale` (`2^exposure`).
+    pub fn apply(self, x: f64, scale: f64) -> f64 {
+        let x = x * scale;
+        match self {
+            Tone::Clamp => x.clamp(0.0, 1.0),
+            Tone::Filmic => {
+                let x = x.max(0.0);
+                (x * (2.51 * x + 0.03) / (x * (2.43 * x + 0.59) + 0.14)).clamp(0.0, 1.0)
+            }
+        }
+    }
+}
+
+impl Encoding {
+    pub const NAMES: [&'static str; 2] = ["linear", "srgb"];
+
+    pub fn parse(s: &str) -> Option<Self> {
+        match s {
+            "linear" => Some(Self::Linear),
+            "srgb" => Some(Self::Srgb),
+            _ => None,
+        }
+    }
+
+    pub fn code(self) -> u32 {
+        self as u32
+    }
+
+    /// A value in [0, 1] encoded.
+    pub fn apply(self, v: f64) -> f64 {
+        match self {
+            Encoding::Linear => v,
+            Encoding::Srgb if v <= 0.003_130_8 => 12.92 * v,
+            Encoding::Srgb => 1.055 * v.powf(1.0 / 2.4) - 0.055,
+        }
+    }
 }
 
 /// Adaptive antialiasing's settings (docs/model.md §5.8).
@@ -140,6 +220,9 @@ impl Default for RenderSettings {
             shadows: ShadowMode::Realistic,
             cutoff: 0.001,
             adaptive: None,
+            exposure: 0.0,
+            tone: Tone::Clamp,
+            encoding: Encoding::Linear,
         }
     }
 }
