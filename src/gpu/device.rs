@@ -206,11 +206,17 @@ impl Gpu {
         if let Some(p) = self.compiled.lock().expect("pipeline lock").get(source) {
             return Ok(p.clone());
         }
+        // Compiled outside the lock (other sources compile meanwhile); if
+        // another thread compiled the same source first, its pipelines win,
+        // so every renderer of a source shares one set.
         let p = Arc::new(compile()?);
-        self.compiled
+        let p = self
+            .compiled
             .lock()
             .expect("pipeline lock")
-            .insert(source.to_string(), p.clone());
+            .entry(source.to_string())
+            .or_insert(p)
+            .clone();
         self.save_cache();
         Ok(p)
     }
