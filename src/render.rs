@@ -138,6 +138,44 @@ pub fn adaptive_marks(rgb8: &[u8], w: u32, h: u32, threshold: f64) -> Vec<bool> 
     marks
 }
 
+/// A first pass's pixels and data for a target region, and its marked
+/// pixels as (index in the region, x, y) in the image.
+pub(crate) type AdaptiveStart = (Vec<u8>, PixelData, Vec<(usize, u32, u32)>);
+
+/// The start of adaptive antialiasing's second pass, the same on both
+/// backends: the first pass over `pass` (one sample a pixel, with its
+/// pixel data) marked by `threshold`, `target`'s pixels and data copied
+/// from it, and its marked pixels listed as (index in `target`, x, y).
+pub(crate) fn adaptive_start(
+    threshold: f64,
+    pass: Region,
+    target: Region,
+    first: &[u8],
+    first_data: &PixelData,
+) -> Result<AdaptiveStart, crate::Error> {
+    let marks = adaptive_marks(first, pass.width, pass.height, threshold);
+    let (w, h) = (target.width as usize, target.height as usize);
+    let mut pixels = crate::image::blank_rgb8(target.width, target.height)?;
+    let mut data = PixelData::with_len(w * h);
+    let mut marked = Vec::new();
+    for y in 0..h {
+        for x in 0..w {
+            let (px, py) = (target.x as usize + x, target.y as usize + y);
+            let src = (py - pass.y as usize) * pass.width as usize + (px - pass.x as usize);
+            let dst = y * w + x;
+            pixels[dst * 3..dst * 3 + 3].copy_from_slice(&first[src * 3..src * 3 + 3]);
+            data.hdr[dst] = first_data.hdr[src];
+            data.rays[dst] = first_data.rays[src];
+            data.deepest[dst] = first_data.deepest[src];
+            data.samples[dst] = first_data.samples[src];
+            if marks[src] {
+                marked.push((dst, px as u32, py as u32));
+            }
+        }
+    }
+    Ok((pixels, data, marked))
+}
+
 /// Per-pixel extras of a render, row-major like the image.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct PixelData {

@@ -285,26 +285,8 @@ fn refine_marked(
     first: &[u8],
     first_data: &PixelData,
 ) -> Result<(Vec<u8>, PixelData, RayCounts), Error> {
-    let marks = crate::render::adaptive_marks(first, pass.width, pass.height, a.threshold);
-    let (w, h) = (target.width as usize, target.height as usize);
-    let mut pixels = crate::image::blank_rgb8(target.width, target.height)?;
-    let mut data = PixelData::with_len(w * h);
-    let mut marked = Vec::new();
-    for y in 0..h {
-        for x in 0..w {
-            let (px, py) = (target.x as usize + x, target.y as usize + y);
-            let src = (py - pass.y as usize) * pass.width as usize + (px - pass.x as usize);
-            let dst = y * w + x;
-            pixels[dst * 3..dst * 3 + 3].copy_from_slice(&first[src * 3..src * 3 + 3]);
-            data.hdr[dst] = first_data.hdr[src];
-            data.rays[dst] = first_data.rays[src];
-            data.deepest[dst] = first_data.deepest[src];
-            data.samples[dst] = first_data.samples[src];
-            if marks[src] {
-                marked.push((dst, px as u32, py as u32));
-            }
-        }
-    }
+    let (mut pixels, mut data, marked) =
+        crate::render::adaptive_start(a.threshold, pass, target, first, first_data)?;
     let n = a.max_samples;
     let done: Vec<(usize, DVec3, DVec3, RayCounts)> = marked
         .par_iter()

@@ -273,8 +273,6 @@ impl GpuRenderer {
     /// that buffer's mapping.
     fn submit_tile(&self, slot: usize, tile: Tile) -> Pending {
         let p = self.encoded.params;
-        let queue = &self.gpu.queue;
-        let buffers = &self.buffers.slots[slot];
         let params = GpuParams {
             tile_x: tile.x,
             tile_y: tile.y,
@@ -282,7 +280,24 @@ impl GpuRenderer {
             tile_h: tile.h,
             ..p
         };
-        queue.write_buffer(&buffers.params, 0, bytemuck::bytes_of(&params));
+        let groups = trace_groups(tile.w, tile.h, p.samples);
+        self.submit(slot, &params, &self.pipelines.trace, groups, tile)
+    }
+
+    /// Writes `params` into slot `slot`, traces with `trace` over `groups`
+    /// workgroups, resolves the `tile.w * tile.h` pixels, copies them to
+    /// the slot's readback buffer and asks for its mapping.
+    fn submit(
+        &self,
+        slot: usize,
+        params: &GpuParams,
+        trace: &wgpu::ComputePipeline,
+        groups: u32,
+        tile: Tile,
+    ) -> Pending {
+        let queue = &self.gpu.queue;
+        let buffers = &self.buffers.slots[slot];
+        queue.write_buffer(&buffers.params, 0, bytemuck::bytes_of(params));
         let mut encoder = self
             .gpu
             .device
@@ -295,8 +310,8 @@ impl GpuRenderer {
                 timestamp_writes: None,
             });
             pass.set_bind_group(0, &buffers.bind_group, &[]);
-            pass.set_pipeline(&self.pipelines.trace);
-            pass.dispatch_workgroups(trace_groups(tile.w, tile.h, p.samples), 1, 1);
+            pass.set_pipeline(trace);
+            pass.dispatch_workgroups(groups, 1, 1);
             pass.set_pipeline(&self.pipelines.resolve);
             pass.dispatch_workgroups((tile.w * tile.h).div_ceil(layout::WORKGROUP_SIZE), 1, 1);
         }
@@ -488,26 +503,8 @@ impl GpuRenderer {
         first: &[u8],
         first_data: &PixelData,
     ) -> Result<(Vec<u8>, PixelData, RayCounts), Error> {
-        let marks = crate::render::adaptive_marks(first, pass.width, pass.height, a.threshold);
-        let (w, h) = (target.width as usize, target.height as usize);
-        let mut pixels = crate::image::blank_rgb8(target.width, target.height)?;
-        let mut data = PixelData::with_len(w * h);
-        let mut marked: Vec<(usize, u32)> = Vec::new();
-        for y in 0..h {
-            for x in 0..w {
-                let (px, py) = (target.x as usize + x, target.y as usize + y);
-                let src = (py - pass.y as usize) * pass.width as usize + (px - pass.x as usize);
-                let dst = y * w + x;
-                pixels[dst * 3..dst * 3 + 3].copy_from_slice(&first[src * 3..src * 3 + 3]);
-                data.hdr[dst] = first_data.hdr[src];
-                data.rays[dst] = first_data.rays[src];
-                data.deepest[dst] = first_data.deepest[src];
-                data.samples[dst] = first_data.samples[src];
-                if marks[src] {
-                    marked.push((dst, px as u32 | (py as u32) << 16));
-                }
-            }
-        }
+        let (mut pixels, mut data, marked) =
+            crate::render::adaptive_start(a.threshold, pass, target, first, first_data)?;
         let n = a.max_samples;
         let pipeline = self
             .pipelines
@@ -525,7 +522,7 @@ impl GpuRenderer {
                     break;
                 };
                 let slot = k % IN_FLIGHT;
-                let list: Vec<u32> = chunk.iter().map(|&(_, p)| p).collect();
+                let list: Vec<u32> = chunk.iter().map(|&(_, x, y)| x | y << 16).collect();
                 queued.push_back((chunk, self.submit_marked(slot, &list, n, pipeline)));
             }
             let Some((chunk, pending)) = queued.pop_front() else {
@@ -533,7 +530,7 @@ impl GpuRenderer {
             };
             let raw = self.finish_tile(pending)?;
             let done: &[GpuPixel] = bytemuck::cast_slice(&raw);
-            for (&(dst, _), px) in chunk.iter().zip(done) {
+            for (&(dst, _, _), px) in chunk.iter().zip(done) {
                 pixels[dst * 3..dst * 3 + 3].copy_from_slice(&px.rgba.to_le_bytes()[..3]);
                 data.hdr[dst] = px.hdr;
                 data.rays[dst] = data.rays[dst].saturating_add(px.rays);
@@ -558,8 +555,6 @@ impl GpuRenderer {
         n: u32,
         pipeline: &wgpu::ComputePipeline,
     ) -> Pending {
-        let queue = &self.gpu.queue;
-        let buffers = &self.buffers.slots[slot];
         let count = list.len() as u32;
         let params = GpuParams {
             tile_x: 0,
@@ -569,46 +564,18 @@ impl GpuRenderer {
             samples: n,
             ..self.encoded.params
         };
-        queue.write_buffer(&buffers.params, 0, bytemuck::bytes_of(&params));
-        queue.write_buffer(&buffers.marked, 0, bytemuck::cast_slice(list));
-        let mut encoder = self
-            .gpu
-            .device
-            .create_command_encoder(&wgpu::CommandEncoderDescriptor {
-                label: Some("marked pixels"),
-            });
-        {
-            let mut pass = encoder.begin_compute_pass(&wgpu::ComputePassDescriptor {
-                label: Some("trace marked pixels"),
-                timestamp_writes: None,
-            });
-            pass.set_bind_group(0, &buffers.bind_group, &[]);
-            pass.set_pipeline(pipeline);
-            pass.dispatch_workgroups((count * n * n).div_ceil(layout::WORKGROUP_SIZE), 1, 1);
-            pass.set_pipeline(&self.pipelines.resolve);
-            pass.dispatch_workgroups(count.div_ceil(layout::WORKGROUP_SIZE), 1, 1);
-        }
-        let bytes = u64::from(count) * size_of::<GpuPixel>() as u64;
-        encoder.copy_buffer_to_buffer(&buffers.pixels, 0, &buffers.readback, 0, bytes);
-        let submission = queue.submit([encoder.finish()]);
-        let (tx, rx) = std::sync::mpsc::channel();
-        buffers
-            .readback
-            .map_async(wgpu::MapMode::Read, ..bytes, move |r| {
-                let _ = tx.send(r);
-            });
-        Pending {
-            slot,
-            tile: Tile {
-                x: 0,
-                y: 0,
-                w: count,
-                h: 1,
-            },
-            bytes,
-            submission,
-            mapped: rx,
-        }
+        let buffers = &self.buffers.slots[slot];
+        self.gpu
+            .queue
+            .write_buffer(&buffers.marked, 0, bytemuck::cast_slice(list));
+        let groups = (count * n * n).div_ceil(layout::WORKGROUP_SIZE);
+        let tile = Tile {
+            x: 0,
+            y: 0,
+            w: count,
+            h: 1,
+        };
+        self.submit(slot, &params, pipeline, groups, tile)
     }
 }
 
