@@ -183,8 +183,15 @@ fn trace_samples(@builtin(workgroup_id) group: vec3<u32>, @builtin(local_invocat
         return;
     }
     let index = s * params.tile_w * params.tile_h + row * params.tile_w + col;
-    let px = f32(params.tile_x + col) + (f32(s % n) + 0.5) / f32(n);
-    let py = f32(params.tile_y + row) + (f32(s / n) + 0.5) / f32(n);
+    samples[index] = grid_sample(params.tile_x + col, params.tile_y + row, s, n);
+}
+
+// Sample s of the n x n grid of pixel (col, row) of the image (docs/model.md
+// §2.4, §5.7), traced: both entry points take their samples here, so a
+// marked pixel of adaptive antialiasing is exactly the grid's pixel.
+fn grid_sample(col: u32, row: u32, s: u32, n: u32) -> GpuSample {
+    let px = f32(col) + (f32(s % n) + 0.5) / f32(n);
+    let py = f32(row) + (f32(s / n) + 0.5) / f32(n);
     let w = f32(params.width);
     let h = f32(params.height);
     let x = (2.0 * px / w - 1.0) * params.half_height * params.aspect;
@@ -197,7 +204,7 @@ fn trace_samples(@builtin(workgroup_id) group: vec3<u32>, @builtin(local_invocat
     c = select(c, vec3<f32>(0.0), bits >= vec3<u32>(0x7f800000u));
     // The ray counts go out with the sample and are summed by `resolve`
     // and the host: no atomics per invocation.
-    samples[index] = GpuSample(c, 1u + count_secondary + count_shadow, count_shadow, deepest, 0u, 0u);
+    return GpuSample(c, 1u + count_secondary + count_shadow, count_shadow, deepest, 0u, 0u);
 }
 
 // Adaptive antialiasing's second pass (docs/model.md §5.8): invocation g
@@ -215,19 +222,7 @@ fn trace_marked(@builtin(global_invocation_id) gid: vec3<u32>) {
     }
     let s = g / count;
     let m = g % count;
-    let col = marked[m] & 0xffffu;
-    let row = marked[m] >> 16u;
-    let px = f32(col) + (f32(s % n) + 0.5) / f32(n);
-    let py = f32(row) + (f32(s / n) + 0.5) / f32(n);
-    let w = f32(params.width);
-    let h = f32(params.height);
-    let x = (2.0 * px / w - 1.0) * params.half_height * params.aspect;
-    let y = (1.0 - 2.0 * py / h) * params.half_height;
-    let dir = normalize(params.forward.xyz + x * params.right.xyz + y * params.up.xyz);
-    var c = trace_ray(dir);
-    let bits = bitcast<vec3<u32>>(c) & vec3<u32>(0x7fffffffu);
-    c = select(c, vec3<f32>(0.0), bits >= vec3<u32>(0x7f800000u));
-    samples[s * count + m] = GpuSample(c, 1u + count_secondary + count_shadow, count_shadow, deepest, 0u, 0u);
+    samples[s * count + m] = grid_sample(marked[m] & 0xffffu, marked[m] >> 16u, s, n);
 }
 
 // A sample's channels after exposure and the tone curve (docs/model.md
