@@ -18,6 +18,7 @@ mod obj;
 mod profile;
 mod revolution;
 mod shapes;
+pub mod studio;
 
 use glam::{DVec2, DVec3};
 

@@ -13,7 +13,8 @@ use super::suggest;
 use super::texture::{Texture, load_image};
 use super::transform::Transform;
 use super::{
-    Camera, Light, Material, Mesh, Object, RenderSettings, Scene, SceneError, ShadowMode, Shape,
+    Absorption, Camera, Environment, Light, Material, Mesh, Object, RenderSettings, Scene,
+    SceneError, ShadowMode, Shape,
 };
 use glam::DMat3;
 
@@ -108,6 +109,7 @@ const TOP_LEVEL_KEYS: &[&str] = &[
     "objects",
     "animation",
     "keyframes",
+    "environment",
 ];
 
 fn read_scene(root: &Table, base_dir: &Path) -> Result<Scene, SceneError> {
@@ -183,9 +185,13 @@ fn read_scene(root: &Table, base_dir: &Path) -> Result<Scene, SceneError> {
     };
     let (objects, object_sources) = objects;
     let animation = crate::anim::read(root, &camera, lights.len())?;
+    let environment = opt(root, "environment", |n| {
+        read_environment(&n.table()?, base_dir)
+    })?;
 
     Ok(Scene {
         animation,
+        environment,
         ambient,
         background,
         render,
@@ -449,10 +455,87 @@ fn read_material(name: &str, t: &Table, base_dir: &Path) -> Result<Material, Sce
         .unwrap_or(1.0),
         ior: opt(t, "ior", |n| positive(n, "ior"))?,
         attenuation: opt(t, "attenuation", |n| positive(n, "attenuation"))?,
+        absorption: opt(t, "absorption", |n| read_absorption(&n.table()?))?,
+        abbe: opt(t, "abbe", |n| positive(n, "abbe"))?,
         texture: opt(t, "texture", |n| read_texture(&n.table()?, base_dir))?,
     };
+    if m.ior.is_none() {
+        for key in ["absorption", "abbe"] {
+            if let Some(n) = t.get(key) {
+                return Err(n.error(format!(
+                    "{key} needs ior: only a transparent body absorbs or disperses"
+                )));
+            }
+        }
+    }
     t.finish()?;
     Ok(m)
+}
+
+/// `absorption = { color = [r, g, b], distance = D }` (docs/model.md §5.10).
+fn read_absorption(t: &Table) -> Result<Absorption, SceneError> {
+    let cn = t.require("color")?;
+    let color = vec3(&cn)?;
+    if !(color.min_element() > 0.0 && color.max_element() <= 1.0) {
+        return Err(cn.error(format!(
+            "absorption colour components must be in (0, 1] (1 absorbs nothing; a small value such as 0.001 almost everything), got [{}, {}, {}]",
+            color.x, color.y, color.z
+        )));
+    }
+    let distance = positive(&t.require("distance")?, "distance")?;
+    t.finish()?;
+    Ok(Absorption { color, distance })
+}
+
+/// `[environment]`: `file` (Radiance .hdr or OpenEXR, equirectangular) or
+/// `generate = "studio"`, with `rotate` (degrees about +z) and `intensity`
+/// (docs/model.md §5.12).
+fn read_environment(t: &Table, base_dir: &Path) -> Result<Environment, SceneError> {
+    let (source, image) = match (t.get("file"), t.get("generate")) {
+        (Some(f), None) => {
+            let path = base_dir.join(f.str()?);
+            let image = super::env_file::read_environment(&path).map_err(|e| f.error(e))?;
+            (path, image)
+        }
+        (None, Some(g)) => {
+            let name = g.str()?;
+            if name != "studio" {
+                let hint = suggest::did_you_mean(name, ["studio"].into_iter());
+                return Err(g.error(format!(
+                    "unknown generated environment \"{name}\" (expected studio){hint}"
+                )));
+            }
+            let image = crate::r#gen::studio::studio(
+                crate::r#gen::studio::DEFAULT_WIDTH,
+                crate::r#gen::studio::DEFAULT_WIDTH / 2,
+            );
+            (PathBuf::from("(generated studio)"), image)
+        }
+        (Some(f), Some(_)) => return Err(f.error("give either file or generate, not both")),
+        (None, None) => {
+            return Err(t.loc.error(
+                "[environment] needs file = \"...\" (.hdr or .exr) or generate = \"studio\"",
+            ));
+        }
+    };
+    let rotate = opt(t, "rotate", |n| n.f64())?.unwrap_or(0.0);
+    let intensity = match t.get("intensity") {
+        Some(n) => {
+            let v = n.f64()?;
+            if !(v >= 0.0 && v.is_finite()) {
+                return Err(n.error(format!("intensity must be >= 0, got {v}")));
+            }
+            v
+        }
+        None => 1.0,
+    };
+    t.finish()?;
+    Ok(Environment {
+        source,
+        image: Arc::new(image),
+        rotate,
+        intensity,
+    })
 }
 
 fn read_texture(t: &Table, base_dir: &Path) -> Result<Texture, SceneError> {
@@ -680,6 +763,7 @@ fn mesh(t: &Table, tf: &Transform, reading: &mut Reading) -> Result<Shape, Scene
             positions,
             normals,
             triangles,
+            uvs: None,
         }),
     })
 }

@@ -2,6 +2,8 @@
 //! read them (docs/model.md §1–§4), plus loading from TOML and the built-in scenes.
 
 mod builtin;
+pub mod env_file;
+mod environment;
 mod load;
 mod mesh_file;
 pub(crate) mod reader;
@@ -16,6 +18,7 @@ use glam::{DMat3, DVec2, DVec3};
 use std::sync::Arc;
 
 pub use builtin::{BUILTIN_SCENES, BuiltinScene, builtin};
+pub use environment::{EnvImage, Environment};
 pub use load::{MAX_DEPTH, MAX_LIGHTS, MAX_OBJECTS, MAX_SAMPLES, MAX_SCENE_BYTES, MAX_SIZE};
 pub use mesh_file::{
     MeshData, MeshError, MeshReport, angle_weighted_normals, edge_report, read_mesh,
@@ -318,7 +321,65 @@ pub struct Material {
     pub ior: Option<f64>,
     /// Distance after which light inside is fully absorbed; `None` is clear.
     pub attenuation: Option<f64>,
+    /// Coloured Beer–Lambert absorption inside (docs/model.md §5.10).
+    pub absorption: Option<Absorption>,
+    /// The Abbe number: light refracted into or out of the body splits into
+    /// three wavelengths (docs/model.md §5.11). Needs `ior`.
+    pub abbe: Option<f64>,
     pub texture: Option<Texture>,
+}
+
+/// Beer–Lambert absorption (docs/model.md §5.10): white light that travels
+/// `distance` inside becomes `color`; after `d` each channel keeps
+/// `exp(-d/D · -ln c)` = `c^(d/D)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Absorption {
+    /// Each component in (0, 1].
+    pub color: DVec3,
+    /// `D` > 0.
+    pub distance: f64,
+}
+
+impl Absorption {
+    /// The absorption coefficient per channel, `-ln(c) / D` (>= 0).
+    pub fn sigma(&self) -> DVec3 {
+        DVec3::new(
+            -self.color.x.ln() / self.distance,
+            -self.color.y.ln() / self.distance,
+            -self.color.z.ln() / self.distance,
+        )
+    }
+}
+
+/// The wavelengths (nm) of the red, green and blue channels of a dispersed
+/// ray: Fraunhofer's C, e and F lines (docs/model.md §5.11).
+pub const CHANNEL_NM: [f64; 3] = [656.3, 546.1, 486.1];
+/// The wavelength (nm) at which `ior` is given: the helium d line.
+pub const IOR_NM: f64 = 587.6;
+
+impl Material {
+    /// The refractive index at wavelength `nm` of a Cauchy law `A + B/λ²`
+    /// fitted to `ior` at 587.6 nm and the Abbe number `(n_d - 1)/(n_F - n_C)`;
+    /// `ior` itself when the material does not disperse.
+    pub fn ior_at(&self, nm: f64) -> Option<f64> {
+        let ior = self.ior?;
+        let Some(v) = self.abbe else {
+            return Some(ior);
+        };
+        let (f, c) = (486.1_f64, 656.3_f64);
+        let b = (ior - 1.0) / (v * (1.0 / (f * f) - 1.0 / (c * c)));
+        let a = ior - b / (IOR_NM * IOR_NM);
+        Some(a + b / (nm * nm))
+    }
+
+    /// The refractive indices of the red, green and blue channels.
+    pub fn ior_rgb(&self) -> Option<DVec3> {
+        Some(DVec3::new(
+            self.ior_at(CHANNEL_NM[0])?,
+            self.ior_at(CHANNEL_NM[1])?,
+            self.ior_at(CHANNEL_NM[2])?,
+        ))
+    }
 }
 
 /// The geometric part of an object.
@@ -369,6 +430,9 @@ pub struct Mesh {
     /// shades each triangle flat.
     pub normals: Option<Vec<DVec3>>,
     pub triangles: Vec<[u32; 3]>,
+    /// Texture coordinates per vertex (a glTF mesh's `TEXCOORD_0`); `None`
+    /// takes a triangle's barycentrics (docs/model.md §8).
+    pub uvs: Option<Vec<DVec2>>,
 }
 
 impl Mesh {
@@ -551,6 +615,9 @@ pub struct Scene {
     pub warnings: Vec<String>,
     /// `[animation]` and `[[keyframes]]`, if the scene has them.
     pub animation: Option<crate::anim::Animation>,
+    /// `[environment]`: what escaping rays see instead of `background`
+    /// (docs/model.md §5.12).
+    pub environment: Option<Environment>,
 }
 
 impl Scene {
