@@ -7,8 +7,11 @@ struct Entry {
     // Path weight: the product of (1-KD)*r and (1-KD)*(1-r) factors.
     weight: f32,
     dir: vec3<f32>,
-    // What this ray's intensity is multiplied by on its way to the pixel.
-    mult: f32,
+    // WHITE, or the channel of a ray after a dispersive split.
+    channel: u32,
+    // What this ray's intensity is multiplied by on its way to the pixel,
+    // per channel.
+    mult: vec3<f32>,
     generation: u32,
     medium: u32,
 }
@@ -40,7 +43,7 @@ fn spawn(hit: Hit, n: vec3<f32>, across: bool, dir: vec3<f32>, here: u32, beyond
 fn trace_ray(dir0: vec3<f32>) -> vec3<f32> {
     var stack: array<Entry, STACK_SIZE>;
     var sp = 0u;
-    var e = Entry(vec3<f32>(0.0), 1.0, dir0, 1.0, 0u, params.camera_medium);
+    var e = Entry(vec3<f32>(0.0), 1.0, dir0, WHITE, vec3<f32>(1.0), 0u, params.camera_medium);
     var have = true;
     var color = vec3<f32>(0.0);
     loop {
@@ -56,17 +59,25 @@ fn trace_ray(dir0: vec3<f32>) -> vec3<f32> {
         let hit = nearest(e.origin, e.dir);
         let absorb = attenuation_of(e.medium);
         if hit.object == NONE {
-            // Infinite distance inside an absorbing medium leaves nothing.
+            // Infinite distance inside an absorbing medium leaves nothing
+            // (of each channel that absorbs).
             if absorb <= 0.0 {
-                color += e.mult * params.background.xyz;
+                var seen = escaped(e.dir);
+                if HAS_ABSORPTION {
+                    seen = select(vec3<f32>(0.0), seen, sigma_of(e.medium) == vec3<f32>(0.0));
+                }
+                color += e.mult * seen;
             }
             continue;
         }
-        var fade = 1.0;
+        var fade = vec3<f32>(1.0);
         if absorb > 0.0 {
-            fade = medium_fade(hit.t, absorb);
+            fade = vec3<f32>(medium_fade(hit.t, absorb));
         }
-        if fade <= 0.0 {
+        if HAS_ABSORPTION {
+            fade = transmittance(hit.t, e.medium);
+        }
+        if all(fade <= vec3<f32>(0.0)) {
             continue;
         }
         let mult = e.mult * fade;
@@ -105,8 +116,8 @@ fn trace_ray(dir0: vec3<f32>) -> vec3<f32> {
             if shadow_mode() != SHADOW_NONE {
                 count_shadow += 1u;
             }
-            let vis = visibility(above, l, dist);
-            if vis <= 0.0 {
+            let vis = visibility_rgb(above, l, dist);
+            if all(vis <= vec3<f32>(0.0)) {
                 continue;
             }
             let cos_b = max(dot(reflected, l), 0.0);
@@ -121,32 +132,88 @@ fn trace_ray(dir0: vec3<f32>) -> vec3<f32> {
 
         if kd < 1.0 && e.generation < params.max_depth {
             let share = 1.0 - kd;
+            // A white ray meeting a dispersive interface splits into the
+            // three channels' wavelengths (docs/model.md §5.11).
+            let split = HAS_DISPERSION && e.channel == WHITE && ior > 0.0
+                && (disperses(material) || disperses(outside_medium));
             var f = Fresnel(1.0, vec3<f32>(0.0), false);
-            var m = 1.0;
+            var f_g = f;
+            var f_b = f;
+            var m = vec3<f32>(1.0);
             if ior > 0.0 {
-                let outside = ior_of(outside_medium);
-                m = select(outside / ior, ior / outside, entering);
-                f = fresnel(e.dir, ns, m);
+                if HAS_DISPERSION && split {
+                    let inner = ior_rgb_of(material);
+                    let outer = ior_rgb_of(outside_medium);
+                    m = select(outer / inner, inner / outer, entering);
+                    f = fresnel(e.dir, ns, m.x);
+                    f_g = fresnel(e.dir, ns, m.y);
+                    f_b = fresnel(e.dir, ns, m.z);
+                } else {
+                    var inner = ior;
+                    if HAS_DISPERSION {
+                        inner = ior_in(material, e.channel);
+                    }
+                    let outside = ior_in(outside_medium, e.channel);
+                    m = vec3<f32>(select(outside / inner, inner / outside, entering));
+                    f = fresnel(e.dir, ns, m.x);
+                }
             }
             // Smooth shading must not send a ray through the surface it
             // reflects from, nor keep a refracted one on the arriving side:
             // where either would, this hit reflects and refracts about the
             // geometric normal instead (the CPU's trace, docs/model.md §3.10).
-            if shaded_smooth && (dot(reflected, n) <= 0.0 || (f.has_t && dot(f.t, n) >= 0.0)) {
+            var wrong_side = f.has_t && dot(f.t, n) >= 0.0;
+            if HAS_DISPERSION && split {
+                wrong_side = wrong_side || (f_g.has_t && dot(f_g.t, n) >= 0.0) || (f_b.has_t && dot(f_b.t, n) >= 0.0);
+            }
+            if shaded_smooth && (dot(reflected, n) <= 0.0 || wrong_side) {
                 reflected = e.dir - 2.0 * dot(e.dir, n) * n;
                 if ior > 0.0 {
-                    f = fresnel(e.dir, n, m);
+                    f = fresnel(e.dir, n, m.x);
+                    if HAS_DISPERSION && split {
+                        f_g = fresnel(e.dir, n, m.y);
+                        f_b = fresnel(e.dir, n, m.z);
+                    }
                 }
             }
-            let w_r = e.weight * share * f.r;
+            var r = vec3<f32>(f.r);
+            if HAS_DISPERSION && split {
+                r = vec3<f32>(f.r, f_g.r, f_b.r);
+            }
+            let w_r = e.weight * share * max(r.x, max(r.y, r.z));
             let w_t = e.weight * share * (1.0 - f.r);
             let reflect = w_r >= params.cutoff;
             let refract = f.has_t && w_t >= params.cutoff;
             // The medium across the surface: the body when entering it.
             let beyond = select(outside_medium, material, entering);
             let r_ray = spawn(hit, n, false, normalize(reflected), e.medium, beyond);
-            let child = Entry(r_ray.origin, w_r, r_ray.dir, mult * share * f.r, e.generation + 1u, r_ray.medium);
-            if refract {
+            let child = Entry(r_ray.origin, w_r, r_ray.dir, e.channel, mult * share * r, e.generation + 1u, r_ray.medium);
+            if HAS_DISPERSION && split {
+                // The reflected ray stays white; each channel's refracted
+                // ray carries only its channel. All go on the stack.
+                if reflect && sp < STACK_SIZE {
+                    count_secondary += 1u;
+                    stack[sp] = child;
+                    sp += 1u;
+                }
+                for (var k = 0u; k < 3u; k++) {
+                    var fk = f;
+                    if k == 1u {
+                        fk = f_g;
+                    } else if k == 2u {
+                        fk = f_b;
+                    }
+                    let w_k = e.weight * share * (1.0 - fk.r);
+                    if fk.has_t && w_k >= params.cutoff && sp < STACK_SIZE {
+                        count_secondary += 1u;
+                        var mask = vec3<f32>(0.0);
+                        mask[k] = 1.0;
+                        let t_ray = spawn(hit, n, true, fk.t, e.medium, beyond);
+                        stack[sp] = Entry(t_ray.origin, w_k, t_ray.dir, k, mult * share * (1.0 - fk.r) * mask, e.generation + 1u, t_ray.medium);
+                        sp += 1u;
+                    }
+                }
+            } else if refract {
                 if reflect && sp < STACK_SIZE {
                     count_secondary += 1u;
                     stack[sp] = child;
@@ -154,7 +221,7 @@ fn trace_ray(dir0: vec3<f32>) -> vec3<f32> {
                 }
                 count_secondary += 1u;
                 let t_ray = spawn(hit, n, true, f.t, e.medium, beyond);
-                e = Entry(t_ray.origin, w_t, t_ray.dir, mult * share * (1.0 - f.r), e.generation + 1u, t_ray.medium);
+                e = Entry(t_ray.origin, w_t, t_ray.dir, e.channel, mult * share * (1.0 - f.r), e.generation + 1u, t_ray.medium);
                 have = true;
             } else if reflect {
                 count_secondary += 1u;

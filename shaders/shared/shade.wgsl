@@ -71,6 +71,99 @@ fn ior_of(medium: u32) -> f32 {
     return materials[medium].ior;
 }
 
+// The channel of a ray of white light; 0, 1, 2 are red, green and blue
+// after a dispersive split (docs/model.md §5.11).
+const WHITE: u32 = 3u;
+
+// Whether a medium disperses (has `abbe`).
+fn disperses(medium: u32) -> bool {
+    return HAS_DISPERSION && medium != NONE && materials[medium].ior_rgb.w > 0.0;
+}
+
+// The red, green and blue refractive indices of a medium (all `ior` for
+// one that does not disperse; 1 for air).
+fn ior_rgb_of(medium: u32) -> vec3<f32> {
+    if medium == NONE {
+        return vec3<f32>(1.0);
+    }
+    return materials[medium].ior_rgb.xyz;
+}
+
+// The refractive index of a medium for a ray of `channel` (the CPU's
+// Scene::ior_in).
+fn ior_in(medium: u32, channel: u32) -> f32 {
+    if HAS_DISPERSION && channel != WHITE && disperses(medium) {
+        return materials[medium].ior_rgb[channel];
+    }
+    return ior_of(medium);
+}
+
+// Beer–Lambert coefficients of a medium (0 for none; docs/model.md §5.10).
+fn sigma_of(medium: u32) -> vec3<f32> {
+    if !HAS_ABSORPTION || medium == NONE {
+        return vec3<f32>(0.0);
+    }
+    return materials[medium].absorb.xyz;
+}
+
+// What is left of each channel after `dist` in `medium`: linear
+// attenuation times Beer–Lambert (the CPU's transmittance).
+fn transmittance(dist: f32, medium: u32) -> vec3<f32> {
+    var f = vec3<f32>(1.0);
+    let d = attenuation_of(medium);
+    if d > 0.0 {
+        f = vec3<f32>(medium_fade(dist, d));
+    }
+    if HAS_ABSORPTION {
+        let s = sigma_of(medium);
+        f *= select(exp(-s * dist), vec3<f32>(1.0), s == vec3<f32>(0.0));
+    }
+    return f;
+}
+
+const PI: f32 = 3.141592653589793;
+
+// Radiance seen along unit d from the environment (docs/model.md §5.12):
+// bilinear over the four texels around the lookup, wrapping left to right
+// and clamped at the top and bottom rows (the CPU's Environment::radiance).
+fn environment_radiance(d: vec3<f32>) -> vec3<f32> {
+    let w = params.env_width;
+    let h = params.env_height;
+    var u = 0.5 - (atan2(d.y, d.x) - params.env_rotate) / TAU;
+    u = u - floor(u);
+    u = select(u, 0.0, u >= 1.0);
+    let v = acos(clamp(d.z, -1.0, 1.0)) / PI;
+    let x = u * f32(w) - 0.5;
+    let y = v * f32(h) - 0.5;
+    let fx = floor(x);
+    let fy = floor(y);
+    let tx = x - fx;
+    let ty = y - fy;
+    let wi = i32(w);
+    let x0 = u32(((i32(fx) % wi) + wi) % wi);
+    let x1 = (x0 + 1u) % w;
+    let top = f32(h - 1u);
+    let y0 = u32(clamp(fy, 0.0, top));
+    let y1 = u32(clamp(fy + 1.0, 0.0, top));
+    let upper = env_texel(x0, y0, w) * (1.0 - tx) + env_texel(x1, y0, w) * tx;
+    let lower = env_texel(x0, y1, w) * (1.0 - tx) + env_texel(x1, y1, w) * tx;
+    return (upper * (1.0 - ty) + lower * ty) * params.env_intensity;
+}
+
+// Texel (x, y) of the environment: three f32 bit patterns in `texels`.
+fn env_texel(x: u32, y: u32, w: u32) -> vec3<f32> {
+    let i = params.env_offset + 3u * (y * w + x);
+    return vec3<f32>(bitcast<f32>(texels[i]), bitcast<f32>(texels[i + 1u]), bitcast<f32>(texels[i + 2u]));
+}
+
+// What an escaping ray sees: the environment, or the background.
+fn escaped(d: vec3<f32>) -> vec3<f32> {
+    if HAS_ENVIRONMENT {
+        return environment_radiance(d);
+    }
+    return params.background.xyz;
+}
+
 struct Fresnel {
     r: f32,
     // The refracted direction; valid only when has_t.

@@ -246,3 +246,32 @@ fn walk_crossings(origin: vec3<f32>, l: vec3<f32>, dist: f32) -> f32 {
     }
     return vis;
 }
+
+// Visibility per channel (docs/model.md §6.4, §5.10): realistic shadows
+// are tinted by coloured absorption. Scenes without it take `visibility`.
+fn visibility_rgb(origin: vec3<f32>, l: vec3<f32>, dist: f32) -> vec3<f32> {
+    if !HAS_ABSORPTION || shadow_mode() != SHADOW_REALISTIC {
+        return vec3<f32>(visibility(origin, l, dist));
+    }
+    // The walk one crossing at a time, each dimming by the medium it leaves.
+    var vis = vec3<f32>(1.0);
+    var prev_t = 0.0;
+    var prev_i = NONE;
+    for (var k = 0u; k < MAX_SHADOW_CROSSINGS; k++) {
+        let h = nearest_after(origin, l, dist, prev_t, prev_i, false);
+        if h.object == NONE {
+            break;
+        }
+        if h.surface.w <= 0.0 {
+            return vec3<f32>(0.0);
+        }
+        let left = select(h.outside, h.material, dot(l, h.n_out) >= 0.0);
+        vis *= transmittance(h.t - prev_t, left);
+        if all(vis <= vec3<f32>(0.0)) {
+            return vec3<f32>(0.0);
+        }
+        prev_t = h.t;
+        prev_i = h.object;
+    }
+    return vis;
+}

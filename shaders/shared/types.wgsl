@@ -33,8 +33,12 @@ struct GpuParams {
     exposure: f32,
     tone: u32,
     encoding: u32,
+    env_width: u32,
+    env_height: u32,
+    env_offset: u32,
+    env_rotate: f32,
+    env_intensity: f32,
     _pad0: u32,
-    _pad1: u32,
 }
 
 struct GpuObject {
@@ -73,6 +77,8 @@ struct GpuPrim {
 
 struct GpuMaterial {
     color: vec4<f32>,
+    absorb: vec4<f32>,
+    ior_rgb: vec4<f32>,
     kd: f32,
     ks: f32,
     p: f32,

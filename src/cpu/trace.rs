@@ -13,6 +13,26 @@ pub fn medium_fade(dist: f64, d: f64) -> f64 {
     (1.0 - dist / d).max(0.0)
 }
 
+/// What is left of each channel after `dist` in a medium with linear
+/// attenuation distance `linear` and Beer–Lambert coefficients `sigma`
+/// (docs/model.md §5.6, §5.10): their product. An infinite `dist` leaves
+/// nothing of a channel that absorbs at all.
+pub fn transmittance(dist: f64, linear: Option<f64>, sigma: Option<DVec3>) -> DVec3 {
+    let mut f = DVec3::splat(linear.map_or(1.0, |d| medium_fade(dist, d)));
+    if let Some(s) = sigma {
+        let beer = |s: f64| if s == 0.0 { 1.0 } else { (-s * dist).exp() };
+        f *= DVec3::new(beer(s.x), beer(s.y), beer(s.z));
+    }
+    f
+}
+
+/// The unit vector of channel `k`.
+fn channel_mask(k: usize) -> DVec3 {
+    let mut m = DVec3::ZERO;
+    m[k] = 1.0;
+    m
+}
+
 /// A world vector in a frame rotated by `r` (exactly itself for the identity).
 fn local(r: &DMat3, v: DVec3) -> DVec3 {
     if *r == DMat3::IDENTITY {
@@ -104,11 +124,12 @@ impl<'s> Tracer<'s> {
         }
     }
 
-    /// Visibility of a light at distance `dist` along unit `l` from `origin`.
-    fn visibility(&self, origin: DVec3, l: DVec3, dist: f64, counts: &mut RayCounts) -> f64 {
+    /// Visibility of a light at distance `dist` along unit `l` from
+    /// `origin`, per channel: realistic shadows are tinted by absorption.
+    fn visibility(&self, origin: DVec3, l: DVec3, dist: f64, counts: &mut RayCounts) -> DVec3 {
         let mode = self.scene.render.shadows;
         if mode == ShadowMode::None {
-            return 1.0;
+            return DVec3::ONE;
         }
         counts.shadow += 1;
         let ray = Ray { origin, dir: l };
@@ -120,11 +141,11 @@ impl<'s> Tracer<'s> {
                 blocked = true;
                 false
             });
-            return if blocked { 0.0 } else { 1.0 };
+            return if blocked { DVec3::ZERO } else { DVec3::ONE };
         }
         // Realistic: any opaque crossing blocks whatever the order; otherwise
         // walk the crossings in order of distance.
-        let mut crossings: Vec<(f64, f64)> = Vec::new();
+        let mut crossings: Vec<(f64, Option<f64>, Option<DVec3>)> = Vec::new();
         let mut blocked = false;
         self.geometry.all_crossings(&ray, dist, |t, i, n| {
             let o = &objects[i];
@@ -134,26 +155,34 @@ impl<'s> Tracer<'s> {
             }
             let exiting = l.dot(n) >= 0.0;
             let left = if exiting { Some(o.material) } else { o.outside };
-            let d = self.scene.attenuation_of(left).unwrap_or(f64::INFINITY);
-            crossings.push((t, d));
+            let d = self.scene.attenuation_of(left);
+            crossings.push((t, d, self.scene.sigma_of(left)));
             true
         });
         if blocked {
-            return 0.0;
+            return DVec3::ZERO;
         }
         crossings.sort_by(|a, b| a.0.total_cmp(&b.0));
-        let mut vis = 1.0;
+        let mut vis = DVec3::ONE;
         let mut prev = 0.0;
-        for (t, d) in crossings {
-            if d.is_finite() {
-                vis *= medium_fade(t - prev, d);
-                if vis == 0.0 {
-                    return 0.0;
+        for (t, d, sigma) in crossings {
+            if d.is_some() || sigma.is_some() {
+                vis *= transmittance(t - prev, d, sigma);
+                if vis == DVec3::ZERO {
+                    return DVec3::ZERO;
                 }
             }
             prev = t;
         }
         vis
+    }
+
+    /// What an escaping ray sees: the environment, or the background.
+    pub fn escaped(&self, dir: DVec3) -> DVec3 {
+        match &self.scene.environment {
+            Some(env) => env.radiance(dir),
+            None => self.scene.background,
+        }
     }
 
     /// Intensity returned by a ray of generation `generation` and path weight
@@ -166,19 +195,43 @@ impl<'s> Tracer<'s> {
         weight: f64,
         counts: &mut RayCounts,
     ) -> DVec3 {
+        self.trace_channel(ray, medium, None, generation, weight, counts)
+    }
+
+    /// As [`Tracer::trace`] for a ray of white light (`channel` `None`) or,
+    /// after a dispersive refraction, of one channel's wavelength
+    /// (docs/model.md §5.11); the caller keeps only that channel.
+    fn trace_channel(
+        &self,
+        ray: Ray,
+        medium: Option<usize>,
+        channel: Option<usize>,
+        generation: u32,
+        weight: f64,
+        counts: &mut RayCounts,
+    ) -> DVec3 {
         let scene = self.scene;
         counts.deepest = counts.deepest.max(generation);
         let absorb = scene.attenuation_of(medium);
+        let sigma = scene.sigma_of(medium);
         let Some(hit) = self.geometry.nearest(&ray) else {
-            // Infinite distance inside an absorbing medium leaves nothing.
-            return if absorb.is_some() {
-                DVec3::ZERO
-            } else {
-                scene.background
+            // Infinite distance inside an absorbing medium leaves nothing
+            // (of each channel that absorbs).
+            if absorb.is_some() {
+                return DVec3::ZERO;
+            }
+            let seen = self.escaped(ray.dir);
+            return match sigma {
+                Some(s) => DVec3::select(s.cmpeq(DVec3::ZERO), seen, DVec3::ZERO),
+                None => seen,
             };
         };
-        let fade = absorb.map_or(1.0, |d| medium_fade(hit.t, d));
-        if fade == 0.0 {
+        let fade = if absorb.is_some() || sigma.is_some() {
+            transmittance(hit.t, absorb, sigma)
+        } else {
+            DVec3::ONE
+        };
+        if fade == DVec3::ZERO {
             return DVec3::ZERO;
         }
         let object = &scene.objects[hit.object];
@@ -212,7 +265,7 @@ impl<'s> Tracer<'s> {
                 continue;
             }
             let vis = self.visibility(above, l, dist, counts);
-            if vis == 0.0 {
+            if vis == DVec3::ZERO {
                 continue;
             }
             let cos_b = reflected.dot(l).max(0.0);
@@ -221,10 +274,16 @@ impl<'s> Tracer<'s> {
 
         if mat.kd < 1.0 && generation < scene.render.max_depth {
             let share = 1.0 - mat.kd;
-            let split = |ns: DVec3| match mat.ior {
+            // A white ray meeting a dispersive interface splits into the
+            // three channels' wavelengths (docs/model.md §5.11).
+            let split_here = channel.is_none()
+                && mat.ior.is_some()
+                && (mat.abbe.is_some() || scene.disperses(object.outside));
+            let split = |ns: DVec3, k: Option<usize>| match mat.ior {
                 None => (1.0, None),
-                Some(ior) => {
-                    let outside = scene.ior_of(object.outside);
+                Some(_) => {
+                    let ior = scene.ior_in(Some(object.material), k);
+                    let outside = scene.ior_in(object.outside, k);
                     let m = if entering {
                         ior / outside
                     } else {
@@ -233,35 +292,67 @@ impl<'s> Tracer<'s> {
                     fresnel(ray.dir, ns, m)
                 }
             };
-            let (mut r, mut t_dir) = split(ns);
+            // Fresnel per channel: all three the same unless split here.
+            let fresnels = |ns: DVec3| -> [(f64, Option<DVec3>); 3] {
+                if split_here {
+                    [0, 1, 2].map(|k| split(ns, Some(k)))
+                } else {
+                    let f = split(ns, channel);
+                    [f; 3]
+                }
+            };
+            let mut fs = fresnels(ns);
             // Smooth shading must not send a ray through the surface it
             // reflects from, nor keep a refracted one on the arriving side:
             // where either would, this hit reflects and refracts about the
             // geometric normal instead (docs/model.md §3.10).
-            if smooth && (reflected.dot(n) <= 0.0 || t_dir.is_some_and(|t| t.dot(n) >= 0.0)) {
+            if smooth
+                && (reflected.dot(n) <= 0.0
+                    || fs.iter().any(|f| f.1.is_some_and(|t| t.dot(n) >= 0.0)))
+            {
                 reflected = ray.dir - 2.0 * ray.dir.dot(n) * n;
-                (r, t_dir) = split(n);
+                fs = fresnels(n);
             }
             let cutoff = scene.render.cutoff;
-            let w_r = weight * share * r;
             // The medium across the surface: the body when entering it.
             let beyond = if entering {
                 Some(object.material)
             } else {
                 object.outside
             };
+            let r = DVec3::new(fs[0].0, fs[1].0, fs[2].0);
+            let w_r = weight * share * r.max_element();
             if w_r >= cutoff {
                 counts.secondary += 1;
                 let (child, m) = hit.spawn(n, false, reflected.normalize(), medium, beyond);
-                color += share * r * self.trace(child, m, generation + 1, w_r, counts);
+                color +=
+                    share * r * self.trace_channel(child, m, channel, generation + 1, w_r, counts);
             }
-            let w_t = weight * share * (1.0 - r);
-            if let Some(t_dir) = t_dir
-                && w_t >= cutoff
-            {
-                counts.secondary += 1;
-                let (child, m) = hit.spawn(n, true, t_dir, medium, beyond);
-                color += share * (1.0 - r) * self.trace(child, m, generation + 1, w_t, counts);
+            if split_here {
+                for (k, &(r, t_dir)) in fs.iter().enumerate() {
+                    let w_t = weight * share * (1.0 - r);
+                    if let Some(t_dir) = t_dir
+                        && w_t >= cutoff
+                    {
+                        counts.secondary += 1;
+                        let (child, m) = hit.spawn(n, true, t_dir, medium, beyond);
+                        let seen =
+                            self.trace_channel(child, m, Some(k), generation + 1, w_t, counts);
+                        color += share * (1.0 - r) * channel_mask(k) * seen;
+                    }
+                }
+            } else {
+                let (r, t_dir) = fs[0];
+                let w_t = weight * share * (1.0 - r);
+                if let Some(t_dir) = t_dir
+                    && w_t >= cutoff
+                {
+                    counts.secondary += 1;
+                    let (child, m) = hit.spawn(n, true, t_dir, medium, beyond);
+                    color += share
+                        * (1.0 - r)
+                        * self.trace_channel(child, m, channel, generation + 1, w_t, counts);
+                }
             }
         }
         color * fade

@@ -303,8 +303,19 @@ pub fn encode_with(
                     (textures.len() - 1) as u32
                 }
             };
+            let absorb = match m.absorption {
+                Some(a) => v4(a.sigma(), 1.0),
+                None => [0.0; 4],
+            };
+            let ior = m.ior.unwrap_or(0.0);
+            let ior_rgb = match (m.abbe, m.ior_rgb()) {
+                (Some(_), Some(n)) => v4(n, 1.0),
+                _ => [ior as f32, ior as f32, ior as f32, 0.0],
+            };
             GpuMaterial {
                 color: v4(m.color, 0.0),
+                absorb,
+                ior_rgb,
                 kd: m.kd as f32,
                 ks: m.ks as f32,
                 p: m.p as f32,
@@ -315,6 +326,22 @@ pub fn encode_with(
             }
         })
         .collect();
+
+    // The environment's texels follow the textures', as f32 bit patterns.
+    let (env_width, env_height, env_offset, env_rotate, env_intensity) = match &scene.environment {
+        Some(env) => {
+            let offset = texels.len() as u32;
+            texels.extend(env.image.texels.iter().flat_map(|t| t.map(f32::to_bits)));
+            (
+                env.image.width,
+                env.image.height,
+                offset,
+                env.rotate.to_radians() as f32,
+                env.intensity as f32,
+            )
+        }
+        None => (0, 0, 0, 0.0, 0.0),
+    };
 
     let lights = scene
         .lights
@@ -351,6 +378,11 @@ pub fn encode_with(
         exposure: r.exposure.exp2() as f32,
         tone: r.tone.code(),
         encoding: r.encoding.code(),
+        env_width,
+        env_height,
+        env_offset,
+        env_rotate,
+        env_intensity,
         half_height: (cam.fov.to_radians() / 2.0).tan() as f32,
         aspect: (f64::from(r.width) / f64::from(r.height)) as f32,
         num_materials: materials.len() as u32,

@@ -241,8 +241,15 @@ pub struct GpuParams {
     /// `Tone::code` and `Encoding::code`.
     pub tone: u32,
     pub encoding: u32,
+    /// The environment (docs/model.md §5.12): its size in texels (0 for
+    /// none), its first texel in `texels` (three f32 bit patterns per
+    /// texel), its rotation in radians and its intensity.
+    pub env_width: u32,
+    pub env_height: u32,
+    pub env_offset: u32,
+    pub env_rotate: f32,
+    pub env_intensity: f32,
     pub _pad0: u32,
-    pub _pad1: u32,
 }
 
 /// One surface. Its material's shading terms are copied in (`color`,
@@ -331,6 +338,12 @@ pub const BVH_STACK: u32 = crate::accel::MAX_DEPTH as u32;
 #[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
 pub struct GpuMaterial {
     pub color: [f32; 4],
+    /// Beer–Lambert coefficients `-ln(c) / D` per channel; `w` is 1 when
+    /// the material has `absorption` (docs/model.md §5.10).
+    pub absorb: [f32; 4],
+    /// The red, green and blue channels' refractive indices; `w` is 1 when
+    /// the material disperses (docs/model.md §5.11).
+    pub ior_rgb: [f32; 4],
     pub kd: f32,
     pub ks: f32,
     pub p: f32,
@@ -448,8 +461,12 @@ pub fn struct_layouts() -> Vec<StructLayout> {
                 exposure,
                 tone,
                 encoding,
-                _pad0,
-                _pad1
+                env_width,
+                env_height,
+                env_offset,
+                env_rotate,
+                env_intensity,
+                _pad0
             }),
         ),
         (
@@ -495,6 +512,8 @@ pub fn struct_layouts() -> Vec<StructLayout> {
             size_of::<GpuMaterial>(),
             members!(GpuMaterial {
                 color,
+                absorb,
+                ior_rgb,
                 kd,
                 ks,
                 p,

@@ -20,7 +20,7 @@ pub const MAX_LIST_OBJECTS: usize = 64;
 
 /// The most lights, materials and textures the uniform copies hold.
 pub const MAX_LIST_LIGHTS: usize = 256;
-pub const MAX_LIST_MATERIALS: usize = 256;
+pub const MAX_LIST_MATERIALS: usize = 192;
 pub const MAX_LIST_TEXTURES: usize = 64;
 
 /// The most see-through crossings the unrolled realistic list sorts; a scene

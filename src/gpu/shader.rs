@@ -44,10 +44,22 @@ pub struct Variant {
     pub bvh: bool,
     pub checker: bool,
     pub image_textures: bool,
+    /// Coloured absorption, dispersion and an environment (docs/model.md
+    /// §5.10–§5.12): each compiles away where a scene lacks it.
+    pub absorption: bool,
+    pub dispersion: bool,
+    pub environment: bool,
     /// `None` reads the shadow mode from the uniform at run time.
     pub shadows: Option<ShadowMode>,
     /// Ray-stack entries: `max_depth + 1` suffices for a depth-first walk.
     pub stack_size: u32,
+}
+
+/// Ray-stack entries for `max_depth`: one pending ray per generation of a
+/// depth-first walk, and three more where a dispersive split pushes its
+/// reflected ray and three refracted ones at once (once per path).
+fn stack_size(max_depth: u32, dispersion: bool) -> u32 {
+    max_depth + 1 + if dispersion { 3 } else { 0 }
 }
 
 impl Variant {
@@ -70,8 +82,11 @@ impl Variant {
             bvh: crate::accel::Accel::Auto.use_bvh(scene, crate::accel::GPU_LIST_MAX),
             checker: tex(|t| matches!(t, Texture::Checker { .. })),
             image_textures: tex(|t| matches!(t, Texture::Image { .. })),
+            absorption: scene.uses_absorption(),
+            dispersion: scene.uses_dispersion(),
+            environment: scene.environment.is_some(),
             shadows: Some(scene.render.shadows),
-            stack_size: scene.render.max_depth + 1,
+            stack_size: stack_size(scene.render.max_depth, scene.uses_dispersion()),
         }
     }
 
@@ -87,8 +102,11 @@ impl Variant {
             bvh: false,
             checker: true,
             image_textures: true,
+            absorption: true,
+            dispersion: true,
+            environment: true,
             shadows: None,
-            stack_size: crate::scene::MAX_DEPTH + 1,
+            stack_size: stack_size(crate::scene::MAX_DEPTH, true),
         }
     }
 
@@ -107,6 +125,9 @@ impl Variant {
             ("SCENE_BVH", self.bvh),
             ("HAS_CHECKER", self.checker),
             ("HAS_IMAGE_TEXTURES", self.image_textures),
+            ("HAS_ABSORPTION", self.absorption),
+            ("HAS_DISPERSION", self.dispersion),
+            ("HAS_ENVIRONMENT", self.environment),
         ];
         let mut s = String::from("// Generated for this scene's variant.\n");
         for (name, on) in flags {

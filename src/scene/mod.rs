@@ -631,6 +631,38 @@ impl Scene {
         medium.and_then(|m| self.materials[m].attenuation)
     }
 
+    /// Beer–Lambert coefficients of a medium (docs/model.md §5.10), if it
+    /// has `absorption`.
+    pub fn sigma_of(&self, medium: Option<usize>) -> Option<DVec3> {
+        medium.and_then(|m| self.materials[m].absorption.map(|a| a.sigma()))
+    }
+
+    /// Whether a medium disperses (has `abbe`; air does not).
+    pub fn disperses(&self, medium: Option<usize>) -> bool {
+        medium.is_some_and(|m| self.materials[m].abbe.is_some())
+    }
+
+    /// Index of refraction of a medium for a ray of one channel (`Some(k)`:
+    /// red, green, blue) or white light (`None`: `ior`) (docs/model.md §5.11).
+    pub fn ior_in(&self, medium: Option<usize>, channel: Option<usize>) -> f64 {
+        match (medium, channel) {
+            (Some(m), Some(k)) if self.materials[m].abbe.is_some() => {
+                self.materials[m].ior_at(CHANNEL_NM[k]).unwrap_or(1.0)
+            }
+            _ => self.ior_of(medium),
+        }
+    }
+
+    /// Whether any material absorbs with colour, disperses, or the scene
+    /// has an environment: what the GPU's variant compiles in.
+    pub fn uses_absorption(&self) -> bool {
+        self.materials.iter().any(|m| m.absorption.is_some())
+    }
+
+    pub fn uses_dispersion(&self) -> bool {
+        self.materials.iter().any(|m| m.abbe.is_some())
+    }
+
     /// The mesh files the scene read.
     pub fn mesh_files(&self) -> impl Iterator<Item = &std::path::Path> {
         self.objects.iter().filter_map(|o| match &o.shape {
