@@ -28,6 +28,9 @@ fn variant(bits: u32, shadows: Option<ShadowMode>, stack_size: u32) -> Variant {
         meshes: bit(6),
         smooth: bit(7),
         bvh: bit(8),
+        absorption: false,
+        dispersion: false,
+        environment: false,
         shadows,
         stack_size,
     }
@@ -59,6 +62,37 @@ fn every_variant_validates() {
     assert!(
         failures.is_empty(),
         "{} of {count} shader variants fail naga validation; the first:\n{}",
+        failures.len(),
+        failures[0]
+    );
+}
+
+/// Coloured absorption, dispersion and the environment (docs/model.md
+/// §5.10–§5.12), in every combination, over a few bases: none, all, the
+/// mesh and BVH ones, each shadow mode.
+#[test]
+fn every_media_variant_validates() {
+    let mut failures = Vec::new();
+    let mut count = 0;
+    for base in [0, (1 << 9) - 1, 0b1_1100_0000, 0b0_0000_1111] {
+        for media in 0..8 {
+            for shadows in SHADOWS {
+                let mut v = variant(base, shadows, 9);
+                v.absorption = media & 1 != 0;
+                v.dispersion = media & 2 != 0;
+                v.environment = media & 4 != 0;
+                v.stack_size = if v.dispersion { 12 } else { 9 };
+                count += 1;
+                if let Err(e) = shader::validate(&v.source()) {
+                    failures.push(format!("{v:?}:\n{e}"));
+                }
+            }
+        }
+    }
+    assert_eq!(count, 4 * 8 * 4);
+    assert!(
+        failures.is_empty(),
+        "{} of {count} media variants fail naga validation; the first:\n{}",
         failures.len(),
         failures[0]
     );

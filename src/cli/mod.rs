@@ -44,7 +44,7 @@ enum Command {
     Bench(bench::BenchArgs),
     /// Join the parts of an image rendered with --tile K/N or --region into the whole image.
     Merge(merge::MergeArgs),
-    /// Write a generated mesh (wineglass, tumbler, bottle, liquid, geodesic) as OBJ.
+    /// Write a generated mesh (wineglass, tumbler, bottle, liquid, geodesic) as OBJ, or the studio environment (.hdr/.exr).
     Gen(r#gen::GenArgs),
     /// List the GPU adapters.
     Info,

@@ -500,7 +500,7 @@ fn read_environment(t: &Table, base_dir: &Path) -> Result<Environment, SceneErro
         (None, Some(g)) => {
             let name = g.str()?;
             if name != "studio" {
-                let hint = suggest::did_you_mean(name, ["studio"].into_iter());
+                let hint = suggest::did_you_mean(name, ["studio"]);
                 return Err(g.error(format!(
                     "unknown generated environment \"{name}\" (expected studio){hint}"
                 )));
