@@ -27,6 +27,7 @@ fn variant(bits: u32, shadows: Option<ShadowMode>, stack_size: u32) -> Variant {
         image_textures: bit(5),
         meshes: bit(6),
         smooth: bit(7),
+        mesh_uvs: bit(7),
         bvh: bit(8),
         absorption: false,
         dispersion: false,

@@ -638,7 +638,17 @@ fn hit_of(f: Found, o: vec3<f32>, d: vec3<f32>, t_max: f32, shade: bool) -> Hit 
     } else {
         g = geometry_of(f.object);
     }
-    var hit = surface_with(f.object, g, kind, f.t, o + f.t * d, f.bary.yz, shade);
+    // A mesh whose vertices carry uv (u in the vertices' w, v in the
+    // normals'): the interpolated uv, which the mesh record's barycentric
+    // mapping passes through unchanged.
+    var uv = f.bary.yz;
+    if HAS_MESH_UVS && f.kind == KIND_MESH && objects[f.object].uv_c.z != 0.0 {
+        let p = prims[f.prim];
+        let b = f.bary;
+        uv = b.x * vec2<f32>(vertices[p.a].w, normals[p.a].w) + b.y * vec2<f32>(vertices[p.b].w, normals[p.b].w)
+            + b.z * vec2<f32>(vertices[p.c].w, normals[p.c].w);
+    }
+    var hit = surface_with(f.object, g, kind, f.t, o + f.t * d, uv, shade);
     if shade {
         interaction(&hit, g, kind, o, d, f.bary);
         if HAS_SMOOTH && f.kind == KIND_MESH && objects[f.object].normal.w != 0.0 {

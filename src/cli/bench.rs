@@ -12,7 +12,7 @@ use vitrum::{Error, cpu, gpu};
 
 #[derive(Args)]
 pub struct BenchArgs {
-    /// Scene file (TOML); default the built-in glass scene.
+    /// Scene file (TOML, or glTF .gltf/.glb); default the built-in glass scene.
     pub file: Option<PathBuf>,
     /// Built-in scene to time (see `vitrum scenes`).
     #[arg(long, conflicts_with = "file")]

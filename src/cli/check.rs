@@ -17,7 +17,7 @@ use vitrum::{Error, gpu};
 
 #[derive(Args)]
 pub struct CheckArgs {
-    /// Scene file (TOML); default the built-in glass scene.
+    /// Scene file (TOML, or glTF .gltf/.glb); default the built-in glass scene.
     pub file: Option<PathBuf>,
     /// Built-in scene to check (see `vitrum scenes`).
     #[arg(long, conflicts_with = "file")]

@@ -61,7 +61,7 @@ enum Command {
 
 #[derive(clap::Args)]
 struct ShaderArgs {
-    /// Scene file (TOML); default the built-in glass scene.
+    /// Scene file (TOML, or glTF .gltf/.glb); default the built-in glass scene.
     file: Option<std::path::PathBuf>,
     /// Built-in scene (see `vitrum scenes`).
     #[arg(long, conflicts_with = "file")]

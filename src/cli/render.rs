@@ -198,11 +198,16 @@ pub struct Overrides {
 
 #[derive(Args, Default)]
 pub struct RenderArgs {
-    /// Scene file (TOML). Without it, the built-in scene named by --scene.
+    /// Scene file: TOML, or glTF 2.0 (.gltf, .glb). Without it, the
+    /// built-in scene named by --scene.
     pub file: Option<PathBuf>,
     /// Built-in scene to render (see `vitrum scenes`).
     #[arg(long, conflicts_with = "file")]
     pub scene: Option<String>,
+    /// The glTF camera to render through, by name (default: the first
+    /// perspective camera in node order); glTF scenes only.
+    #[arg(long, value_name = "NAME")]
+    pub camera: Option<String>,
     /// Output image (default NAME.png for scene NAME); the extension picks
     /// the format: png, bmp, ppm, tga, jpg, or exr for unclamped floats.
     #[arg(short, long)]
@@ -281,7 +286,16 @@ fn in_range(key: &str, v: u32, min: u32, max: u32) -> Result<u32, Error> {
 
 /// Loads the scene the arguments name, with its default output file name.
 pub fn load_scene(file: &Option<PathBuf>, name: &Option<String>) -> Result<(Scene, String), Error> {
-    let (scene, stem) = load_scene_quietly(file, name)?;
+    load_scene_with(file, name, None)
+}
+
+/// [`load_scene`] through a glTF file's camera `camera` (`--camera`).
+pub fn load_scene_with(
+    file: &Option<PathBuf>,
+    name: &Option<String>,
+    camera: Option<&str>,
+) -> Result<(Scene, String), Error> {
+    let (scene, stem) = load_scene_quietly(file, name, camera)?;
     for w in &scene.warnings {
         note!("warning: {w}");
     }
@@ -291,13 +305,26 @@ pub fn load_scene(file: &Option<PathBuf>, name: &Option<String>) -> Result<(Scen
 fn load_scene_quietly(
     file: &Option<PathBuf>,
     name: &Option<String>,
+    camera: Option<&str>,
 ) -> Result<(Scene, String), Error> {
+    let is_gltf = file.as_deref().is_some_and(vitrum::scene::is_gltf);
+    if camera.is_some() && !is_gltf {
+        return Err(setting(
+            "--camera",
+            "chooses a glTF file's camera: give a .gltf or .glb scene".into(),
+        ));
+    }
     match file {
         Some(path) => {
             let stem = path
                 .file_stem()
                 .map_or("render".into(), |s| s.to_string_lossy().into_owned());
-            Ok((Scene::load(path)?, stem))
+            let scene = if is_gltf {
+                vitrum::scene::load_gltf(path, camera)?
+            } else {
+                Scene::load(path)?
+            };
+            Ok((scene, stem))
         }
         None => {
             let name = name.as_deref().unwrap_or("glass");
@@ -513,7 +540,7 @@ pub fn requested_region(a: &RenderArgs, scene: &Scene) -> Result<Option<vitrum::
 }
 
 pub fn run(a: &RenderArgs) -> Result<(), Error> {
-    let (mut scene, stem) = load_scene(&a.file, &a.scene)?;
+    let (mut scene, stem) = load_scene_with(&a.file, &a.scene, a.camera.as_deref())?;
     apply_render_args(&mut scene, a)?;
     let region = requested_region(a, &scene)?;
     if region.is_some() && a.heatmap.is_some() {

@@ -91,8 +91,16 @@ impl<'s> Tracer<'s> {
                 let (b, c) = (hit.bary.x, hit.bary.y);
                 (1.0 - b - c) * uv[0] + b * uv[1] + c * uv[2]
             }
-            // A mesh's uv are the barycentrics (b, c) (docs/model.md §8).
-            Shape::Mesh { .. } => hit.bary,
+            // A mesh's uv are its vertices' uv interpolated, or without
+            // them the barycentrics (b, c) (docs/model.md §8.6).
+            Shape::Mesh { mesh } => match &mesh.uvs {
+                Some(uvs) => {
+                    let t = mesh.triangles[hit.prim as usize].map(|i| uvs[i as usize]);
+                    let (b, c) = (hit.bary.x, hit.bary.y);
+                    (1.0 - b - c) * t[0] + b * t[1] + c * t[2]
+                }
+                None => hit.bary,
+            },
             // Quadrics and disks: in their own frame.
             Shape::Ellipsoid {
                 center,

@@ -117,9 +117,10 @@ fn object(shape: &Shape, eye: DVec3) -> GpuObject {
             frame(&mut g, rotation);
         }
         Shape::Mesh { ref mesh } => {
-            // Barycentric uv, as a triangle without uv (docs/model.md §8).
+            // Barycentric uv, as a triangle without uv (docs/model.md §8);
+            // `uv_c.z` is 1 when the vertices carry their own.
             g.uv_ab = [0.0, 0.0, 1.0, 0.0];
-            g.uv_c = [0.0, 1.0, 0.0, 0.0];
+            g.uv_c = [0.0, 1.0, if mesh.uvs.is_some() { 1.0 } else { 0.0 }, 0.0];
             g.normal = [
                 0.0,
                 0.0,
@@ -209,15 +210,31 @@ pub fn encode_with(
         .objects
         .iter()
         .any(|o| matches!(&o.shape, Shape::Mesh { mesh } if mesh.normals.is_some()));
+    // A mesh's per-vertex uv travel in the `w` of its vertices (u) and
+    // normals (v), so the normals are there when any mesh has uv.
+    let any_uvs = scene
+        .objects
+        .iter()
+        .any(|o| matches!(&o.shape, Shape::Mesh { mesh } if mesh.uvs.is_some()));
     let mut base = vec![0u32; scene.objects.len()];
     for (i, o) in scene.objects.iter().enumerate() {
         if let Shape::Mesh { mesh } = &o.shape {
             base[i] = vertices.len() as u32;
-            vertices.extend(mesh.positions.iter().map(|&p| v4(p - eye, 0.0)));
-            if any_smooth {
+            let uv = |k: usize| {
+                mesh.uvs
+                    .as_ref()
+                    .map_or([0.0; 2], |uvs| uvs[k].as_vec2().to_array())
+            };
+            vertices.extend(
+                mesh.positions
+                    .iter()
+                    .enumerate()
+                    .map(|(k, &p)| v4(p - eye, uv(k)[0])),
+            );
+            if any_smooth || any_uvs {
                 match &mesh.normals {
-                    Some(ns) => normals.extend(ns.iter().map(|&n| v4(n, 0.0))),
-                    None => normals.extend(std::iter::repeat_n([0.0; 4], mesh.positions.len())),
+                    Some(ns) => normals.extend(ns.iter().enumerate().map(|(k, &n)| v4(n, uv(k)[1]))),
+                    None => normals.extend((0..mesh.positions.len()).map(|k| [0.0, 0.0, 0.0, uv(k)[1]])),
                 }
             }
         }

@@ -40,6 +40,8 @@ pub struct Variant {
     pub meshes: bool,
     /// A mesh with vertex normals.
     pub smooth: bool,
+    /// A textured mesh with per-vertex uv.
+    pub mesh_uvs: bool,
     /// The BVH instead of the loops (set from the encoded scene).
     pub bvh: bool,
     pub checker: bool,
@@ -79,6 +81,7 @@ impl Variant {
             disks: has(|s| matches!(s, Shape::Disk { .. })),
             meshes: has(|s| matches!(s, Shape::Mesh { .. })),
             smooth: has(|s| matches!(s, Shape::Mesh { mesh } if mesh.normals.is_some())),
+            mesh_uvs: has(|s| matches!(s, Shape::Mesh { mesh } if mesh.uvs.is_some())),
             bvh: crate::accel::Accel::Auto.use_bvh(scene, crate::accel::GPU_LIST_MAX),
             checker: tex(|t| matches!(t, Texture::Checker { .. })),
             image_textures: tex(|t| matches!(t, Texture::Image { .. })),
@@ -99,6 +102,7 @@ impl Variant {
             disks: true,
             meshes: true,
             smooth: true,
+            mesh_uvs: true,
             bvh: false,
             checker: true,
             image_textures: true,
@@ -122,6 +126,7 @@ impl Variant {
             ("HAS_DISKS", self.disks),
             ("HAS_MESHES", self.meshes),
             ("HAS_SMOOTH", self.smooth),
+            ("HAS_MESH_UVS", self.mesh_uvs),
             ("SCENE_BVH", self.bvh),
             ("HAS_CHECKER", self.checker),
             ("HAS_IMAGE_TEXTURES", self.image_textures),

@@ -23,8 +23,6 @@ use super::{
     Camera, Encoding, Light, Material, Mesh, Object, RenderSettings, Scene, SceneError, Shape,
 };
 
-pub use material::{phong_exponent, srgb_to_linear};
-
 /// The extensions vitrum reads; a file that requires any other is refused.
 pub const SUPPORTED_EXTENSIONS: [&str; 5] = [
     "KHR_lights_punctual",
@@ -295,9 +293,10 @@ impl Asset {
                 scale,
             } => {
                 let q = DQuat::from_array(rotation.map(wide));
-                let q = q.try_normalize().ok_or_else(|| {
-                    self.error(&format!("{at}.rotation"), "a zero quaternion is no rotation")
-                })?;
+                if !(q.length() > 0.0) {
+                    return Err(self.error(&format!("{at}.rotation"), "a zero quaternion is no rotation"));
+                }
+                let q = q.normalize();
                 DMat4::from_scale_rotation_translation(
                     DVec3::from_array(scale.map(wide)),
                     q,
@@ -662,6 +661,20 @@ fn bounds(objects: &[Object]) -> Option<(DVec3, DVec3)> {
     (lo.cmple(hi).all()).then_some((lo, hi))
 }
 
+/// A node's camera: its index and, for a perspective one, its `yfov` and
+/// `aspectRatio`.
+type Lens = (usize, Option<(f32, Option<f32>)>);
+
+fn lens(node: &::gltf::Node<'_>) -> Option<Lens> {
+    use ::gltf::camera::Projection;
+    let c = node.camera()?;
+    let p = match c.projection() {
+        Projection::Perspective(p) => Some((p.yfov(), p.aspect_ratio())),
+        Projection::Orthographic(_) => None,
+    };
+    Some((c.index(), p))
+}
+
 /// The camera: the one named, else the first perspective camera in node
 /// order, else one framing the box from the front (docs/model.md §10.4),
 /// with its aspect ratio when the file gives one.
@@ -672,14 +685,12 @@ fn camera(
     box_: (DVec3, DVec3),
     notes: &mut Notes,
 ) -> Result<(Camera, Option<f64>), SceneError> {
-    use ::gltf::camera::Projection;
     let labels: Vec<String> = a
         .doc
         .cameras()
         .map(|c| c.name().map_or(format!("cameras[{}]", c.index()), str::to_string))
         .collect();
     let all: Vec<::gltf::Node<'_>> = a.doc.nodes().collect();
-    let placed = |c: usize| nodes.iter().find(|(i, _)| all[*i].camera().is_some_and(|k| k.index() == c));
     let chosen = match want {
         Some(w) => {
             let Some(c) = labels.iter().position(|l| l == w) else {
@@ -691,29 +702,30 @@ fn camera(
                 let hint = super::suggest::did_you_mean(w, labels.iter().map(String::as_str));
                 return Err(a.error("", format!("no camera \"{w}\": {known}{hint}")));
             };
-            let (i, m) = placed(c).ok_or_else(|| {
+            let at = format!("cameras[{c}]");
+            let (i, m, l) = nodes
+                .iter()
+                .find_map(|&(i, m)| lens(&all[i]).filter(|l| l.0 == c).map(|l| (i, m, l)))
+                .ok_or_else(|| {
+                    a.error(&at, format!("camera \"{w}\" is not placed by any node of the scene"))
+                })?;
+            let p = l.1.ok_or_else(|| {
                 a.error(
-                    &format!("cameras[{c}]"),
-                    format!("camera \"{w}\" is not placed by any node of the scene"),
+                    &at,
+                    format!("camera \"{w}\" is orthographic: vitrum's camera is a pinhole (perspective)"),
                 )
             })?;
-            if matches!(all[*i].camera().map(|k| k.projection()), Some(Projection::Orthographic(_))) {
-                return Err(a.error(
-                    &format!("cameras[{c}]"),
-                    format!("camera \"{w}\" is orthographic: vitrum's camera is a pinhole (perspective)"),
-                ));
-            }
-            Some((*i, *m))
+            Some((i, m, c, p))
         }
         None => {
             let mut first = None;
             for &(i, m) in nodes {
-                match all[i].camera().map(|k| k.projection()) {
-                    Some(Projection::Perspective(_)) => {
-                        first = Some((i, m));
+                match lens(&all[i]) {
+                    Some((c, Some(p))) => {
+                        first = Some((i, m, c, p));
                         break;
                     }
-                    Some(Projection::Orthographic(_)) => notes.feature(
+                    Some((_, None)) => notes.feature(
                         "orthographic",
                         &format!("nodes[{i}]"),
                         "orthographic cameras are not supported: skipped",
@@ -726,7 +738,7 @@ fn camera(
     };
     let (lo, hi) = box_;
     let centre = (lo + hi) / 2.0;
-    let Some((i, m)) = chosen else {
+    let Some((i, m, c, (yfov, aspect))) = chosen else {
         // Framing the box's bounding sphere in a vertical field of 40 degrees.
         let fov: f64 = 40.0;
         let radius = ((hi - lo).length() / 2.0).max(f64::MIN_POSITIVE.sqrt());
@@ -739,30 +751,34 @@ fn camera(
             .ok_or_else(|| a.error("", "cannot frame the scene's box"))?;
         return Ok((cam, None));
     };
-    let Some(Projection::Perspective(p)) = all[i].camera().map(|k| k.projection()) else {
-        unreachable!("a perspective camera was chosen");
-    };
-    let at = format!("cameras[{}].perspective", all[i].camera().map_or(0, |k| k.index()));
-    let yfov = wide(p.yfov()).to_degrees();
-    if !(yfov > 0.0 && yfov < 180.0) {
-        return Err(a.error(&format!("{at}.yfov"), format!("must be in (0, pi), got {}", wide(p.yfov()))));
+    let at = format!("cameras[{c}].perspective");
+    let fov = wide(yfov).to_degrees();
+    if !(fov > 0.0 && fov < 180.0) {
+        return Err(a.error(
+            &format!("{at}.yfov"),
+            format!("must be in (0, pi), got {}", wide(yfov)),
+        ));
     }
-    let aspect = p.aspect_ratio().map(wide);
+    let aspect = aspect.map(wide);
     if let Some(r) = aspect
         && !(r > 0.0 && r.is_finite())
     {
         return Err(a.error(&format!("{at}.aspectRatio"), format!("must be > 0, got {r}")));
     }
-    // The camera looks along its local -z with +y up (glTF 2.0, §3.10.1).
+    // The camera looks along its local -z with +y up (glTF 2.0, 3.10.1).
     let eye = m.transform_point3(DVec3::ZERO);
     let m3 = DMat3::from_mat4(m);
-    let forward = m3.mul_vec3(DVec3::NEG_Z).try_normalize();
+    let bad = || {
+        a.error(
+            &format!("nodes[{i}]"),
+            "the camera node's transform leaves no view direction and up",
+        )
+    };
+    let forward = m3.mul_vec3(DVec3::NEG_Z).try_normalize().ok_or_else(bad)?;
     let up = m3.mul_vec3(DVec3::Y);
-    let bad = || a.error(&format!("nodes[{i}]"), "the camera node's transform leaves no view direction and up");
-    let forward = forward.ok_or_else(bad)?;
     let reach = (centre - eye).length();
     let reach = if reach > 0.0 && reach.is_finite() { reach } else { 1.0 };
-    let cam = Camera::look_at(eye, eye + reach * forward, up, yfov).ok_or_else(bad)?;
+    let cam = Camera::look_at(eye, eye + reach * forward, up, fov).ok_or_else(bad)?;
     Ok((cam, aspect))
 }
 
