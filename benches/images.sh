@@ -43,14 +43,16 @@ compare() {
     for f in "$a"/*.png; do
         n=$((n + 1))
         local g="$b/$(basename "$f")"
-        if ! cmp -s "$f" "$g"; then
+        # The same bytes, or the same pixels (a file's chunks may differ:
+        # the vitrum-encoding tag came with issue 14).
+        if ! cmp -s "$f" "$g" && ! "$vitrum" compare "$f" "$g" | grep -qE "^max abs error: +0/255"; then
             echo "differs: $(basename "$f")"
             "$vitrum" compare "$f" "$g" | grep -E "max abs|pixels > 1" || true
             bad=$((bad + 1))
         fi
     done
     [ "$n" -gt 0 ] || { echo "no images in $a" >&2; exit 2; }
-    echo "$((n - bad)) of $n images byte-identical"
+    echo "$((n - bad)) of $n images pixel-identical"
     [ "$bad" -eq 0 ]
 }
 

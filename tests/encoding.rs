@@ -117,3 +117,53 @@ fn bad_output_settings_are_refused_by_name() {
         assert!(e.contains(want), "{render}: {e}");
     }
 }
+
+#[test]
+fn png_output_records_its_encoding_and_compare_says_which_space() {
+    use support::cli::{TempDir, vitrum};
+    let dir = TempDir::new("encoding-compare");
+    let render = |out: &str, encoding: &str| {
+        let o = vitrum(
+            &dir,
+            &[
+                "render", "--scene", "spheres", "--backend", "cpu", "--width", "64", "--height",
+                "48", "--encoding", encoding, "-q", "-o", out,
+            ],
+        );
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    };
+    render("linear.png", "linear");
+    render("srgb.png", "srgb");
+    let space = |f: &str| vitrum::image::space_of(&dir.path().join(f)).0;
+    assert_eq!(space("linear.png"), vitrum::image::Space::Linear);
+    assert_eq!(space("srgb.png"), vitrum::image::Space::Srgb);
+    let compare = |a: &str, b: &str| {
+        let o = vitrum(&dir, &["compare", a, b]);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8(o.stdout).unwrap()
+    };
+    // The same render in two encodings meets in linear and agrees to
+    // within sRGB's quantisation (at most 2 levels near white).
+    let out = compare("linear.png", "srgb.png");
+    assert!(
+        out.contains("colour space:")
+            && out.contains("linear (vitrum-encoding chunk) and sRGB (vitrum-encoding chunk)")
+            && out.contains("compared in linear: srgb.png decoded from sRGB"),
+        "{out}"
+    );
+    let max = out
+        .lines()
+        .find_map(|l| l.strip_prefix("max abs error:"))
+        .and_then(|v| v.trim().split('/').next()?.parse::<f64>().ok())
+        .expect("a max abs error line");
+    assert!(max <= 2.0, "{out}");
+    let out = compare("linear.png", "linear.png");
+    assert!(out.contains("compared as stored"), "{out}");
+    // An image vitrum did not tag is compared as stored.
+    vitrum::Image::load(dir.path().join("srgb.png"))
+        .unwrap()
+        .save(dir.path().join("plain.png"))
+        .unwrap();
+    let out = compare("linear.png", "plain.png");
+    assert!(out.contains("untagged (no tag); compared as stored"), "{out}");
+}

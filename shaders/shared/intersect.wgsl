@@ -752,7 +752,7 @@ fn walk_prim(mode: u32, f: ptr<function, Found>, c: ptr<function, Crossings>, k:
             if mode == WALK_CROSSINGS {
                 let i = prim.object;
                 let exiting = dot(d, cross(v1 - v0, v2 - v0) * objects[i].flip) >= 0.0;
-                add_crossing(c, h.x, i, attenuation_of(select(objects[i].outside, objects[i].material, exiting)));
+                add_crossing(c, h.x, i, left_record(select(objects[i].outside, objects[i].material, exiting)));
             } else if comes_after(h.x, prim.object, after_t, after_i) {
                 *f = Found(h.x, prim.object, KIND_MESH, h.yzw, k);
             }

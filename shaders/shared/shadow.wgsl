@@ -65,9 +65,21 @@ fn left_attenuation(i: u32, kind: u32, t: f32, o: vec3<f32>, l: vec3<f32>, insid
     return select(outside, inside, exiting);
 }
 
-// left_attenuation with the object's own media.
+// left_attenuation with the object's own media: what a crossing records
+// of the medium left there (see `left_record`).
 fn left_attenuation_of(i: u32, kind: u32, t: f32, o: vec3<f32>, l: vec3<f32>) -> f32 {
-    return left_attenuation(i, kind, t, o, l, attenuation_of(objects[i].material), attenuation_of(objects[i].outside));
+    return left_attenuation(i, kind, t, o, l, left_record(objects[i].material), left_record(objects[i].outside));
+}
+
+// What a realistic shadow ray's crossing records of the medium it leaves:
+// its attenuation distance (0 for a clear one), or, in a scene with
+// coloured absorption, the medium's index as an f32 (-1 for air), from
+// which `visibility_rgb` looks up both kinds of absorption.
+fn left_record(medium: u32) -> f32 {
+    if HAS_ABSORPTION {
+        return select(f32(medium), -1.0, medium == NONE);
+    }
+    return attenuation_of(medium);
 }
 
 // How much of the light is left after the segment before a crossing c =
@@ -253,7 +265,23 @@ fn visibility_rgb(origin: vec3<f32>, l: vec3<f32>, dist: f32) -> vec3<f32> {
     if !HAS_ABSORPTION || shadow_mode() != SHADOW_REALISTIC {
         return vec3<f32>(visibility(origin, l, dist));
     }
-    // The walk one crossing at a time, each dimming by the medium it leaves.
+    // The crossings in one pass, each dimming by the medium it leaves
+    // (recorded by index: left_record).
+    let c = collect_crossings(origin, l, dist);
+    if c.opaque {
+        return vec3<f32>(0.0);
+    }
+    if !c.overflow {
+        var seen = vec3<f32>(1.0);
+        var before = 0.0;
+        for (var k = 0u; k < c.count; k++) {
+            let left = select(u32(c.left[k]), NONE, c.left[k] < 0.0);
+            seen *= transmittance(c.t[k] - before, left);
+            before = c.t[k];
+        }
+        return seen;
+    }
+    // More crossings than the list holds: the walk one crossing at a time.
     var vis = vec3<f32>(1.0);
     var prev_t = 0.0;
     var prev_i = NONE;

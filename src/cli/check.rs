@@ -266,9 +266,17 @@ pub fn run(a: &CheckArgs) -> Result<(), Error> {
     let gpu_name = format!("gpu ({})", renderer.adapter_name());
     print_side_by_side(&cpu_name, &gpu_name, &cpu, &gpu)?;
     print_errors(a, &d)?;
+    outln!(
+        "{:<18} both {}, compared as stored",
+        "colour space:",
+        match scene.render.encoding {
+            vitrum::scene::Encoding::Linear => "linear",
+            vitrum::scene::Encoding::Srgb => "sRGB",
+        }
+    )?;
 
-    cpu.image.save(&paths[0])?;
-    gpu.image.save(&paths[1])?;
+    cpu.image.save_encoded(&paths[0], scene.render.encoding)?;
+    gpu.image.save_encoded(&paths[1], scene.render.encoding)?;
     heat_map(&cpu.image, &gpu.image, a.diff_scale)?.save(&paths[2])?;
     outln!(
         "wrote {}, {}, {} (diff: largest channel error per pixel, white at {}/255 or more: amplified {:.0}x)",

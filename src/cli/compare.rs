@@ -7,7 +7,8 @@ use clap::Args;
 
 use vitrum::Error;
 use vitrum::image::{
-    self, AnyImage, Difference, Formats, Pixels, Thresholds, difference, flip_map, heat_map,
+    self, AnyImage, Converted, Difference, Formats, Pixels, Thresholds, difference, flip_map,
+    heat_map,
 };
 
 /// Report column where values start: one space after the longest label.
@@ -92,8 +93,38 @@ pub fn run(args: &CompareArgs) -> Result<(), Error> {
             b.height()
         )));
     }
-    let d = difference(&a, &b)?;
-    out!("{}", report(&args.a, &args.b, &a, &d))?;
+    // Compared in the space the images are in; a linear and an sRGB image
+    // meet in linear (the sRGB one decoded); an untagged one as stored.
+    let (space_a, how_a) = image::space_of(&args.a);
+    let (space_b, how_b) = image::space_of(&args.b);
+    let known = space_a.is_linear().zip(space_b.is_linear());
+    let (d, how) = if known.is_none_or(|(x, y)| x == y) {
+        (difference(&a, &b)?, "compared as stored".to_string())
+    } else if space_a.is_linear() == Some(true) {
+        let b = Converted {
+            image: &b,
+            to_linear: true,
+        };
+        (
+            difference(&a, &b)?,
+            format!("compared in linear: {} decoded from sRGB", args.b.display()),
+        )
+    } else {
+        let a = Converted {
+            image: &a,
+            to_linear: true,
+        };
+        (
+            difference(&a, &b)?,
+            format!("compared in linear: {} decoded from sRGB", args.a.display()),
+        )
+    };
+    let spaces = format!(
+        "{} ({how_a}) and {} ({how_b}); {how}",
+        space_a.name(),
+        space_b.name()
+    );
+    out!("{}", report(&args.a, &args.b, &a, &d, &spaces))?;
     if let Some(path) = &args.diff {
         let map = match args.diff_map {
             DiffMap::Flip => flip_map(&a, &b)?,
@@ -111,7 +142,7 @@ pub fn run(args: &CompareArgs) -> Result<(), Error> {
 }
 
 /// One figure a line, labels aligned.
-fn report(pa: &Path, pb: &Path, a: &AnyImage, d: &Difference) -> String {
+fn report(pa: &Path, pb: &Path, a: &AnyImage, d: &Difference, spaces: &str) -> String {
     let share = |n: usize| {
         format!(
             "{:.4}% ({n} of {})",
@@ -141,6 +172,7 @@ fn report(pa: &Path, pb: &Path, a: &AnyImage, d: &Difference) -> String {
                 a.height()
             ),
         ),
+        ("colour space", spaces.to_string()),
         ("rmse", format!("{:.6}", d.rmse)),
         ("psnr", psnr),
         ("max abs error", format!("{max} ({:.6})", d.max_error)),

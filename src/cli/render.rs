@@ -691,7 +691,7 @@ pub fn render_frame(
             vitrum::tiles::save_part(&out, &render.image, &part)?;
             None
         }
-        None => write_output(&render, a.heatmap, &out, r.max_depth)?,
+        None => write_output(&render, a.heatmap, &out, r.max_depth, r.encoding)?,
     };
     let rays = render.rays;
     let size = match region {
@@ -779,6 +779,7 @@ fn write_output(
     heatmap: Option<Heatmap>,
     out: &Path,
     max_depth: u32,
+    encoding: vitrum::scene::Encoding,
 ) -> Result<Option<String>, Error> {
     let (w, h) = (render.image.width, render.image.height);
     let data = || render.pixels.as_ref().expect("pixel data was requested");
@@ -807,7 +808,7 @@ fn write_output(
             return Ok(None);
         }
         None => {
-            render.image.save(out)?;
+            render.image.save_encoded(out, encoding)?;
             return Ok(None);
         }
     };

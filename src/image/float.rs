@@ -127,3 +127,53 @@ impl AnyImage {
         }))
     }
 }
+
+/// An image seen in the other colour space (docs/model.md §5.9): each
+/// channel's value decoded from sRGB to linear (`to_linear`) or encoded from
+/// linear to sRGB (clamped to [0, 1] first), so that a linear and an sRGB
+/// image of one render compare as equals.
+pub struct Converted<'a, P: Pixels + ?Sized> {
+    pub image: &'a P,
+    pub to_linear: bool,
+}
+
+impl<P: Pixels + ?Sized> Pixels for Converted<'_, P> {
+    fn width(&self) -> u32 {
+        self.image.width()
+    }
+    fn height(&self) -> u32 {
+        self.image.height()
+    }
+    fn level(&self, i: usize, c: usize) -> f64 {
+        let v = self.image.level(i, c) / 255.0;
+        if !v.is_finite() {
+            return 255.0 * v;
+        }
+        let v = if self.to_linear {
+            let v = v.clamp(0.0, 1.0);
+            if v <= 0.04045 {
+                v / 12.92
+            } else {
+                ((v + 0.055) / 1.055).powf(2.4)
+            }
+        } else {
+            crate::scene::Encoding::Srgb.apply(v.clamp(0.0, 1.0))
+        };
+        255.0 * v
+    }
+    fn to_rgb8(&self) -> Cow<'_, [u8]> {
+        let n = self.width() as usize * self.height() as usize;
+        Cow::Owned(
+            (0..3 * n)
+                .map(|k| {
+                    let v = self.level(k / 3, k % 3);
+                    if v.is_finite() {
+                        (v.clamp(0.0, 255.0) + 0.5).floor() as u8
+                    } else {
+                        0
+                    }
+                })
+                .collect(),
+        )
+    }
+}

@@ -15,7 +15,7 @@ pub use compare::{
     BAD_LEVELS, Difference, Exceeded, Limit, NON_FINITE_COLOR, Thresholds, difference, flip_map,
     heat_map,
 };
-pub use float::{AnyImage, FloatImage, Pixels};
+pub use float::{AnyImage, Converted, FloatImage, Pixels};
 pub use heat::{false_color, ramp};
 pub use output::{Formats, check_output, is_animated, refuse_overwrite};
 pub use zoom::{MAX_SCALE, Window, window, zoom};
@@ -93,7 +93,110 @@ impl Image {
     }
 }
 
+/// The PNG text chunk that records which encoding an image's bytes are in
+/// (docs/model.md §5.9): `linear` or `srgb`.
+pub const ENCODING_KEYWORD: &str = "vitrum-encoding";
+
+/// The colour space an image file's values are in, and how that is known.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Space {
+    /// 8-bit values of the linear intensity (vitrum's default encoding).
+    Linear,
+    /// 8-bit sRGB-encoded values.
+    Srgb,
+    /// Linear floats (OpenEXR).
+    LinearFloat,
+    /// A PNG or other file that does not say (vitrum's own before issue
+    /// 14, or another program's): compared as stored.
+    Untagged,
+}
+
+impl Space {
+    pub fn name(self) -> &'static str {
+        match self {
+            Space::Linear => "linear",
+            Space::Srgb => "sRGB",
+            Space::LinearFloat => "linear (float)",
+            Space::Untagged => "untagged",
+        }
+    }
+
+    /// Whether the values are known to be linear intensities (`None`: not known).
+    pub fn is_linear(self) -> Option<bool> {
+        match self {
+            Space::Srgb => Some(false),
+            Space::Untagged => None,
+            _ => Some(true),
+        }
+    }
+}
+
+/// The colour space of an image file: an `.exr` holds linear floats; a PNG
+/// that vitrum wrote says in its `vitrum-encoding` text chunk (or an `sRGB`
+/// chunk says sRGB); anything else is untagged. The second value says which
+/// of these decided.
+pub fn space_of(path: &Path) -> (Space, &'static str) {
+    if is_exr(path) {
+        return (Space::LinearFloat, "OpenEXR");
+    }
+    let Ok(file) = std::fs::File::open(path) else {
+        return (Space::Untagged, "no tag");
+    };
+    let Ok(reader) = png::Decoder::new(std::io::BufReader::new(file)).read_info() else {
+        return (Space::Untagged, "not a PNG");
+    };
+    let info = reader.info();
+    let tag = info
+        .uncompressed_latin1_text
+        .iter()
+        .find(|t| t.keyword == ENCODING_KEYWORD)
+        .map(|t| t.text.as_str());
+    match tag {
+        Some("linear") => (Space::Linear, "vitrum-encoding chunk"),
+        Some("srgb") => (Space::Srgb, "vitrum-encoding chunk"),
+        _ if info.srgb.is_some() => (Space::Srgb, "sRGB chunk"),
+        _ => (Space::Untagged, "no tag"),
+    }
+}
+
 impl Image {
+    /// As [`Image::save`], recording in a PNG which encoding its bytes are
+    /// in (a `vitrum-encoding` text chunk, plus the standard `sRGB` chunk
+    /// for sRGB), so `vitrum compare` knows; other formats cannot say.
+    pub fn save_encoded(
+        &self,
+        path: impl AsRef<Path>,
+        encoding: crate::scene::Encoding,
+    ) -> Result<(), Error> {
+        let path = path.as_ref();
+        if output_format(path)? != ImageFormat::Png {
+            return self.save(path);
+        }
+        let srgb = encoding == crate::scene::Encoding::Srgb;
+        crate::io::write_atomically(path, |tmp| {
+            let file = std::fs::File::create(tmp).map_err(|e| e.to_string())?;
+            let mut w = std::io::BufWriter::new(file);
+            let mut encoder = png::Encoder::new(&mut w, self.width, self.height);
+            encoder.set_color(png::ColorType::Rgb);
+            encoder.set_depth(png::BitDepth::Eight);
+            if srgb {
+                encoder.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
+            }
+            let tag = if srgb { "srgb" } else { "linear" };
+            encoder
+                .add_text_chunk(ENCODING_KEYWORD.into(), tag.into())
+                .map_err(|e| e.to_string())?;
+            let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
+            writer
+                .write_image_data(&self.rgb8)
+                .map_err(|e| e.to_string())?;
+            writer.finish().map_err(|e| e.to_string())?;
+            use std::io::Write;
+            w.flush().map_err(|e| e.to_string())?;
+            w.get_ref().sync_all().map_err(|e| e.to_string())
+        })
+    }
+
     fn write_to(&self, path: &Path, format: ImageFormat) -> image::ImageResult<()> {
         if format == ImageFormat::Pnm {
             // A binary PPM (P6); image's default PNM encoder would write PAM (P7).

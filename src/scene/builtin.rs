@@ -27,6 +27,11 @@ pub const BUILTIN_SCENES: &[BuiltinScene] = &[
         description: "a smooth mesh wine glass with red wine inside, on the chequered table",
         toml: include_str!("../../scenes/wineglass.toml"),
     },
+    BuiltinScene {
+        name: "showcase",
+        description: "dispersive amber and flint glass on a studio floor in the studio environment, filmic, sRGB",
+        toml: include_str!("../../scenes/showcase.toml"),
+    },
 ];
 
 /// Looks a built-in scene up by name.

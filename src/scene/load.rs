@@ -160,6 +160,8 @@ fn read_scene(root: &Table, base_dir: &Path) -> Result<Scene, SceneError> {
     };
 
     let mut warnings = Vec::new();
+    // The scene's materials, and after them those of placed glTF files.
+    let mut all_materials = materials.clone();
     let objects = match root.get("objects") {
         Some(n) => {
             let items = n.array()?;
@@ -172,6 +174,7 @@ fn read_scene(root: &Table, base_dir: &Path) -> Result<Scene, SceneError> {
                 base_dir,
                 warnings: &mut warnings,
                 triangles: 0,
+                materials: &mut all_materials,
             };
             for (k, item) in items.iter().enumerate() {
                 for o in read_object(&item.table()?, &lookup, &transparent, &mut reading)? {
@@ -199,7 +202,7 @@ fn read_scene(root: &Table, base_dir: &Path) -> Result<Scene, SceneError> {
         object_sources,
         warnings,
         lights,
-        materials,
+        materials: all_materials,
         objects,
     })
 }
@@ -611,6 +614,7 @@ const OBJECT_TYPES: &[&str] = &[
     "hyperboloid",
     "disk",
     "mesh",
+    "gltf",
     "sphere",
     "quad",
 ];
@@ -621,6 +625,8 @@ struct Reading<'a> {
     warnings: &'a mut Vec<String>,
     /// Mesh triangles read so far.
     triangles: usize,
+    /// The scene's materials, to which placed glTF files add theirs.
+    materials: &'a mut Vec<Material>,
 }
 
 /// The placement keys every object takes (docs/model.md §3.9).
@@ -768,6 +774,47 @@ fn mesh(t: &Table, tf: &Transform, reading: &mut Reading) -> Result<Shape, Scene
     })
 }
 
+/// A glTF file placed as an object (`type = "gltf"`, docs/model.md §10):
+/// its meshes with their node transforms, then the object's own `scale`,
+/// `rotate` and `translate`; its materials, unless `material` names one
+/// for all of them; `outside` for all of them.
+fn placed_gltf(
+    t: &Table,
+    tf: &Transform,
+    lookup: &dyn Fn(&Node) -> Result<usize, SceneError>,
+    transparent: &dyn Fn(&Node) -> Result<usize, SceneError>,
+    reading: &mut Reading,
+) -> Result<Vec<Object>, SceneError> {
+    let f = t.require("file")?;
+    let path = reading.base_dir.join(f.str()?);
+    let material = opt(t, "material", |n| lookup(n))?;
+    let outside = opt(t, "outside", |n| transparent(n))?;
+    let before = reading.materials.len();
+    let mut objects = super::place_gltf(&path, tf, reading.materials, reading.warnings)
+        .map_err(|e| f.error(e.to_string()))?;
+    if material.is_some() {
+        // The file's own materials are not used: drop the ones it added.
+        reading.materials.truncate(before);
+    }
+    for o in &mut objects {
+        if let Some(m) = material {
+            o.material = m;
+        }
+        o.outside = outside;
+        if let Shape::Mesh { mesh } = &o.shape {
+            reading.triangles += mesh.triangles.len();
+        }
+    }
+    if reading.triangles > MAX_MESH_TRIANGLES {
+        return Err(f.error(format!(
+            "the scene's meshes hold {} triangles: at most {MAX_MESH_TRIANGLES} are supported",
+            reading.triangles
+        )));
+    }
+    t.finish()?;
+    Ok(objects)
+}
+
 /// A quad's two triangles: corner `c`, edges `u` and `v`, uv (0, 0) at the
 /// corner, (1, 0) at `c + u`, (0, 1) at `c + v`; the outward normal is along
 /// `u x v`.
@@ -801,6 +848,9 @@ fn read_object(
 ) -> Result<Vec<Object>, SceneError> {
     let type_node = t.require("type")?;
     let tf = transform(t)?;
+    if type_node.str()? == "gltf" {
+        return placed_gltf(t, &tf, lookup, transparent, reading);
+    }
     let rotation = tf.rotation;
     let mut extra = None;
     let shape = match type_node.str()? {
@@ -894,7 +944,7 @@ fn read_object(
         other => {
             let hint = suggest::did_you_mean(other, OBJECT_TYPES.iter().copied());
             return Err(type_node.error(format!(
-                "unknown object type \"{other}\" (expected triangle, ellipsoid, hyperboloid, disk, mesh, sphere or quad){hint}"
+                "unknown object type \"{other}\" (expected triangle, ellipsoid, hyperboloid, disk, mesh, gltf, sphere or quad){hint}"
             )));
         }
     };

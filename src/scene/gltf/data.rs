@@ -79,7 +79,9 @@ pub fn container(bytes: Vec<u8>) -> Result<Container, String> {
     const BIN: u32 = 0x004E_4942;
     let (kind, json) = chunk(12)?.ok_or("GLB has no JSON chunk")?;
     if kind != JSON {
-        return Err(format!("GLB's first chunk is of type {kind:#010x}, not JSON"));
+        return Err(format!(
+            "GLB's first chunk is of type {kind:#010x}, not JSON"
+        ));
     }
     let next = 12 + 8 + json.len().next_multiple_of(4);
     let bin = match chunk(next)? {

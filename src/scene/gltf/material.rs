@@ -217,7 +217,7 @@ impl Materials {
         }
         let set = match pbr.base_color_texture() {
             Some(info) => {
-                material.texture = Some(self.texture(a, &at, &info, base, notes)?);
+                material.texture = Some(self.texture(a, &info, base, notes)?);
                 Some(info.tex_coord())
             }
             None => None,
@@ -317,7 +317,6 @@ impl Materials {
     fn texture(
         &mut self,
         a: &Asset,
-        at: &str,
         info: &::gltf::texture::Info<'_>,
         factor: [f32; 4],
         notes: &mut Notes,
@@ -361,7 +360,6 @@ impl Materials {
             .iter()
             .map(|t| [bake(t[0], f.x), bake(t[1], f.y), bake(t[2], f.z)])
             .collect();
-        let _ = at;
         Ok(Texture::Image {
             path,
             image: Arc::new(TextureImage {
@@ -392,7 +390,9 @@ fn decode(a: &Asset, image: &::gltf::Image<'_>) -> Result<TextureImage, String> 
         other => {
             return Err(format!(
                 "the image is {}: glTF images are PNG or JPEG",
-                other.map_or("of no format vitrum knows".to_string(), |f| format!("{f:?}"))
+                other.map_or("of no format vitrum knows".to_string(), |f| format!(
+                    "{f:?}"
+                ))
             ));
         }
     }

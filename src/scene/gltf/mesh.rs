@@ -1,0 +1,323 @@
+//! glTF primitives as vitrum mesh objects (docs/model.md §10.7): the
+//! attributes read with their types checked, placed by the node's world
+//! transform (winding turned round under a mirror), zero-area triangles
+//! dropped and counted.
+
+use std::collections::HashSet;
+use std::path::Path;
+use std::sync::Arc;
+
+use ::gltf::mesh::{Mode, Semantic};
+use glam::{DMat3, DMat4, DVec2, DVec3};
+
+use super::{Asset, Notes, data, material};
+use crate::scene::load::{MAX_MESH_TRIANGLES, MAX_OBJECTS};
+use crate::scene::mesh_file::{MeshReport, angle_weighted_normals, edge_report};
+use crate::scene::transform::Transform;
+use crate::scene::{Material, Mesh, Object, SceneError, Shape};
+
+/// Turns the meshes of the walked nodes into objects.
+pub(super) struct Builder<'a> {
+    pub a: &'a Asset,
+    pub tf: Transform,
+    pub prefix: String,
+    pub materials: material::Materials,
+    pub triangles: usize,
+    /// Primitives already reported (a mesh drawn by several nodes is
+    /// reported once).
+    pub reported: HashSet<(usize, usize)>,
+}
+
+impl Builder<'_> {
+    pub fn objects(
+        &mut self,
+        nodes: &[(usize, DMat4)],
+        out: &mut Vec<Material>,
+        notes: &mut Notes,
+    ) -> Result<Vec<Object>, SceneError> {
+        let mut objects = Vec::new();
+        let all: Vec<::gltf::Node<'_>> = self.a.doc.nodes().collect();
+        for &(i, world) in nodes {
+            let Some(mesh) = all[i].mesh() else {
+                continue;
+            };
+            for prim in mesh.primitives() {
+                if let Some(o) = self.primitive(&mesh, &prim, world, out, notes)? {
+                    if objects.len() == MAX_OBJECTS {
+                        return Err(self.a.error(
+                            "",
+                            format!(
+                                "at most {MAX_OBJECTS} objects (primitives drawn) are supported"
+                            ),
+                        ));
+                    }
+                    objects.push(o);
+                }
+            }
+        }
+        Ok(objects)
+    }
+
+    /// Reads an attribute accessor of `n` components per vertex, its type
+    /// checked against what the glTF specification allows for it.
+    fn attribute(
+        &self,
+        prim: &::gltf::Primitive<'_>,
+        at: &str,
+        semantic: Semantic,
+        name: &str,
+        n: usize,
+    ) -> Result<Option<Vec<f64>>, SceneError> {
+        use ::gltf::accessor::{DataType, Dimensions};
+        let Some(acc) = prim.get(&semantic) else {
+            return Ok(None);
+        };
+        let path = format!("{at}.attributes.{name}");
+        let ok = matches!(
+            (n, acc.dimensions(), acc.data_type(), acc.normalized()),
+            (3, Dimensions::Vec3, DataType::F32, false)
+                | (2, Dimensions::Vec2, DataType::F32, false)
+                | (2, Dimensions::Vec2, DataType::U8 | DataType::U16, true)
+        );
+        if !ok {
+            return Err(self.a.error(
+                &path,
+                format!(
+                    "accessors[{}] is {:?} of {:?}{}: {name} must be {}",
+                    acc.index(),
+                    acc.dimensions(),
+                    acc.data_type(),
+                    if acc.normalized() {
+                        " (normalized)"
+                    } else {
+                        ""
+                    },
+                    if n == 3 {
+                        "VEC3 of FLOAT"
+                    } else {
+                        "VEC2 of FLOAT or normalized UNSIGNED_BYTE / UNSIGNED_SHORT"
+                    }
+                ),
+            ));
+        }
+        data::read(&acc, &self.a.buffers).map(Some).map_err(|e| {
+            self.a
+                .error(&path, format!("accessors[{}]: {e}", acc.index()))
+        })
+    }
+
+    fn primitive(
+        &mut self,
+        mesh: &::gltf::Mesh<'_>,
+        prim: &::gltf::Primitive<'_>,
+        world: DMat4,
+        out: &mut Vec<Material>,
+        notes: &mut Notes,
+    ) -> Result<Option<Object>, SceneError> {
+        let a = self.a;
+        let at = format!("meshes[{}].primitives[{}]", mesh.index(), prim.index());
+        if prim.mode() != Mode::Triangles {
+            notes.feature(
+                "mode",
+                &at,
+                "primitives of mode POINTS, LINES, LINE_LOOP, LINE_STRIP, TRIANGLE_STRIP and TRIANGLE_FAN are not supported: skipped",
+            );
+            return Ok(None);
+        }
+        let (material, set) = self
+            .materials
+            .get(a, &prim.material(), &self.prefix, out, notes)?;
+        let raw = self
+            .attribute(prim, &at, Semantic::Positions, "POSITION", 3)?
+            .ok_or_else(|| a.error(&at, "the primitive has no POSITION"))?;
+        let count = raw.len() / 3;
+        let normals = self.attribute(prim, &at, Semantic::Normals, "NORMAL", 3)?;
+        let uvs = match set {
+            Some(s) => {
+                let name = format!("TEXCOORD_{s}");
+                let uv = self.attribute(prim, &at, Semantic::TexCoords(s), &name, 2)?;
+                if uv.is_none() {
+                    notes.feature(
+                        "no texcoord",
+                        &at,
+                        "a textured primitive has no texture coordinates: its triangles' barycentrics are used",
+                    );
+                }
+                uv
+            }
+            None => None,
+        };
+        for (name, v, per) in [("NORMAL", &normals, 3), ("TEXCOORD", &uvs, 2)] {
+            if let Some(v) = v
+                && v.len() / per != count
+            {
+                return Err(a.error(
+                    &format!("{at}.attributes"),
+                    format!(
+                        "{name} has {} elements, POSITION {count}: they must match",
+                        v.len() / per
+                    ),
+                ));
+            }
+        }
+        if prim.get(&Semantic::Colors(0)).is_some() {
+            notes.feature(
+                "vertex colours",
+                &at,
+                "vertex colours (COLOR_0) are not supported: ignored",
+            );
+        }
+        let indices: Vec<u32> = match prim.indices() {
+            Some(acc) => {
+                use ::gltf::accessor::{DataType, Dimensions};
+                let path = format!("{at}.indices");
+                if acc.dimensions() != Dimensions::Scalar
+                    || !matches!(
+                        acc.data_type(),
+                        DataType::U8 | DataType::U16 | DataType::U32
+                    )
+                {
+                    return Err(a.error(
+                        &path,
+                        format!(
+                            "accessors[{}] must be SCALAR of an unsigned integer type",
+                            acc.index()
+                        ),
+                    ));
+                }
+                let v = data::read(&acc, &a.buffers)
+                    .map_err(|e| a.error(&path, format!("accessors[{}]: {e}", acc.index())))?;
+                if let Some(k) = v.iter().position(|&i| i as usize >= count) {
+                    return Err(a.error(
+                        &path,
+                        format!("index {k} is {}, out of range for {count} vertices", v[k]),
+                    ));
+                }
+                v.into_iter().map(|i| i as u32).collect()
+            }
+            None => (0..count as u32).collect(),
+        };
+        if !indices.len().is_multiple_of(3) {
+            return Err(a.error(
+                &at,
+                format!(
+                    "{} vertices (indexed or not) do not make whole triangles",
+                    indices.len()
+                ),
+            ));
+        }
+        self.triangles += indices.len() / 3;
+        if self.triangles > MAX_MESH_TRIANGLES {
+            return Err(a.error(
+                &at,
+                format!(
+                    "the file's meshes hold {} triangles (each node drawing a mesh counts): at most {MAX_MESH_TRIANGLES} are supported",
+                    self.triangles
+                ),
+            ));
+        }
+
+        let m3 = DMat3::from_mat4(world);
+        let mirrored = m3.determinant() * self.tf.scale.element_product() < 0.0;
+        let positions: Vec<DVec3> = raw
+            .chunks_exact(3)
+            .map(|c| {
+                self.tf
+                    .point(world.transform_point3(DVec3::new(c[0], c[1], c[2])))
+            })
+            .collect();
+        if let Some(k) = positions.iter().position(|p| !p.is_finite()) {
+            return Err(a.error(
+                &format!("{at}.attributes.POSITION"),
+                format!("vertex {k} is not finite (in the file or after the node transforms)"),
+            ));
+        }
+        let before = indices.len() / 3;
+        let triangles: Vec<[u32; 3]> = indices
+            .chunks_exact(3)
+            // A transform with a negative determinant mirrors the mesh: the
+            // winding turns round to keep outward normals outward.
+            .map(|t| {
+                if mirrored {
+                    [t[0], t[2], t[1]]
+                } else {
+                    [t[0], t[1], t[2]]
+                }
+            })
+            .filter(|&[i, j, k]| {
+                let [p, q, r] = [i, j, k].map(|v| positions[v as usize]);
+                let n = (q - p).cross(r - p).length();
+                i != j && j != k && i != k && n.is_finite() && n > 0.0
+            })
+            .collect();
+        let glass = out[material].ior.is_some();
+        let first = self.reported.insert((mesh.index(), prim.index()));
+        // Openness matters only where rays travel inside: glass.
+        let mut report = if glass {
+            edge_report(&positions, &triangles)
+        } else {
+            MeshReport::default()
+        };
+        report.degenerate_dropped = before - triangles.len();
+        if first && let Some(w) = report.warning(Path::new(&format!("{}#{at}", a.file.display()))) {
+            notes.lines.push(w);
+        }
+        if triangles.is_empty() {
+            return Ok(None);
+        }
+        let normals = match normals {
+            Some(n) => {
+                let inv_t = m3.inverse().transpose();
+                let ns: Vec<DVec3> = n
+                    .chunks_exact(3)
+                    .map(|c| {
+                        let n = inv_t.mul_vec3(DVec3::new(c[0], c[1], c[2]));
+                        self.tf.normal(n).normalize_or_zero()
+                    })
+                    .collect();
+                if ns.iter().all(|n| n.is_finite() && *n != DVec3::ZERO) {
+                    Some(ns)
+                } else {
+                    notes.feature(
+                        "bad normals",
+                        &at,
+                        "NORMAL holds zero or non-finite normals: angle-weighted normals are used instead",
+                    );
+                    Some(angle_weighted_normals(&positions, &triangles))
+                }
+            }
+            None => None,
+        };
+        let uvs = uvs.map(|uv| {
+            uv.chunks_exact(2)
+                // vitrum's v points up the image, glTF's down (docs/model.md §8.7).
+                .map(|c| DVec2::new(c[0], 1.0 - c[1]))
+                .collect()
+        });
+        Ok(Some(Object {
+            shape: Shape::Mesh {
+                mesh: Arc::new(Mesh {
+                    file: a.file.clone(),
+                    positions,
+                    normals,
+                    triangles,
+                    uvs,
+                }),
+            },
+            material,
+            outside: None,
+            flip_normal: false,
+        }))
+    }
+}
+
+/// The box around every vertex of the objects' meshes.
+pub(super) fn bounds(objects: &[Object]) -> Option<(DVec3, DVec3)> {
+    let (lo, hi) = objects
+        .iter()
+        .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), o| {
+            let (l, h) = o.shape.bounds();
+            (lo.min(l), hi.max(h))
+        });
+    (lo.cmple(hi).all()).then_some((lo, hi))
+}
