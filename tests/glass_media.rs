@@ -581,3 +581,17 @@ fn bad_environments_are_refused_by_name() {
     assert!(e.contains("brightness"), "{e}");
     assert!(with("generate = \"studio\"\nrotate = 45.0\nintensity = 2.0").is_ok());
 }
+
+#[test]
+fn the_showcase_uses_every_feature_and_the_gpu_agrees() {
+    let mut s = support::gpu::builtin("showcase", 96, 72);
+    s.render.samples = 1;
+    let v = Variant::for_scene(&s);
+    assert!(v.absorption && v.dispersion && v.environment && v.meshes && v.smooth, "{v:?}");
+    assert_eq!(s.render.encoding, vitrum::scene::Encoding::Srgb);
+    assert_eq!(s.render.tone, vitrum::scene::Tone::Filmic);
+    if gpu_available("the_showcase_uses_every_feature_and_the_gpu_agrees") {
+        let (cpu, gpu) = compare("showcase", &s, 64);
+        support::gpu::assert_rays_close("showcase", &cpu.rays, &gpu.rays, 0.01);
+    }
+}

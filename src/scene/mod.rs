@@ -18,9 +18,9 @@ use std::path::PathBuf;
 use glam::{DMat3, DVec2, DVec3};
 use std::sync::Arc;
 
+pub use self::gltf::{is_gltf, load_gltf, place_gltf};
 pub use builtin::{BUILTIN_SCENES, BuiltinScene, builtin};
 pub use environment::{EnvImage, Environment};
-pub use self::gltf::{is_gltf, load_gltf, place_gltf};
 pub use load::{MAX_DEPTH, MAX_LIGHTS, MAX_OBJECTS, MAX_SAMPLES, MAX_SCENE_BYTES, MAX_SIZE};
 pub use mesh_file::{
     MeshData, MeshError, MeshReport, angle_weighted_normals, edge_report, read_mesh,
