@@ -126,8 +126,20 @@ fn png_output_records_its_encoding_and_compare_says_which_space() {
         let o = vitrum(
             &dir,
             &[
-                "render", "--scene", "spheres", "--backend", "cpu", "--width", "64", "--height",
-                "48", "--encoding", encoding, "-q", "-o", out,
+                "render",
+                "--scene",
+                "spheres",
+                "--backend",
+                "cpu",
+                "--width",
+                "64",
+                "--height",
+                "48",
+                "--encoding",
+                encoding,
+                "-q",
+                "-o",
+                out,
             ],
         );
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
@@ -165,5 +177,8 @@ fn png_output_records_its_encoding_and_compare_says_which_space() {
         .save(dir.path().join("plain.png"))
         .unwrap();
     let out = compare("linear.png", "plain.png");
-    assert!(out.contains("untagged (no tag); compared as stored"), "{out}");
+    assert!(
+        out.contains("untagged (no tag); compared as stored"),
+        "{out}"
+    );
 }

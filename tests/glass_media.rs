@@ -45,10 +45,7 @@ fn check_slab(scene: &Scene, thickness: f64, want: impl Fn(f64) -> DVec3, gpu: b
             let inside = thickness / d.x;
             let expected = rgb8(want(inside));
             let got = r.image.pixel(i, j);
-            let off = (0..3)
-                .map(|k| got[k].abs_diff(expected[k]))
-                .max()
-                .unwrap();
+            let off = (0..3).map(|k| got[k].abs_diff(expected[k])).max().unwrap();
             let allowed = if gpu { 1 } else { 0 };
             assert!(
                 off <= allowed,
@@ -82,7 +79,11 @@ fn absorption_through_a_slab_of_known_thickness() {
     // At the distance D itself, white light becomes the colour.
     let s = slab_scene(amber_slab(), 1.5, DVec3::ONE);
     let centre = render(&s).image.pixel(1, 1);
-    assert_eq!(centre, rgb8(AMBER), "a path of length D turns white into the colour");
+    assert_eq!(
+        centre,
+        rgb8(AMBER),
+        "a path of length D turns white into the colour"
+    );
 }
 
 #[test]
@@ -90,7 +91,12 @@ fn absorption_and_linear_attenuation_multiply() {
     let bg = DVec3::new(0.8, 0.9, 0.95);
     let slab = format!("{}\nattenuation = 5.0", amber_slab());
     let s = slab_scene(&slab, 2.0, bg);
-    check_slab(&s, 2.0, |d| bg * (1.0 - d / 5.0) * beer(AMBER, d, 1.5), false);
+    check_slab(
+        &s,
+        2.0,
+        |d| bg * (1.0 - d / 5.0) * beer(AMBER, d, 1.5),
+        false,
+    );
 }
 
 #[test]
@@ -103,7 +109,12 @@ fn absorption_through_a_slab_on_the_gpu() {
     check_slab(&s, 2.0, |d| bg * beer(AMBER, d, 1.5), true);
     let slab = format!("{}\nattenuation = 5.0", amber_slab());
     let s = slab_scene(&slab, 2.0, bg);
-    check_slab(&s, 2.0, |d| bg * (1.0 - d / 5.0) * beer(AMBER, d, 1.5), true);
+    check_slab(
+        &s,
+        2.0,
+        |d| bg * (1.0 - d / 5.0) * beer(AMBER, d, 1.5),
+        true,
+    );
 }
 
 /// A white floor (z = 0) lit from (0, 0, 10) through an absorbing slab
@@ -126,11 +137,7 @@ fn shadow_scene(thickness: f64) -> Scene {
 fn check_shadow(gpu: bool) {
     let thickness = 0.75;
     let s = shadow_scene(thickness);
-    let r = if gpu {
-        gpu_render(&s, 0)
-    } else {
-        render(&s)
-    };
+    let r = if gpu { gpu_render(&s, 0) } else { render(&s) };
     let eye = s.camera.eye;
     let light = DVec3::new(0.0, 0.0, 10.0);
     let mut checked = 0;
@@ -148,10 +155,7 @@ fn check_shadow(gpu: bool) {
             let want = 0.9 * l.z * beer(AMBER, inside, 1.5);
             let expected = rgb8(want);
             let got = r.image.pixel(i, j);
-            let off = (0..3)
-                .map(|k| got[k].abs_diff(expected[k]))
-                .max()
-                .unwrap();
+            let off = (0..3).map(|k| got[k].abs_diff(expected[k])).max().unwrap();
             assert!(
                 off <= u8::from(gpu),
                 "pixel ({i}, {j}): got {got:?}, expected {expected:?}: the shadow is tinted by c^(d/D)"
@@ -208,13 +212,20 @@ fn the_cauchy_fit_keeps_ior_and_the_abbe_number() {
     let n = |nm| m.ior_at(nm).unwrap();
     assert!((n(587.6) - 1.62).abs() < 1e-12, "n_d is the ior");
     let abbe = (n(587.6) - 1.0) / (n(486.1) - n(656.3));
-    assert!((abbe - 36.4).abs() < 1e-9, "the fit's Abbe number is {abbe}");
+    assert!(
+        (abbe - 36.4).abs() < 1e-9,
+        "the fit's Abbe number is {abbe}"
+    );
     // Blue bends more than green, green more than red.
     let rgb = m.ior_rgb().unwrap();
     assert!(rgb.z > rgb.y && rgb.y > rgb.x, "{rgb:?}");
     // The Khronos form of the same law: n(λ) = n_d + (n_d - 1)/V (523655/λ² - 1.5168).
     let khronos = 1.62 + 0.62 / 36.4 * (523_655.0 / (546.1_f64 * 546.1) - 1.5168);
-    assert!((rgb.y - khronos).abs() < 2e-4, "{} against {khronos}", rgb.y);
+    assert!(
+        (rgb.y - khronos).abs() < 2e-4,
+        "{} against {khronos}",
+        rgb.y
+    );
     let clear = Material { abbe: None, ..m };
     assert_eq!(clear.ior_rgb().unwrap(), DVec3::splat(1.62));
 }
@@ -257,7 +268,11 @@ fn prism_scene(width: u32, turn: f64) -> (Scene, [DVec3; 3]) {
     let rot = |x: f64, y: f64| DVec3::new(c * x - s * y, s * x + c * y, 0.0);
     // Apex towards +y, base towards -y, centroid at the origin.
     let h = 4.0 * 3f64.sqrt() / 2.0;
-    let corners = [rot(0.0, 2.0 * h / 3.0), rot(-2.0, -h / 3.0), rot(2.0, -h / 3.0)];
+    let corners = [
+        rot(0.0, 2.0 * h / 3.0),
+        rot(-2.0, -h / 3.0),
+        rot(2.0, -h / 3.0),
+    ];
     let z = DVec3::Z * 6.0;
     let v = |p: DVec3| format!("[{:?}, {:?}, {:?}]", p.x, p.y, p.z);
     let mut objects = String::new();
@@ -333,11 +348,8 @@ fn a_dispersive_prism_separates_the_channels_by_the_predicted_angles() {
         "the set-up separates red from blue by {} columns only",
         predicted[0].abs_diff(predicted[2])
     );
-    let brightest = |image: &vitrum::Image, k: usize| {
-        (0..width)
-            .max_by_key(|&i| image.pixel(i, 0)[k])
-            .unwrap()
-    };
+    let brightest =
+        |image: &vitrum::Image, k: usize| (0..width).max_by_key(|&i| image.pixel(i, 0)[k]).unwrap();
     let mut renders = vec![("CPU", render(&s))];
     if gpu_available("a_dispersive_prism_separates_the_channels_by_the_predicted_angles") {
         renders.push(("GPU", gpu_render(&s, 0)));
@@ -351,7 +363,10 @@ fn a_dispersive_prism_separates_the_channels_by_the_predicted_angles() {
                 seen[k],
                 predicted[k]
             );
-            assert!(r.image.pixel(seen[k], 0)[k] > 100, "{backend}: channel {k} is bright");
+            assert!(
+                r.image.pixel(seen[k], 0)[k] > 100,
+                "{backend}: channel {k} is bright"
+            );
         }
     }
 }
@@ -362,7 +377,10 @@ fn without_abbe_the_channels_stay_together() {
     let (mut s, corners) = prism_scene(width, -18.6);
     s.materials[0].abbe = None;
     let normal = |a: DVec3, b: DVec3| DVec3::new(-(b - a).y, (b - a).x, 0.0).normalize();
-    let (n_in, n_out) = (-normal(corners[0], corners[1]), -normal(corners[2], corners[0]));
+    let (n_in, n_out) = (
+        -normal(corners[0], corners[1]),
+        -normal(corners[2], corners[0]),
+    );
     let centre = camera_ray(&s, DVec3::Z, width / 2, 0, 0.5, 0.5);
     let t = refract(centre, n_in, 1.5).unwrap();
     let e = refract(t, -n_out, 1.0 / 1.5).unwrap();
@@ -371,7 +389,10 @@ fn without_abbe_the_channels_stay_together() {
     let mut brightest = 0;
     for i in 0..width {
         let [red, green, blue] = r.image.pixel(i, 0);
-        assert!(red == green && green == blue, "column {i}: {red} {green} {blue}");
+        assert!(
+            red == green && green == blue,
+            "column {i}: {red} {green} {blue}"
+        );
         brightest = brightest.max(red);
     }
     assert!(brightest > 100, "the stripe is seen through the prism");
@@ -407,7 +428,8 @@ fn primary_rays_see_the_environment_bilinearly() {
     });
     let env = s.environment.clone().unwrap();
     let cpu = render(&s);
-    let gpu = gpu_available("primary_rays_see_the_environment_bilinearly").then(|| gpu_render(&s, 0));
+    let gpu =
+        gpu_available("primary_rays_see_the_environment_bilinearly").then(|| gpu_render(&s, 0));
     let mut gpu_off = 0;
     for j in 0..16 {
         for i in 0..24 {
@@ -543,19 +565,29 @@ fn refused(toml_material: &str) -> String {
 #[test]
 fn bad_absorption_and_abbe_are_refused_by_name() {
     let e = refused("ior = 1.5\nabsorption = { color = [0.0, 0.5, 0.5], distance = 1.0 }");
-    assert!(e.contains("materials.glass.absorption.color") && e.contains("(0, 1]"), "{e}");
+    assert!(
+        e.contains("materials.glass.absorption.color") && e.contains("(0, 1]"),
+        "{e}"
+    );
     let e = refused("ior = 1.5\nabsorption = { color = [1.2, 0.5, 0.5], distance = 1.0 }");
     assert!(e.contains("materials.glass.absorption.color"), "{e}");
     let e = refused("ior = 1.5\nabsorption = { color = [0.5, 0.5, 0.5] }");
     assert!(e.contains("distance"), "{e}");
     let e = refused("ior = 1.5\nabsorption = { color = [0.5, 0.5, 0.5], distance = -1.0 }");
     assert!(e.contains("materials.glass.absorption.distance"), "{e}");
-    let e = refused("ior = 1.5\nabsorption = { color = [0.5, 0.5, 0.5], distance = 1.0, depth = 2 }");
+    let e =
+        refused("ior = 1.5\nabsorption = { color = [0.5, 0.5, 0.5], distance = 1.0, depth = 2 }");
     assert!(e.contains("depth"), "{e}");
     let e = refused("absorption = { color = [0.5, 0.5, 0.5], distance = 1.0 }");
-    assert!(e.contains("materials.glass.absorption") && e.contains("needs ior"), "{e}");
+    assert!(
+        e.contains("materials.glass.absorption") && e.contains("needs ior"),
+        "{e}"
+    );
     let e = refused("abbe = 30.0");
-    assert!(e.contains("materials.glass.abbe") && e.contains("needs ior"), "{e}");
+    assert!(
+        e.contains("materials.glass.abbe") && e.contains("needs ior"),
+        "{e}"
+    );
     let e = refused("ior = 1.5\nabbe = 0.0");
     assert!(e.contains("materials.glass.abbe"), "{e}");
 }
@@ -567,12 +599,20 @@ fn bad_environments_are_refused_by_name() {
             "[camera]\nlook_at = [0.0, 0.0, 0.0]\nradius = 5.0\nazimuth = 0.0\nelevation = 10.0\nfov = 40.0\n\
              [environment]\n{env}\n"
         );
-        Scene::from_toml_str(&text, "/nonexistent-dir").map(|_| ()).map_err(|e| e.to_string())
+        Scene::from_toml_str(&text, "/nonexistent-dir")
+            .map(|_| ())
+            .map_err(|e| e.to_string())
     };
     let e = with("file = \"missing.hdr\"").unwrap_err();
-    assert!(e.contains("environment.file") && e.contains("missing.hdr"), "{e}");
+    assert!(
+        e.contains("environment.file") && e.contains("missing.hdr"),
+        "{e}"
+    );
     let e = with("generate = \"stuido\"").unwrap_err();
-    assert!(e.contains("environment.generate") && e.contains("studio"), "{e}");
+    assert!(
+        e.contains("environment.generate") && e.contains("studio"),
+        "{e}"
+    );
     let e = with("rotate = 10.0").unwrap_err();
     assert!(e.contains("file") && e.contains("generate"), "{e}");
     let e = with("generate = \"studio\"\nintensity = -1.0").unwrap_err();
@@ -587,7 +627,10 @@ fn the_showcase_uses_every_feature_and_the_gpu_agrees() {
     let mut s = support::gpu::builtin("showcase", 96, 72);
     s.render.samples = 1;
     let v = Variant::for_scene(&s);
-    assert!(v.absorption && v.dispersion && v.environment && v.meshes && v.smooth, "{v:?}");
+    assert!(
+        v.absorption && v.dispersion && v.environment && v.meshes && v.smooth,
+        "{v:?}"
+    );
     assert_eq!(s.render.encoding, vitrum::scene::Encoding::Srgb);
     assert_eq!(s.render.tone, vitrum::scene::Tone::Filmic);
     if gpu_available("the_showcase_uses_every_feature_and_the_gpu_agrees") {

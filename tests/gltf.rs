@@ -35,7 +35,7 @@ struct Bin {
 
 impl Bin {
     fn view(&mut self, data: &[u8], target: Option<u32>) -> usize {
-        while self.bytes.len() % 4 != 0 {
+        while !self.bytes.len().is_multiple_of(4) {
             self.bytes.push(0);
         }
         let mut v = json!({"buffer": 0, "byteOffset": self.bytes.len(), "byteLength": data.len()});
@@ -164,11 +164,11 @@ fn write_glb(dir: &TempDir, name: &str, bin: &Bin, root: Value) -> PathBuf {
     let mut root = bin.root(root);
     root["buffers"] = json!([{"byteLength": bin.bytes.len()}]);
     let mut text = serde_json::to_vec(&root).unwrap();
-    while text.len() % 4 != 0 {
+    while !text.len().is_multiple_of(4) {
         text.push(b' ');
     }
     let mut data = bin.bytes.clone();
-    while data.len() % 4 != 0 {
+    while !data.len().is_multiple_of(4) {
         data.push(0);
     }
     let total = 12 + 8 + text.len() + 8 + data.len();
@@ -521,6 +521,80 @@ fn place_gltf_puts_the_file_under_a_toml_transform_with_prefixed_materials() {
     assert_eq!(materials.len(), 1);
 }
 
+#[test]
+fn a_toml_scene_places_a_gltf_file_as_an_object() {
+    let dir = TempDir::new("gltf-toml-object");
+    let (bin, root) = glass_cube_doc();
+    write_gltf(&dir, "cube.gltf", &bin, root);
+    let text = |extra: &str| {
+        format!(
+            "[camera]\nlook_at = [0.0, 0.0, 0.5]\nradius = 6.0\nazimuth = -90.0\nelevation = 20.0\nfov = 40.0\n\
+             [materials.red]\ncolor = [1.0, 0.0, 0.0]\n\
+             [materials.water]\nior = 1.33\n\
+             [[objects]]\ntype = \"gltf\"\nfile = \"cube.gltf\"\ntranslate = [1.0, 2.0, 3.0]\n{extra}"
+        )
+    };
+    let s = support::scene_in(&text(""), dir.path().to_str().unwrap());
+    // The TOML's two materials, then the file's floor and glass.
+    let names: Vec<&str> = s.materials.iter().map(|m| m.name.as_str()).collect();
+    assert_eq!(
+        names,
+        ["red", "water", "cube.gltf#floor", "cube.gltf#glass"]
+    );
+    assert_eq!(s.objects.len(), 2);
+    let glass = &s.materials[s.objects[1].material];
+    assert_eq!(glass.ior, Some(1.5));
+    assert!(glass.absorption.is_some());
+    // The file's cube (centre at CUBE_LIFT after the axis change) moved by
+    // the object's translate; its cameras and lights are not used.
+    let Shape::Mesh { mesh } = &s.objects[1].shape else {
+        panic!("a mesh expected");
+    };
+    let (lo, hi) = mesh
+        .positions
+        .iter()
+        .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(l, h), &p| {
+            (l.min(p), h.max(p))
+        });
+    close(
+        (lo + hi) / 2.0,
+        DVec3::new(1.0, 2.0, 3.0 + CUBE_LIFT),
+        "the cube's centre",
+    );
+    assert!(s.lights.is_empty());
+    assert!(
+        s.warnings
+            .iter()
+            .any(|w| w.contains("cameras and lights are not used")),
+        "{:?}",
+        s.warnings
+    );
+    // `material` replaces the file's materials, `outside` sets the medium.
+    let s = support::scene_in(
+        &text("material = \"red\"\noutside = \"water\"\n"),
+        dir.path().to_str().unwrap(),
+    );
+    assert_eq!(s.materials.len(), 2);
+    assert!(
+        s.objects
+            .iter()
+            .all(|o| o.material == 0 && o.outside == Some(1))
+    );
+    // A missing file is refused by key and name; an unknown key too.
+    let bad = |extra: &str, file: &str| {
+        Scene::from_toml_str(&text(extra).replace("cube.gltf", file), dir.path())
+            .unwrap_err()
+            .to_string()
+    };
+    let e = bad("", "nothere.glb");
+    assert!(
+        e.contains("objects[0].file") && e.contains("nothere.glb"),
+        "{e}"
+    );
+    let e = bad("smooth = true\n", "cube.gltf");
+    assert!(e.contains("objects[0].smooth"), "{e}");
+}
+
 // --------------------------------------------------------------- cameras
 
 fn two_cameras(dir: &TempDir) -> PathBuf {
@@ -831,6 +905,21 @@ fn malformed_files_are_refused_with_the_file_and_the_gltf_path() {
     );
     refused(
         &dir,
+        "camera.gltf",
+        edited(|_, r| {
+            r["cameras"] = json!([{"type": "perspective", "orthographic": {"xmag": 1, "ymag": 1, "zfar": 2, "znear": 1}}]);
+            r["nodes"][0]["camera"] = json!(0);
+        }),
+        &["cameras[0]", "\"perspective\" object"],
+    );
+    refused(
+        &dir,
+        "image.gltf",
+        edited(|_, r| r["images"] = json!([{"bufferView": 0}])),
+        &["images[0]", "mimeType"],
+    );
+    refused(
+        &dir,
         "material.gltf",
         edited(|_, r| {
             r["materials"] = json!([{"pbrMetallicRoughness": {"roughnessFactor": 2}}]);
@@ -901,4 +990,32 @@ fn vitrum_render_reads_gltf_and_takes_camera_only_for_it() {
     );
     assert_eq!(o.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&o.stderr).contains("--camera"));
+}
+
+#[test]
+fn no_truncation_or_flipped_byte_of_a_glb_makes_the_loader_panic() {
+    let dir = TempDir::new("gltf-fuzz");
+    let (bin, root) = glass_cube_doc();
+    let bytes = std::fs::read(write_glb(&dir, "cube.glb", &bin, root)).unwrap();
+    let path = dir.path().join("bad.glb");
+    let mut refused = 0;
+    for k in 0..bytes.len() {
+        for bad in [bytes[..k].to_vec(), {
+            let mut b = bytes.clone();
+            b[k] ^= 0xff;
+            b
+        }] {
+            std::fs::write(&path, bad).unwrap();
+            // Each is loaded or refused; a panic fails the test.
+            if load_gltf(&path, None).is_err() {
+                refused += 1;
+            }
+        }
+    }
+    // Every truncation is refused, and most flips.
+    assert!(
+        refused > bytes.len(),
+        "{refused} of {} refused",
+        2 * bytes.len()
+    );
 }

@@ -172,7 +172,7 @@ refusals! {
         => "objects[0].centre", "unknown key; did you mean `center`?", Some("centre");
     elipsoid_suggests_ellipsoid: with_object(&BALL.replace("\"ellipsoid\"", "\"elipsoid\""))
         => "objects[0].type",
-           "unknown object type \"elipsoid\" (expected triangle, ellipsoid, hyperboloid, disk, mesh, sphere or quad); did you mean `ellipsoid`?",
+           "unknown object type \"elipsoid\" (expected triangle, ellipsoid, hyperboloid, disk, mesh, gltf, sphere or quad); did you mean `ellipsoid`?",
            Some("elipsoid");
     misspelt_material_name_suggests_the_material: with_object(&BALL.replace("\"glass\"", "\"glas\""))
         => "objects[0].material", "unknown material \"glas\"; did you mean `glass`?", Some("\"glas\"");
@@ -183,7 +183,7 @@ refusals! {
     // No valid key is near: the message lists the table's keys instead.
     far_unknown_key_lists_the_known_keys: scene(&[CAMERA, "[materials.m]\nroughness = 0.2\n"])
         => "materials.m.roughness",
-           "unknown key (known keys here: attenuation, color, ior, kd, ks, p, texture)",
+           "unknown key (known keys here: abbe, absorption, attenuation, color, ior, kd, ks, p, texture)",
            Some("roughness");
     // A misspelt required key is reported as that key, not as the missing one.
     look_ad_is_reported_before_the_missing_look_at:

@@ -184,6 +184,34 @@ impl Asset {
                 }
             }
         }
+        // And these the crate's accessors unwrap without validating them.
+        for (i, c) in root.cameras.iter().enumerate() {
+            use ::gltf::json::camera::Type;
+            use ::gltf::json::validation::Checked::Valid;
+            let missing = match c.type_ {
+                Valid(Type::Perspective) if c.perspective.is_none() => Some("perspective"),
+                Valid(Type::Orthographic) if c.orthographic.is_none() => Some("orthographic"),
+                _ => None,
+            };
+            if let Some(m) = missing {
+                return Err(fail(
+                    &format!("cameras[{i}]"),
+                    format!("a camera of type {m} needs its \"{m}\" object"),
+                ));
+            }
+        }
+        for (i, im) in root.images.iter().enumerate() {
+            let ok = match im.buffer_view {
+                Some(_) => im.mime_type.is_some(),
+                None => im.uri.is_some(),
+            };
+            if !ok {
+                return Err(fail(
+                    &format!("images[{i}]"),
+                    "an image needs a uri, or a bufferView with a mimeType".into(),
+                ));
+            }
+        }
         root.extensions_required.clear();
         let doc = ::gltf::Document::from_json(root).map_err(|e| match e {
             ::gltf::Error::Validation(list) => {

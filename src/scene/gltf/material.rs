@@ -163,7 +163,7 @@ impl Materials {
             }
             None => 0.0,
         };
-        self.note_unmodelled(m, &at, metallic, color, notes);
+        self.note_unmodelled(m, &at, metallic * (1.0 - rough), color, notes);
 
         // Reflectance at normal incidence: the dielectric's (the core's 0.04,
         // or from KHR_materials_ior; 1 for ior 0) mixed towards 1 by metallic.
@@ -260,7 +260,8 @@ impl Materials {
         &self,
         m: &::gltf::Material<'_>,
         at: &str,
-        metallic: f64,
+        // How much the metal reflects as a mirror: its colour shows there.
+        metal_mirror: f64,
         color: DVec3,
         notes: &mut Notes,
     ) {
@@ -303,7 +304,7 @@ impl Materials {
                 "metallicRoughnessTexture is not supported: the metallic and roughness factors apply everywhere",
             );
         }
-        if metallic > 0.0 && color != DVec3::ONE {
+        if metal_mirror > 0.0 && color != DVec3::ONE {
             notes.feature(
                 "metal colour",
                 at,
