@@ -98,7 +98,12 @@ impl Part {
 
 /// Writes a part: its pixels as PNG with the [`Part`] in a text chunk,
 /// atomically like [`Image::save`].
-pub fn save_part(path: &Path, image: &Image, part: &Part) -> Result<(), Error> {
+pub fn save_part(
+    path: &Path,
+    image: &Image,
+    part: &Part,
+    encoding: crate::scene::Encoding,
+) -> Result<(), Error> {
     if !path
         .extension()
         .is_some_and(|e| e.eq_ignore_ascii_case("png"))
@@ -120,6 +125,17 @@ pub fn save_part(path: &Path, image: &Image, part: &Part) -> Result<(), Error> {
         encoder.set_depth(png::BitDepth::Eight);
         encoder
             .add_text_chunk(KEYWORD.into(), part.to_text())
+            .map_err(|e| e.to_string())?;
+        // The encoding, as every PNG render records it (Image::save_encoded).
+        let srgb = encoding == crate::scene::Encoding::Srgb;
+        if srgb {
+            encoder.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
+        }
+        encoder
+            .add_text_chunk(
+                crate::image::ENCODING_KEYWORD.into(),
+                if srgb { "srgb" } else { "linear" }.into(),
+            )
             .map_err(|e| e.to_string())?;
         let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
         writer

@@ -438,3 +438,43 @@ fn the_scene_bvh_over_a_large_mesh_keeps_its_invariants() {
         leaves.len()
     );
 }
+
+#[test]
+fn a_bvh_of_only_unbounded_objects_renders() {
+    // Four unclipped hyperboloids: more objects than the CPU's lists take,
+    // so it builds a BVH, but none is bounded, so the tree is empty and
+    // every one is tested on every ray (found by random_scenes).
+    let mut text = String::from(
+        "[render]\nwidth = 16\nheight = 12\n\
+         [camera]\nlook_at = [0.0, 0.0, 0.0]\nradius = 12.0\nazimuth = -90.0\nelevation = 10.0\nfov = 40.0\n\
+         [[lights]]\nposition = [0.0, -10.0, 5.0]\nintensity = [1.0, 1.0, 1.0]\n\
+         [materials.m]\nkd = 0.8\n",
+    );
+    for x in [-3.0, -1.0, 1.0, 3.0] {
+        text += &format!(
+            "[[objects]]\ntype = \"hyperboloid\"\ncenter = [{x:?}, 0.0, 0.0]\naxes = [0.3, 0.3, 1.0]\nmaterial = \"m\"\n"
+        );
+    }
+    let s = vitrum::Scene::from_toml_str(&text, ".").unwrap();
+    let bvh = vitrum::cpu::render(
+        &s,
+        &vitrum::cpu::CpuOptions {
+            accel: vitrum::accel::Accel::Bvh,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    let lists = vitrum::cpu::render(
+        &s,
+        &vitrum::cpu::CpuOptions {
+            accel: vitrum::accel::Accel::List,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert_eq!(bvh.image, lists.image);
+    assert!(
+        bvh.image.rgb8.iter().any(|&b| b > 0),
+        "the hyperboloids are seen"
+    );
+}

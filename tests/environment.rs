@@ -336,3 +336,43 @@ fn gen_environment_refuses_bad_requests_and_leaves_no_file() {
         );
     }
 }
+
+#[test]
+fn the_environment_flag_replaces_the_background_or_names_a_bad_file() {
+    let dir = TempDir::new("environment-flag");
+    let run = |extra: &[&str], out: &str| {
+        let mut args = vec![
+            "render",
+            "--scene",
+            "spheres",
+            "--backend",
+            "cpu",
+            "--width",
+            "40",
+            "--height",
+            "30",
+            "-q",
+            "-o",
+            out,
+        ];
+        args.extend_from_slice(extra);
+        vitrum(&dir, &args)
+    };
+    assert!(run(&[], "plain.png").status.success());
+    let o = run(&["--environment", "studio"], "studio.png");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let a = vitrum::Image::load(dir.path().join("plain.png")).unwrap();
+    let b = vitrum::Image::load(dir.path().join("studio.png")).unwrap();
+    assert_ne!(a.rgb8, b.rgb8, "the studio replaces the background");
+    let o = run(&["--environment", "nothere.hdr"], "bad.png");
+    assert!(!o.status.success());
+    let e = String::from_utf8_lossy(&o.stderr);
+    assert!(
+        e.contains("--environment") && e.contains("nothere.hdr"),
+        "{e}"
+    );
+    assert!(
+        !dir.path().join("bad.png").exists(),
+        "no file for a failed render"
+    );
+}

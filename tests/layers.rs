@@ -31,7 +31,9 @@ fn the_library_does_not_depend_on_the_command_lines_crates() {
         tree.contains("wgpu v"),
         "the tree lists the library's own: {tree}"
     );
-    for cli_only in ["clap v", "indicatif v", "plotters v", "serde_json v"] {
+    // serde_json left this list with issue 14: the library reads glTF, and
+    // the gltf crate parses its JSON with it.
+    for cli_only in ["clap v", "indicatif v", "plotters v"] {
         assert!(
             !tree.lines().any(|l| l.starts_with(cli_only)),
             "the library depends on {cli_only}"

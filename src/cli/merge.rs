@@ -27,7 +27,13 @@ pub fn run(a: &MergeArgs) -> Result<(), Error> {
         parts.push((path.clone(), part, pixels));
     }
     let whole = tiles::merge(&parts)?;
-    whole.save(&a.output)?;
+    // The parts' encoding (one render has one), recorded in the whole.
+    let spaces: Vec<image::Space> = a.parts.iter().map(|p| image::space_of(p).0).collect();
+    match spaces[0] {
+        image::Space::Linear => whole.save_encoded(&a.output, vitrum::scene::Encoding::Linear)?,
+        image::Space::Srgb => whole.save_encoded(&a.output, vitrum::scene::Encoding::Srgb)?,
+        _ => whole.save(&a.output)?,
+    }
     outln!(
         "{}: {}x{} from {} parts",
         a.output.display(),

@@ -194,6 +194,11 @@ pub struct Overrides {
     /// render.encoding).
     #[arg(long, value_name = "ENC")]
     pub encoding: Option<String>,
+    /// What escaping rays see: an equirectangular .hdr or .exr file, or
+    /// `studio` for the built-in studio (replaces [environment]; handy for
+    /// a glTF file, which has none).
+    #[arg(long, value_name = "FILE|studio")]
+    pub environment: Option<PathBuf>,
 }
 
 #[derive(Args, Default)]
@@ -418,6 +423,25 @@ pub fn apply_overrides(scene: &mut Scene, a: &Overrides) -> Result<(), Error> {
             ));
         }
         r.cutoff = c;
+    }
+    if let Some(path) = &a.environment {
+        let (source, image) = if path.as_os_str() == "studio" {
+            let w = vitrum::r#gen::studio::DEFAULT_WIDTH;
+            (
+                PathBuf::from("(generated studio)"),
+                vitrum::r#gen::studio::studio(w, w / 2),
+            )
+        } else {
+            let image = vitrum::scene::env_file::read_environment(path)
+                .map_err(|e| setting("--environment", e))?;
+            (path.clone(), image)
+        };
+        scene.environment = Some(vitrum::scene::Environment {
+            source,
+            image: std::sync::Arc::new(image),
+            rotate: 0.0,
+            intensity: 1.0,
+        });
     }
     Ok(())
 }
@@ -688,7 +712,7 @@ pub fn render_frame(
                 height: r.height,
                 render: render_id(a, scene, backend)?,
             };
-            vitrum::tiles::save_part(&out, &render.image, &part)?;
+            vitrum::tiles::save_part(&out, &render.image, &part, r.encoding)?;
             None
         }
         None => write_output(&render, a.heatmap, &out, r.max_depth, r.encoding)?,
@@ -760,7 +784,7 @@ fn render_id(a: &RenderArgs, scene: &Scene, backend: &str) -> Result<String, Err
             .unwrap_or_default(),
     };
     let r = &scene.render;
-    let settings = format!(
+    let mut settings = format!(
         "{}x{} depth {} samples {} shadows {} cutoff {}",
         r.width,
         r.height,
@@ -769,6 +793,17 @@ fn render_id(a: &RenderArgs, scene: &Scene, backend: &str) -> Result<String, Err
         r.shadows.name(),
         r.cutoff
     );
+    // Issue 14's settings, only where they are not the defaults (so a part
+    // rendered before them keeps its identity).
+    if r.exposure != 0.0 || r.tone != Default::default() || r.encoding != Default::default() {
+        settings += &format!(
+            " exposure {} tone {:?} encoding {:?}",
+            r.exposure, r.tone, r.encoding
+        );
+    }
+    if let Some(env) = &a.overrides.environment {
+        settings += &format!(" environment {}", env.display());
+    }
     Ok(vitrum::tiles::render_id(&text, &settings, backend))
 }
 

@@ -344,7 +344,12 @@ impl Tree {
     /// From the depth-first nodes of the build (first child next, second at
     /// `offset`).
     fn new(nodes: &[Node]) -> Self {
-        if nodes[0].count > 0 {
+        // No bounded primitive at all (every object an unbounded
+        // hyperboloid): an empty leaf; `always` holds them.
+        let Some(root) = nodes.first() else {
+            return Tree::Leaf { first: 0, count: 0 };
+        };
+        if root.count > 0 {
             return Tree::Leaf {
                 first: nodes[0].offset,
                 count: nodes[0].count,
