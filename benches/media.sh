@@ -28,7 +28,7 @@ median() { sort -n | awk '{ a[NR] = $1 } END { print a[int((NR + 1) / 2)] }'; }
 one() {
     local bin=$1
     shift
-    "$bin" render "$@" -q -o "$tmp/out.png" | sed -E 's/.*render ([0-9.]+) s, ([0-9]+) rays.*/\1 \2/'
+    "$bin" render "$@" -q -o "$tmp/out.png" 2>/dev/null | sed -E 's/.*render ([0-9.]+) s, ([0-9]+) rays.*/\1 \2/'
 }
 
 timed() {
