@@ -117,35 +117,7 @@ pub fn save_part(
             ),
         });
     }
-    crate::io::write_atomically(path, |tmp| {
-        let file = std::fs::File::create(tmp).map_err(|e| e.to_string())?;
-        let mut w = std::io::BufWriter::new(file);
-        let mut encoder = png::Encoder::new(&mut w, image.width, image.height);
-        encoder.set_color(png::ColorType::Rgb);
-        encoder.set_depth(png::BitDepth::Eight);
-        encoder
-            .add_text_chunk(KEYWORD.into(), part.to_text())
-            .map_err(|e| e.to_string())?;
-        // The encoding, as every PNG render records it (Image::save_encoded).
-        let srgb = encoding == crate::scene::Encoding::Srgb;
-        if srgb {
-            encoder.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
-        }
-        encoder
-            .add_text_chunk(
-                crate::image::ENCODING_KEYWORD.into(),
-                if srgb { "srgb" } else { "linear" }.into(),
-            )
-            .map_err(|e| e.to_string())?;
-        let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
-        writer
-            .write_image_data(&image.rgb8)
-            .map_err(|e| e.to_string())?;
-        writer.finish().map_err(|e| e.to_string())?;
-        use std::io::Write;
-        w.flush().map_err(|e| e.to_string())?;
-        w.get_ref().sync_all().map_err(|e| e.to_string())
-    })
+    image.save_png(path, &[(KEYWORD, part.to_text())], encoding)
 }
 
 /// Why a set of parts does not make one image.

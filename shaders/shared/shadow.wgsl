@@ -188,15 +188,6 @@ fn collect_crossings(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> Crossings {
     return c;
 }
 
-// The attenuation distance of the medium a shadow ray along l leaves where it
-// crosses the surface of h: the body's when it goes out through the outward
-// normal, the outside medium's otherwise (docs/model.md §6). The generated
-// lists' left_attenuation is the same rule with the media's distances as
-// constants.
-fn left_attenuation_at(h: Hit, l: vec3<f32>) -> f32 {
-    return attenuation_of(select(h.outside, h.material, dot(l, h.n_out) >= 0.0));
-}
-
 // Visibility of a light at distance dist along unit l from origin.
 fn visibility(origin: vec3<f32>, l: vec3<f32>, dist: f32) -> f32 {
     let mode = shadow_mode();
@@ -216,7 +207,8 @@ fn visibility(origin: vec3<f32>, l: vec3<f32>, dist: f32) -> f32 {
         return 0.0;
     }
     if c.overflow {
-        return walk_crossings(origin, l, dist);
+        // Per channel, all three the same without coloured absorption.
+        return walk_crossings(origin, l, dist).x;
     }
     var vis = 1.0;
     var prev_t = 0.0;
@@ -227,34 +219,6 @@ fn visibility(origin: vec3<f32>, l: vec3<f32>, dist: f32) -> f32 {
             vis *= medium_fade(t - prev_t, left_d);
         }
         prev_t = t;
-    }
-    return vis;
-}
-
-// The realistic walk one search at a time: each step finds the next
-// crossing after the previous one. Unbounded in crossings; used when a shadow
-// ray crosses more surfaces than the one-pass list holds.
-fn walk_crossings(origin: vec3<f32>, l: vec3<f32>, dist: f32) -> f32 {
-    var vis = 1.0;
-    var prev_t = 0.0;
-    var prev_i = NONE;
-    for (var k = 0u; k < MAX_SHADOW_CROSSINGS; k++) {
-        let h = nearest_after(origin, l, dist, prev_t, prev_i, false);
-        if h.object == NONE {
-            break;
-        }
-        if h.surface.w <= 0.0 {
-            return 0.0;
-        }
-        let left_d = left_attenuation_at(h, l);
-        if left_d > 0.0 {
-            vis *= medium_fade(h.t - prev_t, left_d);
-            if vis <= 0.0 {
-                return 0.0;
-            }
-        }
-        prev_t = h.t;
-        prev_i = h.object;
     }
     return vis;
 }
@@ -281,7 +245,17 @@ fn visibility_rgb(origin: vec3<f32>, l: vec3<f32>, dist: f32) -> vec3<f32> {
         }
         return seen;
     }
-    // More crossings than the list holds: the walk one crossing at a time.
+    // More crossings than the list holds.
+    return walk_crossings(origin, l, dist);
+}
+
+// The realistic walk one search at a time: each step finds the next
+// crossing after the previous one and dims each channel by the medium it
+// leaves there (the object's material when the ray goes out through the
+// outward normal, its outside medium otherwise; docs/model.md §6.4, §8.3).
+// Unbounded in crossings; used when a shadow ray crosses more surfaces than
+// the one-pass list holds.
+fn walk_crossings(origin: vec3<f32>, l: vec3<f32>, dist: f32) -> vec3<f32> {
     var vis = vec3<f32>(1.0);
     var prev_t = 0.0;
     var prev_i = NONE;

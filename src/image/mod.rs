@@ -172,6 +172,18 @@ impl Image {
         if output_format(path)? != ImageFormat::Png {
             return self.save(path);
         }
+        self.save_png(path, &[], encoding)
+    }
+
+    /// Writes the image as PNG with the text chunks `texts` and the
+    /// `vitrum-encoding` chunk (plus `sRGB` for sRGB), atomically like
+    /// [`Image::save`].
+    pub(crate) fn save_png(
+        &self,
+        path: &Path,
+        texts: &[(&str, String)],
+        encoding: crate::scene::Encoding,
+    ) -> Result<(), Error> {
         let srgb = encoding == crate::scene::Encoding::Srgb;
         crate::io::write_atomically(path, |tmp| {
             let file = std::fs::File::create(tmp).map_err(|e| e.to_string())?;
@@ -183,9 +195,15 @@ impl Image {
                 encoder.set_source_srgb(png::SrgbRenderingIntent::Perceptual);
             }
             let tag = if srgb { "srgb" } else { "linear" };
-            encoder
-                .add_text_chunk(ENCODING_KEYWORD.into(), tag.into())
-                .map_err(|e| e.to_string())?;
+            for (keyword, text) in texts
+                .iter()
+                .map(|(k, t)| (*k, t.clone()))
+                .chain([(ENCODING_KEYWORD, tag.to_string())])
+            {
+                encoder
+                    .add_text_chunk(keyword.into(), text)
+                    .map_err(|e| e.to_string())?;
+            }
             let mut writer = encoder.write_header().map_err(|e| e.to_string())?;
             writer
                 .write_image_data(&self.rgb8)
