@@ -643,9 +643,27 @@ fn without_a_camera_one_frames_the_scene_from_the_front_with_a_warning() {
     let dir = TempDir::new("gltf-no-camera");
     let (bin, root) = triangle_doc(json!([{"mesh": 0}]));
     let s = load_gltf(&write_gltf(&dir, "bare.gltf", &bin, root), None).unwrap();
-    close(s.camera.forward, DVec3::Y, "looks along +y");
-    close(s.camera.up, DVec3::Z, "up is +z");
+    // From azimuth -60, elevation 25 (docs/model.md §10.4), at the box.
+    let (az, el) = (-60f64.to_radians(), 25f64.to_radians());
+    let back = -DVec3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin());
+    close(
+        s.camera.forward,
+        back,
+        "looks at the box from the front-right, above",
+    );
+    assert!(
+        s.camera.up.z > 0.0 && s.camera.right.z.abs() < 1e-12,
+        "upright"
+    );
     assert_eq!(s.camera.fov, 40.0);
+    // No light in the file: a headlight at the eye.
+    assert_eq!(s.lights.len(), 1);
+    close(s.lights[0].position, s.camera.eye, "the headlight");
+    assert!(
+        s.warnings.iter().any(|w| w.contains("headlight")),
+        "{:?}",
+        s.warnings
+    );
     assert!(
         s.warnings
             .iter()
@@ -795,7 +813,9 @@ fn skins_animations_spot_lights_and_unknown_extensions_are_named_in_warnings() {
         all.lines()
             .all(|l| l.starts_with(&format!("{}", dir.path().join("rig.gltf").display())))
     );
-    assert!(s.lights.is_empty());
+    // The spot light is skipped; with no point light left, the headlight.
+    assert_eq!(s.lights.len(), 1);
+    assert_eq!(s.lights[0].position, s.camera.eye);
 }
 
 /// `load_gltf` on `text` fails naming the file and every one of `words`.

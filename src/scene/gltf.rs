@@ -19,7 +19,7 @@ use glam::{DMat3, DMat4, DQuat, DVec3};
 
 use super::load::{MAX_SCENE_BYTES, MAX_SIZE};
 use super::transform::Transform;
-use super::{Encoding, Material, Object, RenderSettings, Scene, SceneError};
+use super::{Encoding, Light, Material, Object, RenderSettings, Scene, SceneError};
 use mesh::Builder;
 
 /// The extensions vitrum reads; a file that requires any other is refused.
@@ -418,8 +418,19 @@ pub fn load_gltf(path: &Path, camera_name: Option<&str>) -> Result<Scene, SceneE
     };
     let objects = b.objects(&nodes, &mut materials, &mut notes)?;
     let box_ = mesh::bounds(&objects).unwrap_or((-DVec3::ONE, DVec3::ONE));
-    let lights = view::lights(&a, &nodes, (box_.0 + box_.1) / 2.0, &mut notes)?;
+    let mut lights = view::lights(&a, &nodes, (box_.0 + box_.1) / 2.0, &mut notes)?;
     let (camera, aspect) = view::camera(&a, &nodes, camera_name, box_, &mut notes)?;
+    if lights.is_empty() {
+        // As glTF viewers do: a file without lights is not rendered black.
+        notes.line(
+            "the file has no point light: a white headlight of intensity 1 sits at the camera"
+                .into(),
+        );
+        lights.push(Light {
+            position: camera.eye,
+            intensity: DVec3::ONE,
+        });
+    }
     let height = match aspect {
         Some(r) => (f64::from(GLTF_WIDTH) / r)
             .round()

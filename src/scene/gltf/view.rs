@@ -21,6 +21,11 @@ fn lens(node: &::gltf::Node<'_>) -> Option<Lens> {
     Some((c.index(), p))
 }
 
+/// Where the camera of a file without one looks from (docs/model.md
+/// §10.4): degrees about +z from +x, and above the horizon.
+pub const FRAMING_AZIMUTH: f64 = -60.0;
+pub const FRAMING_ELEVATION: f64 = 25.0;
+
 /// The camera: the one named, else the first perspective camera in node
 /// order, else one framing the box from the front (docs/model.md §10.4),
 /// with its aspect ratio when the file gives one.
@@ -98,10 +103,15 @@ pub(super) fn camera(
         let fov: f64 = 40.0;
         let radius = ((hi - lo).length() / 2.0).max(f64::MIN_POSITIVE.sqrt());
         let distance = radius / (fov / 2.0).to_radians().sin();
-        let eye = centre - DVec3::new(0.0, distance, 0.0);
-        notes.line(
-            "the file has no perspective camera: one looks at the scene's box from the front (-y), fov 40".into(),
-        );
+        // A three-quarter view from the front-right and above, as a viewer
+        // opens a model: azimuth -60 degrees about +z from +x (the front is
+        // -y), elevation 25 degrees.
+        let (az, el) = (FRAMING_AZIMUTH.to_radians(), FRAMING_ELEVATION.to_radians());
+        let towards_eye = DVec3::new(el.cos() * az.cos(), el.cos() * az.sin(), el.sin());
+        let eye = centre + distance * towards_eye;
+        notes.line(format!(
+            "the file has no perspective camera: one looks at the scene's box from azimuth {FRAMING_AZIMUTH}, elevation {FRAMING_ELEVATION} degrees, fov 40"
+        ));
         let cam = Camera::look_at(eye, centre, DVec3::Z, fov)
             .ok_or_else(|| a.error("", "cannot frame the scene's box"))?;
         return Ok((cam, None));
