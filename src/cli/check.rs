@@ -268,7 +268,7 @@ pub fn run(a: &CheckArgs) -> Result<(), Error> {
     print_errors(a, &d)?;
     outln!(
         "{:<18} both {}, compared as stored",
-        "colour space:",
+        "colour space",
         match scene.render.encoding {
             vitrum::scene::Encoding::Linear => "linear",
             vitrum::scene::Encoding::Srgb => "sRGB",
