@@ -201,8 +201,12 @@ pub fn run(plan: &Plan) -> Result<Report, Error> {
         cpu_threads: rayon::current_num_threads(),
         gpu_adapter: adapter,
         reference: format!(
-            "cpu f64, depth {}, cutoff 0, same size, samples, shadows and lights",
-            super::REFERENCE_DEPTH
+            "cpu f64, depth {}, cutoff 0, same size, samples, shadows and lights; compared as stored, {} encoding",
+            super::REFERENCE_DEPTH,
+            match r.encoding {
+                vitrum::scene::Encoding::Linear => "linear",
+                vitrum::scene::Encoding::Srgb => "sRGB",
+            }
         ),
         rows,
     })
