@@ -761,18 +761,77 @@ fn dispersion_sets_the_abbe_number_and_a_texture_is_baked_linear_times_the_facto
     assert_eq!((flint.ks, flint.p), (0.0, 1.0));
 }
 
+#[test]
+fn khr_texture_transform_moves_the_base_colour_uv() {
+    let dir = TempDir::new("gltf-texture-transform");
+    let mut bin = Bin::default();
+    let pos = bin.positions(&[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]);
+    let uv0 = bin.floats(&[[0.0, 0.0], [1.0, 0.25], [0.5, 1.0]], "VEC2", false, true);
+    let uv1 = bin.floats(&[[0.25, 0.5], [0.75, 0.0], [1.0, 1.0]], "VEC2", false, true);
+    let mut png = Vec::new();
+    {
+        let mut e = png::Encoder::new(&mut png, 1, 1);
+        e.set_color(png::ColorType::Rgb);
+        let mut w = e.write_header().unwrap();
+        w.write_image_data(&[200, 100, 50]).unwrap();
+    }
+    let image_view = bin.view(&png, None);
+    let (offset, rotation, scale) = ([0.5, -0.25], 0.3, [2.0, 3.0]);
+    let root = json!({
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": pos, "TEXCOORD_0": uv0, "TEXCOORD_1": uv1}, "material": 0}]}],
+        "materials": [{"name": "atlas", "pbrMetallicRoughness": {"baseColorTexture": {"index": 0,
+            "extensions": {"KHR_texture_transform": {"offset": offset, "rotation": rotation, "scale": scale, "texCoord": 1}}}}}],
+        "textures": [{"source": 0}],
+        "images": [{"bufferView": image_view, "mimeType": "image/png"}],
+        "extensionsUsed": ["KHR_texture_transform"],
+        "extensionsRequired": ["KHR_texture_transform"],
+    });
+    let path = write_gltf(&dir, "atlas.gltf", &bin, root);
+    let s = load_gltf(&path, None).unwrap();
+    let Shape::Mesh { mesh } = &s.objects[0].shape else {
+        panic!("a mesh expected");
+    };
+    // The extension's texCoord picks TEXCOORD_1; then offset + R (scale uv)
+    // in glTF's uv space, then (u, 1 - v).
+    let (sin, cos) = f64::from(rotation as f32).sin_cos();
+    let want: Vec<DVec2> = [[0.25, 0.5], [0.75, 0.0], [1.0, 1.0]]
+        .iter()
+        .map(|&[u, v]: &[f64; 2]| {
+            let (x, y) = (scale[0] * u, scale[1] * v);
+            DVec2::new(
+                offset[0] + x * cos - y * sin,
+                1.0 - (offset[1] + x * sin + y * cos),
+            )
+        })
+        .collect();
+    let got = mesh.uvs.as_ref().expect("the mesh has uv");
+    for (g, w) in got.iter().zip(&want) {
+        assert!((*g - *w).length() < 1e-6, "{got:?} against {want:?}");
+    }
+    assert!(
+        !s.warnings
+            .iter()
+            .any(|w| w.contains("KHR_texture_transform")),
+        "{:?}",
+        s.warnings
+    );
+}
+
 // ------------------------------------------ unsupported features and errors
 
 #[test]
 fn a_required_extension_vitrum_lacks_is_refused_by_name() {
     let dir = TempDir::new("gltf-required");
     let (bin, mut root) = triangle_doc(json!([{"mesh": 0}]));
-    root["extensionsUsed"] = json!(["KHR_texture_transform"]);
-    root["extensionsRequired"] = json!(["KHR_texture_transform"]);
+    // Draco-compressed meshes: vitrum cannot read their vertices.
+    root["extensionsUsed"] = json!(["KHR_draco_mesh_compression"]);
+    root["extensionsRequired"] = json!(["KHR_draco_mesh_compression"]);
     let path = write_gltf(&dir, "required.gltf", &bin, root);
     let e = load_gltf(&path, None).unwrap_err().to_string();
     assert!(
-        e.contains("extensionsRequired[0]") && e.contains("KHR_texture_transform"),
+        e.contains("extensionsRequired[0]") && e.contains("KHR_draco_mesh_compression"),
         "{e}"
     );
 }

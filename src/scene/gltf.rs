@@ -23,8 +23,9 @@ use super::{Encoding, Light, Material, Object, RenderSettings, Scene, SceneError
 use mesh::Builder;
 
 /// The extensions vitrum reads; a file that requires any other is refused.
-pub const SUPPORTED_EXTENSIONS: [&str; 5] = [
+pub const SUPPORTED_EXTENSIONS: [&str; 6] = [
     "KHR_lights_punctual",
+    "KHR_texture_transform",
     "KHR_materials_transmission",
     "KHR_materials_ior",
     "KHR_materials_volume",

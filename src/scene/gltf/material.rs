@@ -22,7 +22,7 @@ const F0_CORE: f64 = 0.04;
 /// default material), with the texture coordinate set each one reads.
 #[derive(Default)]
 pub struct Materials {
-    made: HashMap<Option<usize>, (usize, Option<u32>)>,
+    made: HashMap<Option<usize>, (usize, Option<TexCoords>)>,
     /// Decoded images (sRGB bytes as in the file), by glTF image.
     images: HashMap<usize, Arc<TextureImage>>,
 }
@@ -52,6 +52,46 @@ fn unit(a: &Asset, path: &str, x: f32) -> Result<f64, SceneError> {
     Ok(v)
 }
 
+/// Which TEXCOORD set a material's base colour texture reads, and how
+/// KHR_texture_transform moves it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct TexCoords {
+    pub set: u32,
+    pub transform: UvTransform,
+}
+
+/// KHR_texture_transform (docs/model.md §10.3): in glTF's uv space,
+/// `uv' = offset + R(rotation) (scale * uv)` with
+/// `R(r) (x, y) = (x cos r - y sin r, x sin r + y cos r)`, the extension's
+/// `translation * rotation * scale`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct UvTransform {
+    pub offset: [f64; 2],
+    pub rotation: f64,
+    pub scale: [f64; 2],
+}
+
+impl UvTransform {
+    pub const IDENTITY: Self = Self {
+        offset: [0.0, 0.0],
+        rotation: 0.0,
+        scale: [1.0, 1.0],
+    };
+
+    /// `uv` transformed (exactly `uv` for the identity).
+    pub fn apply(&self, uv: [f64; 2]) -> [f64; 2] {
+        if *self == Self::IDENTITY {
+            return uv;
+        }
+        let (x, y) = (self.scale[0] * uv[0], self.scale[1] * uv[1]);
+        let (sin, cos) = self.rotation.sin_cos();
+        [
+            self.offset[0] + x * cos - y * sin,
+            self.offset[1] + x * sin + y * cos,
+        ]
+    }
+}
+
 impl Materials {
     /// The index in `out` of the vitrum material for a primitive's glTF
     /// material, made (and pushed) on first use, and the TEXCOORD set its
@@ -63,7 +103,7 @@ impl Materials {
         prefix: &str,
         out: &mut Vec<Material>,
         notes: &mut Notes,
-    ) -> Result<(usize, Option<u32>), SceneError> {
+    ) -> Result<(usize, Option<TexCoords>), SceneError> {
         if let Some(&got) = self.made.get(&m.index()) {
             return Ok(got);
         }
@@ -91,7 +131,7 @@ impl Materials {
         a: &Asset,
         m: &::gltf::Material<'_>,
         notes: &mut Notes,
-    ) -> Result<(Material, Option<u32>), SceneError> {
+    ) -> Result<(Material, Option<TexCoords>), SceneError> {
         let at = match m.index() {
             Some(i) => format!("materials[{i}]"),
             None => "the default material".to_string(),
@@ -218,7 +258,20 @@ impl Materials {
         let set = match pbr.base_color_texture() {
             Some(info) => {
                 material.texture = Some(self.texture(a, &info, base, notes)?);
-                Some(info.tex_coord())
+                Some(match info.texture_transform() {
+                    Some(t) => TexCoords {
+                        set: t.tex_coord().unwrap_or(info.tex_coord()),
+                        transform: UvTransform {
+                            offset: t.offset().map(wide),
+                            rotation: wide(t.rotation()),
+                            scale: t.scale().map(wide),
+                        },
+                    },
+                    None => TexCoords {
+                        set: info.tex_coord(),
+                        transform: UvTransform::IDENTITY,
+                    },
+                })
             }
             None => None,
         };

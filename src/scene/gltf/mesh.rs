@@ -132,7 +132,7 @@ impl Builder<'_> {
             .ok_or_else(|| a.error(&at, "the primitive has no POSITION"))?;
         let count = raw.len() / 3;
         let normals = self.attribute(prim, &at, Semantic::Normals, "NORMAL", 3)?;
-        let uvs = match set {
+        let uvs = match set.map(|t| t.set) {
             Some(s) => {
                 let name = format!("TEXCOORD_{s}");
                 let uv = self.attribute(prim, &at, Semantic::TexCoords(s), &name, 2)?;
@@ -288,10 +288,14 @@ impl Builder<'_> {
             }
             None => None,
         };
+        let transform = set.map_or(material::UvTransform::IDENTITY, |t| t.transform);
         let uvs = uvs.map(|uv| {
             uv.chunks_exact(2)
-                // vitrum's v points up the image, glTF's down (docs/model.md §8.7).
-                .map(|c| DVec2::new(c[0], 1.0 - c[1]))
+                .map(|c| {
+                    let [u, v] = transform.apply([c[0], c[1]]);
+                    // vitrum's v points up the image, glTF's down (docs/model.md §8.7).
+                    DVec2::new(u, 1.0 - v)
+                })
                 .collect()
         });
         Ok(Some(Object {
