@@ -801,8 +801,8 @@ fn khr_texture_transform_moves_the_base_colour_uv() {
         .map(|&[u, v]: &[f64; 2]| {
             let (x, y) = (scale[0] * u, scale[1] * v);
             DVec2::new(
-                offset[0] + x * cos - y * sin,
-                1.0 - (offset[1] + x * sin + y * cos),
+                offset[0] + x * cos + y * sin,
+                1.0 - (offset[1] - x * sin + y * cos),
             )
         })
         .collect();
@@ -817,6 +817,32 @@ fn khr_texture_transform_moves_the_base_colour_uv() {
         "{:?}",
         s.warnings
     );
+    // The extension's own example: offset (0, 1), rotation pi/2, scale 1/2
+    // uses the lower left quadrant of the image (glTF's v runs down), turned
+    // clockwise: uv (0, 0), (1, 0), (0, 1) go to (0, 1), (0, 0.5), (0.5, 1),
+    // which vitrum stores as (u, 1 - v).
+    let mut bin = Bin::default();
+    let pos = bin.positions(&[[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]]);
+    let uv = bin.floats(&[[0.0, 0.0], [1.0, 0.0], [0.0, 1.0]], "VEC2", false, true);
+    let image_view = bin.view(&png, None);
+    let root = json!({
+        "scenes": [{"nodes": [0]}],
+        "nodes": [{"mesh": 0}],
+        "meshes": [{"primitives": [{"attributes": {"POSITION": pos, "TEXCOORD_0": uv}, "material": 0}]}],
+        "materials": [{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0,
+            "extensions": {"KHR_texture_transform": {"offset": [0, 1], "rotation": 1.57079632679, "scale": [0.5, 0.5]}}}}}],
+        "textures": [{"source": 0}],
+        "images": [{"bufferView": image_view, "mimeType": "image/png"}],
+        "extensionsUsed": ["KHR_texture_transform"],
+    });
+    let s = load_gltf(&write_gltf(&dir, "example.gltf", &bin, root), None).unwrap();
+    let Shape::Mesh { mesh } = &s.objects[0].shape else {
+        panic!("a mesh expected");
+    };
+    let got = mesh.uvs.as_ref().expect("the mesh has uv");
+    for (g, w) in got.iter().zip([[0.0, 0.0], [0.0, 0.5], [0.5, 0.0]]) {
+        assert!((*g - DVec2::from_array(w)).length() < 1e-6, "{got:?}");
+    }
 }
 
 // ------------------------------------------ unsupported features and errors

@@ -60,10 +60,12 @@ pub struct TexCoords {
     pub transform: UvTransform,
 }
 
-/// KHR_texture_transform (docs/model.md §10.3): in glTF's uv space,
-/// `uv' = offset + R(rotation) (scale * uv)` with
-/// `R(r) (x, y) = (x cos r - y sin r, x sin r + y cos r)`, the extension's
-/// `translation * rotation * scale`.
+/// KHR_texture_transform (docs/model.md §10.3): in glTF's uv space (v
+/// down the image), `uv' = offset + R(rotation) (scale * uv)` with
+/// `R(r) (x, y) = (x cos r + y sin r, -x sin r + y cos r)`: the extension's
+/// `translation * rotation * scale`, its rotation counter-clockwise as the
+/// image is seen, which its worked example (offset (0, 1), rotation pi/2,
+/// scale 1/2: the lower left quadrant turned) and three.js agree on.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct UvTransform {
     pub offset: [f64; 2],
@@ -79,6 +81,10 @@ impl UvTransform {
     };
 
     /// `uv` transformed (exactly `uv` for the identity).
+    ///
+    /// ```text
+    /// offset (0, 1), rotation pi/2, scale (0.5, 0.5): (1, 0) -> (0, 0.5)
+    /// ```
     pub fn apply(&self, uv: [f64; 2]) -> [f64; 2] {
         if *self == Self::IDENTITY {
             return uv;
@@ -86,8 +92,8 @@ impl UvTransform {
         let (x, y) = (self.scale[0] * uv[0], self.scale[1] * uv[1]);
         let (sin, cos) = self.rotation.sin_cos();
         [
-            self.offset[0] + x * cos - y * sin,
-            self.offset[1] + x * sin + y * cos,
+            self.offset[0] + x * cos + y * sin,
+            self.offset[1] - x * sin + y * cos,
         ]
     }
 }
