@@ -830,7 +830,7 @@ fn khr_texture_transform_moves_the_base_colour_uv() {
         "nodes": [{"mesh": 0}],
         "meshes": [{"primitives": [{"attributes": {"POSITION": pos, "TEXCOORD_0": uv}, "material": 0}]}],
         "materials": [{"pbrMetallicRoughness": {"baseColorTexture": {"index": 0,
-            "extensions": {"KHR_texture_transform": {"offset": [0, 1], "rotation": 1.57079632679, "scale": [0.5, 0.5]}}}}}],
+            "extensions": {"KHR_texture_transform": {"offset": [0, 1], "rotation": std::f64::consts::FRAC_PI_2, "scale": [0.5, 0.5]}}}}}],
         "textures": [{"source": 0}],
         "images": [{"bufferView": image_view, "mimeType": "image/png"}],
         "extensionsUsed": ["KHR_texture_transform"],
