@@ -86,17 +86,17 @@ fn absorption_through_a_slab_of_known_thickness() {
     );
 }
 
-#[test]
-fn absorption_and_linear_attenuation_multiply() {
+/// The slab of both absorptions: its factors multiply, `(1 - d/A) c^(d/D)`.
+fn check_both_absorptions(gpu: bool) {
     let bg = DVec3::new(0.8, 0.9, 0.95);
     let slab = format!("{}\nattenuation = 5.0", amber_slab());
     let s = slab_scene(&slab, 2.0, bg);
-    check_slab(
-        &s,
-        2.0,
-        |d| bg * (1.0 - d / 5.0) * beer(AMBER, d, 1.5),
-        false,
-    );
+    check_slab(&s, 2.0, |d| bg * (1.0 - d / 5.0) * beer(AMBER, d, 1.5), gpu);
+}
+
+#[test]
+fn absorption_and_linear_attenuation_multiply() {
+    check_both_absorptions(false);
 }
 
 #[test]
@@ -107,14 +107,7 @@ fn absorption_through_a_slab_on_the_gpu() {
     let bg = DVec3::new(0.8, 0.9, 0.95);
     let s = slab_scene(amber_slab(), 2.0, bg);
     check_slab(&s, 2.0, |d| bg * beer(AMBER, d, 1.5), true);
-    let slab = format!("{}\nattenuation = 5.0", amber_slab());
-    let s = slab_scene(&slab, 2.0, bg);
-    check_slab(
-        &s,
-        2.0,
-        |d| bg * (1.0 - d / 5.0) * beer(AMBER, d, 1.5),
-        true,
-    );
+    check_both_absorptions(true);
 }
 
 /// A white floor (z = 0) lit from (0, 0, 10) through an absorbing slab
