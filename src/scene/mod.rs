@@ -655,12 +655,13 @@ impl Scene {
         }
     }
 
-    /// Whether any material absorbs with colour, disperses, or the scene
-    /// has an environment: what the GPU's variant compiles in.
+    /// Whether any material absorbs with colour (`absorption`): the GPU's
+    /// variant compiles it in only then.
     pub fn uses_absorption(&self) -> bool {
         self.materials.iter().any(|m| m.absorption.is_some())
     }
 
+    /// Whether any material disperses (`abbe`): likewise.
     pub fn uses_dispersion(&self) -> bool {
         self.materials.iter().any(|m| m.abbe.is_some())
     }
