@@ -793,7 +793,7 @@ fn render_id(a: &RenderArgs, scene: &Scene, backend: &str) -> Result<String, Err
         r.shadows.name(),
         r.cutoff
     );
-    // Issue 14's settings, only where they are not the defaults (so a part
+    // Exposure, tone and encoding, only where they are not the defaults (so a part
     // rendered before them keeps its identity).
     if r.exposure != 0.0 || r.tone != Default::default() || r.encoding != Default::default() {
         settings += &format!(

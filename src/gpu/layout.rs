@@ -408,7 +408,7 @@ pub struct GpuPixel {
     pub deepest: u32,
     /// Of its rays, shadow rays (saturating). The ray counts are summed
     /// here, per pixel, and by the host over the image, rather than with
-    /// atomics in every invocation (BENCHMARKS.md, issue 12).
+    /// atomics in every invocation (BENCHMARKS.md, "The overheads").
     pub shadow: u32,
     pub _pad0: u32,
 }

@@ -250,7 +250,7 @@ impl Pipelines {
 }
 
 /// Tiles in flight: while the host waits for one tile's pixels and places
-/// them, the device traces the next (BENCHMARKS.md, issue 12).
+/// them, the device traces the next (BENCHMARKS.md, "The overheads").
 pub const IN_FLIGHT: usize = 2;
 
 /// What one tile in flight writes: its settings, samples and pixels, the

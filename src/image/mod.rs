@@ -106,8 +106,8 @@ pub enum Space {
     Srgb,
     /// Linear floats (OpenEXR).
     LinearFloat,
-    /// A PNG or other file that does not say (vitrum's own before issue
-    /// 14, or another program's): compared as stored.
+    /// A PNG or other file that does not say (vitrum's own before it
+    /// recorded its encoding, or another program's): compared as stored.
     Untagged,
 }
 
