@@ -1,8 +1,11 @@
-//! Known answers for the CPU reference: tiny scenes whose pixel values follow
+//! Known answers for both backends: tiny scenes whose pixel values follow
 //! from docs/model.md §2–§8 by hand. Every expectation is worked out here in f64 from
-//! the model's formulas (docs/model.md) (never by calling the tracer's internals), and pixels
-//! are compared exactly: `support::known::quantize` refuses expectations that sit
-//! within 1e-6 of a rounding boundary, so exact equality is not fragile.
+//! the model's formulas (docs/model.md) (never by calling the tracer's internals).
+//! On the CPU reference pixels are compared exactly: `support::known::quantize`
+//! refuses expectations that sit within 1e-6 of a rounding boundary, so exact
+//! equality is not fragile. On the GPU the same hand values are the oracle,
+//! within one level (f32): a check of the GPU that does not go through the CPU.
+//! `known_answer!(f)` makes `f::cpu` and `f::gpu` tests of `f(on: Backend)`.
 //!
 //! Cameras are placed so the ray of interest is known exactly: the centre
 //! pixel of an odd-size image (a 1x1 image included) looks straight along
@@ -11,9 +14,37 @@
 mod support;
 
 use glam::DVec3;
-use support::known::{assert_pixel, camera_ray, quantize, render, rgb8};
+use support::known::{Backend, camera_ray, quantize, rgb8};
 use support::scene;
 use vitrum::cpu::fresnel;
+
+/// Makes two tests of a known answer `fn $name(on: Backend)`: `$name::cpu`
+/// and `$name::gpu` (skipped visibly without an adapter, ignored where the
+/// machine has no Vulkan driver).
+macro_rules! known_answer {
+    ($name:ident) => {
+        mod $name {
+            use super::Backend;
+
+            #[test]
+            fn cpu() {
+                super::$name(Backend::Cpu);
+            }
+
+            #[cfg_attr(
+                vitrum_no_gpu,
+                ignore = "no Vulkan driver: install mesa-vulkan-drivers"
+            )]
+            #[test]
+            fn gpu() {
+                if !crate::support::gpu::gpu_available(concat!(stringify!($name), "::gpu")) {
+                    return;
+                }
+                super::$name(Backend::Gpu);
+            }
+        }
+    };
+}
 
 fn v(x: f64, y: f64, z: f64) -> DVec3 {
     DVec3::new(x, y, z)
@@ -131,11 +162,11 @@ fn sphere_by_hand(s: &vitrum::Scene, i: u32, j: u32, mirror: bool, p: f64) -> Sp
     px
 }
 
-#[test]
-fn lit_sphere_ambient_diffuse_and_highlight() {
+known_answer!(lit_sphere_ambient_diffuse_and_highlight);
+fn lit_sphere_ambient_diffuse_and_highlight(on: Backend) {
     for (max_depth, mirror) in [(0, false), (1, true)] {
         let s = sphere_scene(max_depth, 2.0);
-        let out = render(&s);
+        let out = on.render(&s);
         // (4, 4): the centre, straight along +y onto (0, -1, 0).
         // (4, 3): one row up, near light 1's highlight (cos b ~ 0.89).
         // (3, 2): lit by light 1; light 2 has cos a < 0 but cos b ~ 0.32.
@@ -147,7 +178,7 @@ fn lit_sphere_ambient_diffuse_and_highlight() {
                 "light 2 must sit behind every visible point"
             );
             let what = format!("sphere, max_depth {max_depth}");
-            assert_pixel(&out, i, j, px.intensity, &what);
+            on.assert_pixel(&out, i, j, px.intensity, &what);
         }
         // The chosen pixels exercise the branches they are meant to.
         assert!(sphere_by_hand(&s, 4, 3, mirror, 2.0).cos_b[0] > 0.85);
@@ -159,12 +190,12 @@ fn lit_sphere_ambient_diffuse_and_highlight() {
             assert!(sphere_by_hand(&s, i, j, mirror, 2.0).cos_b[1] > 0.3);
         }
         // A corner ray misses: the background.
-        assert_pixel(&out, 0, 0, v(0.32, 0.22, 0.12), "sphere, missed corner");
+        on.assert_pixel(&out, 0, 0, v(0.32, 0.22, 0.12), "sphere, missed corner");
     }
 }
 
-#[test]
-fn centre_pixel_of_the_sphere_by_the_numbers() {
+known_answer!(centre_pixel_of_the_sphere_by_the_numbers);
+fn centre_pixel_of_the_sphere_by_the_numbers(on: Backend) {
     // The same scene's centre pixel with every number written out. The ray is
     // d = (0, 1, 0) from (0, -5, 0): it hits P = (0, -1, 0) with N = (0, -1, 0).
     // Light 1 at (1.5, -4, 2): P -> light = (1.5, -3, 2), |.| = sqrt(15.25).
@@ -181,25 +212,23 @@ fn centre_pixel_of_the_sphere_by_the_numbers() {
         // IA KD C + IL (KD C cos a + KS cos b^2); light 2 has N.L2 = -1.
         want[k] = 0.1 * kd * c[k] + il[k] * (kd * c[k] * cos_a + ks * cos_b * cos_b);
     }
-    let out = render(&sphere_scene(0, 2.0));
-    assert_eq!(
-        out.image.pixel(4, 4),
-        [quantize(want[0]), quantize(want[1]), quantize(want[2])]
-    );
+    let out = on.render(&sphere_scene(0, 2.0));
+    let want = [quantize(want[0]), quantize(want[1]), quantize(want[2])];
+    on.assert_bytes(&out, 4, 4, want, "sphere centre by the numbers");
 }
 
-#[test]
-fn phong_exponent_zero_is_a_constant_highlight() {
+known_answer!(phong_exponent_zero_is_a_constant_highlight);
+fn phong_exponent_zero_is_a_constant_highlight(on: Backend) {
     // p = 0: cos_b^0 = 1 even where cos b = max(0, R.L) = 0 (docs/model.md §1: 0^0 = 1),
     // but still only for a light with cos a > 0.
     let s = sphere_scene(0, 0.0);
-    let out = render(&s);
+    let out = on.render(&s);
     // (3, 2): light 1 has cos b = 0 exactly; (4, 3): cos b ~ 0.89;
     // (2, 5): no light has cos a > 0, so no highlight at all.
     assert_eq!(sphere_by_hand(&s, 3, 2, false, 0.0).cos_b[0], 0.0);
     for (i, j) in [(3, 2), (4, 3), (2, 5)] {
         let px = sphere_by_hand(&s, i, j, false, 0.0);
-        assert_pixel(&out, i, j, px.intensity, "sphere, p = 0");
+        on.assert_pixel(&out, i, j, px.intensity, "sphere, p = 0");
     }
 }
 
@@ -284,25 +313,25 @@ vertices = [[-10.0, -10.0, -1.0], [10.0, -10.0, -1.0], [0.0, 10.0, -1.0]]
 material = "floor"
 "#;
 
-#[test]
-fn fresnel_normal_incidence_in_a_rendered_scene() {
+known_answer!(fresnel_normal_incidence_in_a_rendered_scene);
+fn fresnel_normal_incidence_in_a_rendered_scene(on: Backend) {
     let bg = v(1.0, 0.5, 0.25);
     // Absorbing glass (D = 0.5) with the floor 1 deep: max(0, 1 - 1/0.5) = 0,
     // so the refracted ray contributes nothing and the pixel is r * IR =
     // 0.04 * bg, IR being the background the upward reflection sees (KD = 0:
     // no ambient, no lights). 0.04 * 255 = 10.2, 0.02 * 255 = 5.1,
     // 0.01 * 255 = 2.55.
-    let out = render(&scene(
+    let out = on.render(&scene(
         &GLASS_TOP.replace("ATTENUATION", "attenuation = 0.5"),
     ));
-    assert_pixel(&out, 0, 0, 0.04 * bg, "absorbing glass seen head-on");
-    assert_eq!(out.image.pixel(0, 0), [10, 5, 3]);
+    on.assert_pixel(&out, 0, 0, 0.04 * bg, "absorbing glass seen head-on");
+    on.assert_bytes(&out, 0, 0, [10, 5, 3], "absorbing glass, bytes");
 
     // Clear glass: the refracted ray (straight down) hits the floor, which
     // shows IA * KD * C = 0.5 * (0.2, 0.8, 0.4) = (0.1, 0.4, 0.2).
     let floor = 0.5 * v(0.2, 0.8, 0.4);
-    let out = render(&scene(&GLASS_TOP.replace("ATTENUATION", "")));
-    assert_pixel(
+    let out = on.render(&scene(&GLASS_TOP.replace("ATTENUATION", "")));
+    on.assert_pixel(
         &out,
         0,
         0,
@@ -381,22 +410,28 @@ fn inside_glass(deg: f64) -> vitrum::Scene {
     )
 }
 
-#[test]
-fn total_internal_reflection_in_a_rendered_scene() {
+known_answer!(total_internal_reflection_in_a_rendered_scene);
+fn total_internal_reflection_in_a_rendered_scene(on: Backend) {
     // The floor as seen by any ray from inside: IA * C = 0.4 * (0.6, 0.3, 0.12).
     let floor = 0.4 * v(0.6, 0.3, 0.12);
     // 60 degrees > 41.8: r = 1, the reflection (down to the floor) is all
     // there is, and the blue background above must not show at all.
-    let out = render(&inside_glass(60.0));
-    assert_pixel(&out, 0, 0, floor, "TIR at 60 degrees");
-    assert_eq!(out.image.pixel(0, 0)[2], 12, "no blue leaks through");
+    let out = on.render(&inside_glass(60.0));
+    on.assert_pixel(&out, 0, 0, floor, "TIR at 60 degrees");
+    on.assert_bytes(
+        &out,
+        0,
+        0,
+        [61, 31, 12],
+        "TIR at 60 degrees, bytes: no blue leaks through",
+    );
     assert_eq!(out.rays.secondary, 1, "the reflected ray only");
 
     // 30 degrees: m = 1/1.5, r by docs/model.md §5, and the rest refracts out to the
     // background: r * floor + (1 - r) * blue.
     let r = spec_r(30.0f64.to_radians().cos(), 1.0 / 1.5);
-    let out = render(&inside_glass(30.0));
-    assert_pixel(
+    let out = on.render(&inside_glass(30.0));
+    on.assert_pixel(
         &out,
         0,
         0,
@@ -452,15 +487,15 @@ fn slab(ior: f64, attenuation: f64, thickness: f64) -> vitrum::Scene {
     )
 }
 
-#[test]
-fn attenuation_through_a_slab() {
+known_answer!(attenuation_through_a_slab);
+fn attenuation_through_a_slab(on: Backend) {
     let bg = v(0.8, 0.6, 1.0);
 
     // ior = 1: m = 1 on both faces, so r = 0 and T = d; only the attenuation
     // is left: 1 - 1/4 = 0.75 -> (0.6, 0.45, 0.75) -> 153, 114.75, 191.25.
-    let out = render(&slab(1.0, 4.0, 1.0));
-    assert_pixel(&out, 0, 0, 0.75 * bg, "index-matched slab, d = 1, D = 4");
-    assert_eq!(out.image.pixel(0, 0), [153, 115, 191]);
+    let out = on.render(&slab(1.0, 4.0, 1.0));
+    on.assert_pixel(&out, 0, 0, 0.75 * bg, "index-matched slab, d = 1, D = 4");
+    on.assert_bytes(&out, 0, 0, [153, 115, 191], "index-matched slab, bytes");
 
     // ior = 1.5, d = 1, D = 4, max_depth = 2. By generation:
     //   0: top face, r = 0.04: 0.04 * IR0 + 0.96 * IT0
@@ -470,13 +505,13 @@ fn attenuation_through_a_slab() {
     //   2: IT1 goes down and escapes: bg. IR1 goes back up inside and hits the
     //      top at generation 2 = max_depth: local light only, which is 0 (KD = 0).
     // pixel = (0.04 + 0.96 * 0.75 * 0.96) bg = 0.7312 bg.
-    let out = render(&slab(1.5, 4.0, 1.0));
-    assert_pixel(&out, 0, 0, (0.04 + 0.96 * 0.75 * 0.96) * bg, "glass slab");
+    let out = on.render(&slab(1.5, 4.0, 1.0));
+    on.assert_pixel(&out, 0, 0, (0.04 + 0.96 * 0.75 * 0.96) * bg, "glass slab");
 
     // d = 3 > D = 2: max(0, 1 - 1.5) = 0, not negative. A negative factor
     // would subtract from the top face's reflection and clamp the pixel to 0.
-    let out = render(&slab(1.5, 2.0, 3.0));
-    assert_pixel(&out, 0, 0, 0.04 * bg, "slab thicker than D");
+    let out = on.render(&slab(1.5, 2.0, 3.0));
+    on.assert_pixel(&out, 0, 0, 0.04 * bg, "slab thicker than D");
 }
 
 /// The camera itself sits in an absorbing medium (D = 8) and looks at an
@@ -507,8 +542,8 @@ color = [0.8, 0.44, 0.24]
 OBJECTS
 "#;
 
-#[test]
-fn attenuation_of_a_primary_ray_in_the_camera_medium() {
+known_answer!(attenuation_of_a_primary_ray_in_the_camera_medium);
+fn attenuation_of_a_primary_ray_in_the_camera_medium(on: Backend) {
     let wall = r#"
 [[objects]]
 type = "triangle"
@@ -516,8 +551,8 @@ vertices = [[-5.0, 0.0, -5.0], [5.0, 0.0, -5.0], [0.0, 0.0, 5.0]]
 material = "wall"
 "#;
     // IA * KD * C faded by 1 - 2/8 = 0.75: (0.6, 0.33, 0.18).
-    let out = render(&scene(&INK.replace("OBJECTS", wall)));
-    assert_pixel(
+    let out = on.render(&scene(&INK.replace("OBJECTS", wall)));
+    on.assert_pixel(
         &out,
         0,
         0,
@@ -526,8 +561,8 @@ material = "wall"
     );
     // With nothing to hit the distance in ink is infinite: black, not the
     // grey background.
-    let out = render(&scene(&INK.replace("OBJECTS", "")));
-    assert_eq!(out.image.pixel(0, 0), [0, 0, 0]);
+    let out = on.render(&scene(&INK.replace("OBJECTS", "")));
+    on.assert_bytes(&out, 0, 0, [0, 0, 0], "nothing to hit in ink");
 }
 
 // ---------------------------------------------------------------------------
@@ -606,8 +641,8 @@ fn floor_by_hand(vis: f64) -> DVec3 {
     0.12 * c + vis * 0.6 * c
 }
 
-#[test]
-fn shadow_modes_under_a_glass_slab() {
+known_answer!(shadow_modes_under_a_glass_slab);
+fn shadow_modes_under_a_glass_slab(on: Backend) {
     let cases = [
         // none: every light is visible.
         ("none", 1.0),
@@ -618,35 +653,35 @@ fn shadow_modes_under_a_glass_slab() {
         ("realistic", 0.75),
     ];
     for (mode, vis) in cases {
-        let out = render(&shadow_scene(mode, "glass", false, 10.0));
-        assert_pixel(&out, 0, 0, floor_by_hand(vis), &format!("shadows = {mode}"));
+        let out = on.render(&shadow_scene(mode, "glass", false, 10.0));
+        on.assert_pixel(&out, 0, 0, floor_by_hand(vis), &format!("shadows = {mode}"));
     }
 }
 
-#[test]
-fn realistic_shadow_of_an_opaque_blocker_is_black() {
+known_answer!(realistic_shadow_of_an_opaque_blocker_is_black);
+fn realistic_shadow_of_an_opaque_blocker_is_black(on: Backend) {
     // The same slab made of an opaque material: vis = 0, ambient only.
-    let out = render(&shadow_scene("realistic", "stone", false, 10.0));
-    assert_pixel(&out, 0, 0, floor_by_hand(0.0), "opaque slab");
+    let out = on.render(&shadow_scene("realistic", "stone", false, 10.0));
+    on.assert_pixel(&out, 0, 0, floor_by_hand(0.0), "opaque slab");
 }
 
-#[test]
-fn realistic_shadow_ignores_crossings_beyond_the_light() {
+known_answer!(realistic_shadow_ignores_crossings_beyond_the_light);
+fn realistic_shadow_ignores_crossings_beyond_the_light(on: Backend) {
     // Light at z = 1.5, inside the slab: the crossing at z = 2 is beyond it and
     // ignored, and the stretch from the last crossing (z = 1, entering, which
     // leaves air) up to the light is not attenuated (docs/model.md §8): vis = 1.
-    let out = render(&shadow_scene("realistic", "glass", false, 1.5));
-    assert_pixel(&out, 0, 0, floor_by_hand(1.0), "light inside the slab");
+    let out = on.render(&shadow_scene("realistic", "glass", false, 1.5));
+    on.assert_pixel(&out, 0, 0, floor_by_hand(1.0), "light inside the slab");
 }
 
-#[test]
-fn realistic_shadow_attenuates_the_medium_being_left() {
+known_answer!(realistic_shadow_attenuates_the_medium_being_left);
+fn realistic_shadow_attenuates_the_medium_being_left(on: Backend) {
     // The slab's outside is "ink" (D = 8). At z = 1 the shadow ray enters the
     // slab and so leaves ink after d = 1 from P: 1 - 1/8; at z = 2 it leaves
     // glass after d = 1: 1 - 1/4 (docs/model.md §8: the medium being left attenuates).
     let vis = (1.0 - 1.0 / 8.0) * (1.0 - 1.0 / 4.0);
-    let out = render(&shadow_scene("realistic", "glass", true, 10.0));
-    assert_pixel(&out, 0, 0, floor_by_hand(vis), "slab in ink");
+    let out = on.render(&shadow_scene("realistic", "glass", true, 10.0));
+    on.assert_pixel(&out, 0, 0, floor_by_hand(vis), "slab in ink");
 }
 
 // ---------------------------------------------------------------------------
@@ -693,8 +728,8 @@ Z_RANGE
 material = "tube"
 "#;
 
-#[test]
-fn clipped_hyperboloid_shows_its_far_inner_side() {
+known_answer!(clipped_hyperboloid_shows_its_far_inner_side);
+fn clipped_hyperboloid_shows_its_far_inner_side(on: Backend) {
     let c = v(1.0, 0.6, 0.2);
     // At Q = (1, 0, 0): n_out = (x, y, -z) normalised = (1, 0, 0). The ray
     // d = (4, 0, -2)/sqrt(20) has d.n_out > 0 (exits), so N = (-1, 0, 0).
@@ -706,15 +741,15 @@ fn clipped_hyperboloid_shows_its_far_inner_side() {
     // The shadow ray from Q to the light: (1 - s)^2 - (0.5 s)^2 = 1 only at
     // s = 0 and s = 8/3 > 1, so nothing is in the way.
     let want = 0.12 * c + 0.8 * (c * cos_a + 0.5 * cos_b * cos_b);
-    let out = render(&scene(&TUBE.replace("Z_RANGE", "z_range = [-1.0, 1.0]")));
-    assert_pixel(&out, 0, 0, want, "inside of the open tube");
+    let out = on.render(&scene(&TUBE.replace("Z_RANGE", "z_range = [-1.0, 1.0]")));
+    on.assert_pixel(&out, 0, 0, want, "inside of the open tube");
 
     // Unclipped, the same ray stops at the near root s = 1/3, P = (-5/3, 0, 4/3),
     // on the outside of the flared sheet: n_out ~ (-5/3, 0, -4/3) faces the
     // camera and points away from the light (N.(light - P) = (-5/3)(5/3) +
     // (-4/3)(-5/6) < 0), so only ambient is left.
-    let out = render(&scene(&TUBE.replace("Z_RANGE", "")));
-    assert_pixel(&out, 0, 0, 0.12 * c, "unclipped sheet, near root");
+    let out = on.render(&scene(&TUBE.replace("Z_RANGE", "")));
+    on.assert_pixel(&out, 0, 0, 0.12 * c, "unclipped sheet, near root");
 }
 
 // ---------------------------------------------------------------------------
@@ -749,8 +784,8 @@ UV
 material = "board"
 "#;
 
-#[test]
-fn checker_first_colour_on_even_cells() {
+known_answer!(checker_first_colour_on_even_cells);
+fn checker_first_colour_on_even_cells(on: Backend) {
     let first = v(0.8, 0.2, 0.4);
     let second = v(0.12, 0.72, 0.32);
     // (uv attribute, repeat, (u, v) as a function of the hit point (X, Y)).
@@ -773,7 +808,7 @@ fn checker_first_colour_on_even_cells() {
     for (uv, rep, map) in cases {
         let repeat = format!("[{rep:?}, {rep:?}]");
         let s = scene(&BOARD.replace("UV", uv).replace("REPEAT", &repeat));
-        let out = render(&s);
+        let out = on.render(&s);
         let mut seen = [false; 2];
         for j in 0..4 {
             for i in 0..4 {
@@ -783,7 +818,7 @@ fn checker_first_colour_on_even_cells() {
                 seen[usize::from(!even)] = true;
                 let want = if even { first } else { second };
                 let what = format!("checker {uv:?}, cell sum {cell}");
-                assert_pixel(&out, i, j, want, &what);
+                on.assert_pixel(&out, i, j, want, &what);
             }
         }
         assert_eq!(seen, [true, true], "both colours appear");
@@ -793,8 +828,8 @@ fn checker_first_colour_on_even_cells() {
 // ---------------------------------------------------------------------------
 // (h) Supersampling: the mean of the clamped samples, rounded half up.
 
-#[test]
-fn supersampling_averages_clamped_samples() {
+known_answer!(supersampling_averages_clamped_samples);
+fn supersampling_averages_clamped_samples(on: Backend) {
     // One pixel, samples = 2: offsets (0.25, 0.25), (0.75, 0.25), (0.25, 0.75),
     // (0.75, 0.75). With fov 90 looking down from height 0.5 at (0.5, 0.5),
     // sub-pixel (sx, sy) sees X = 0.5 + 0.5 (2 sx - 1), Y = 0.5 - 0.5 (2 sy - 1),
@@ -851,9 +886,9 @@ material = "board"
             unclamped += sample / 4.0;
         }
     }
-    let out = render(&scene(toml));
+    let out = on.render(&scene(toml));
     assert_eq!(out.rays.primary, 4);
-    assert_pixel(&out, 0, 0, clamped, "2x2 supersampling");
+    on.assert_pixel(&out, 0, 0, clamped, "2x2 supersampling");
     // The case has teeth: clamping after averaging would give other bytes.
     assert_ne!(rgb8(clamped), rgb8(unclamped));
 }
@@ -922,9 +957,18 @@ vertices = [[-10.0, -10.0, 2.0], [0.0, 10.0, 2.0], [10.0, -10.0, 2.0]]
 material = "b"
 "#;
 
-#[test]
-fn cutoff_traces_a_ray_of_exactly_that_weight() {
-    let next_up = |x: f64| f64::from_bits(x.to_bits() + 1);
+known_answer!(cutoff_traces_a_ray_of_exactly_that_weight);
+fn cutoff_traces_a_ray_of_exactly_that_weight(on: Backend) {
+    // The smallest cutoff above `x` the backend holds. The GPU keeps the
+    // cutoff in f32, rounded to nearest (`gpu::encode`), so the f64
+    // next_up(0.25) arrives there as 0.25 and the 0.25 ray is traced:
+    // measured [83, 73, 73] against [69, 66, 69] by hand, 14 levels. The
+    // rule itself (a ray of exactly the cutoff's weight is traced, a lighter
+    // one is not) is checked at the GPU's own precision.
+    let next_up = |x: f64| match on {
+        Backend::Cpu => f64::from_bits(x.to_bits() + 1),
+        Backend::Gpu => f64::from(f32::from_bits((x as f32).to_bits() + 1)),
+    };
     // Local light of each mirror: IA KD C.
     let la = 0.5 * v(0.44, 0.22, 0.14);
     let lb = 0.5 * v(0.2, 0.6, 0.8);
@@ -938,8 +982,8 @@ fn cutoff_traces_a_ray_of_exactly_that_weight() {
         (next_up(0.5), la, 0),
     ];
     for (cutoff, want, secondary) in cases {
-        let out = render(&scene(&MIRRORS.replace("CUTOFF", &format!("{cutoff:?}"))));
-        assert_pixel(&out, 0, 0, want, &format!("cutoff {cutoff:?}"));
+        let out = on.render(&scene(&MIRRORS.replace("CUTOFF", &format!("{cutoff:?}"))));
+        on.assert_pixel(&out, 0, 0, want, &format!("cutoff {cutoff:?}"));
         assert_eq!(out.rays.secondary, secondary, "cutoff {cutoff:?}");
     }
 }
@@ -991,8 +1035,8 @@ vertices = [[-20.0, -20.0, -3.0], [20.0, -20.0, -3.0], [0.0, 20.0, -3.0]]
 material = "floor"
 "#;
 
-#[test]
-fn outside_medium_sets_the_indices_when_entering() {
+known_answer!(outside_medium_sets_the_indices_when_entering);
+fn outside_medium_sets_the_indices_when_entering(on: Backend) {
     // From above, entering: n1 = 3 (outside), n2 = 1.5, m = 0.5. At 45 deg
     // 1 - (1 - 1/2)/0.25 = -1 < 0: total internal reflection, r = 1, so the
     // pixel is the background the reflection sees. (Had the tracer taken
@@ -1005,8 +1049,8 @@ fn outside_medium_sets_the_indices_when_entering() {
             .replace("MEDIUM", "")
             .replace("ATTENUATION", "attenuation = 1.0"),
     );
-    let out = render(&s);
-    assert_pixel(
+    let out = on.render(&s);
+    on.assert_pixel(
         &out,
         0,
         0,
@@ -1016,8 +1060,8 @@ fn outside_medium_sets_the_indices_when_entering() {
     assert_eq!(out.rays.secondary, 1, "TIR: no refracted ray");
 }
 
-#[test]
-fn outside_medium_sets_the_indices_when_exiting() {
+known_answer!(outside_medium_sets_the_indices_when_exiting);
+fn outside_medium_sets_the_indices_when_exiting(on: Backend) {
     // From inside the glass, exiting: n1 = 1.5, n2 = 3, m = 2, cos a = 1/sqrt 2:
     // no TIR (into the denser medium), r by docs/model.md §5 (~0.1227). The reflection
     // stays in the glass and sees the floor (IA C); the refraction goes on in
@@ -1032,8 +1076,8 @@ fn outside_medium_sets_the_indices_when_exiting() {
     let r = spec_r(0.5f64.sqrt(), 2.0);
     assert!((r - 0.1227).abs() < 1e-3, "r = {r}");
     let floor = 0.5 * v(0.5, 0.3, 0.14);
-    let out = render(&s);
-    assert_pixel(
+    let out = on.render(&s);
+    on.assert_pixel(
         &out,
         0,
         0,

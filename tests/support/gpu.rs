@@ -10,17 +10,37 @@ use vitrum::gpu::{self, GpuOptions};
 use vitrum::image::{Image, difference, heat_map};
 use vitrum::{RayCounts, Render};
 
-/// Whether a GPU adapter exists. Without one, panics when `CI=true` (CI must
-/// exercise the GPU path) and otherwise prints a SKIPPED line that the test
-/// harness does not capture. (GPU-only tests are also marked ignored by
-/// `cfg(vitrum_no_gpu)` where the machine has no Vulkan driver: build.rs.)
+/// Whether the value of the `CI` variable says that CI is running, so a
+/// missing GPU adapter must fail a GPU test instead of skipping it. CI
+/// services set `CI=true` (GitLab, GitHub, Buildkite), some `CI=1` or a
+/// name; so every non-empty value counts except the false ones (`false`,
+/// `0`, `no`, `off`, any case): a typo fails towards running the GPU tests.
+/// Unset or empty is not CI.
+pub fn ci_requires_gpu(value: Option<&str>) -> bool {
+    let Some(v) = value.map(str::trim) else {
+        return false;
+    };
+    !v.is_empty()
+        && !["false", "0", "no", "off"]
+            .iter()
+            .any(|f| v.eq_ignore_ascii_case(f))
+}
+
+/// Whether a GPU adapter exists. Without one, panics when CI is running
+/// (`ci_requires_gpu`: CI must exercise the GPU path) and otherwise prints a
+/// SKIPPED line that the test harness does not capture. (GPU-only tests are
+/// also marked ignored by `cfg(vitrum_no_gpu)` where the machine has no
+/// Vulkan driver: build.rs.) `tests/gpu_skip.rs` checks both outcomes in a
+/// child process with the Vulkan driver hidden.
 pub fn gpu_available(test: &str) -> bool {
     if !gpu::adapters().is_empty() {
         return true;
     }
-    if std::env::var("CI").is_ok_and(|v| v == "true") {
+    let ci = std::env::var_os("CI").map(|v| v.to_string_lossy().into_owned());
+    if ci_requires_gpu(ci.as_deref()) {
         panic!(
-            "{test}: CI=true requires a GPU adapter: {}",
+            "{test}: CI={} requires a GPU adapter: {}",
+            ci.unwrap_or_default(),
             gpu::NO_ADAPTER_HELP
         );
     }

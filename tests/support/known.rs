@@ -1,6 +1,7 @@
-//! Helpers shared by the CPU reference's known-answer and invariance tests:
-//! scenes from TOML text, single-threaded renders, hand-side quantisation, and
-//! scaled or translated copies of a scene.
+//! Helpers shared by the known-answer and invariance tests: scenes from TOML
+//! text, single-threaded renders, hand-side quantisation, the backend a known
+//! answer is checked on (the CPU exactly, the GPU within a level), and scaled
+//! or translated copies of a scene.
 
 use glam::DVec3;
 use vitrum::Render;
@@ -49,6 +50,59 @@ pub fn assert_pixel(render: &Render, x: u32, y: u32, want: DVec3, what: &str) {
         got, want8,
         "{what}: pixel ({x}, {y}) is {got:?}, expected {want8:?} (by hand: {want:?})"
     );
+}
+
+/// The backend a known answer is checked on. The hand value is the oracle
+/// for both: the GPU is held to it directly, not through the CPU.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Backend {
+    Cpu,
+    Gpu,
+}
+
+impl Backend {
+    /// Levels a pixel may lie from the hand value: none on the CPU (f64, and
+    /// `quantize` refuses values near a rounding step); one on the GPU, whose
+    /// f32 moves a value by far less than a level but may carry it across a
+    /// rounding step (docs/accuracy.md, "The line model"). Measured on
+    /// lavapipe (Mesa 25.0.7): every known-answer pixel exact, 0 levels.
+    pub fn tolerance(self) -> u8 {
+        match self {
+            Backend::Cpu => 0,
+            Backend::Gpu => 1,
+        }
+    }
+
+    /// The CPU on one thread (`render`), or the GPU with default options.
+    pub fn render(self, scene: &Scene) -> Render {
+        match self {
+            Backend::Cpu => render(scene),
+            Backend::Gpu => super::gpu::gpu_render(scene, 0),
+        }
+    }
+
+    /// Asserts a pixel lies within `tolerance` of the hand-computed
+    /// intensity `want` on every channel.
+    pub fn assert_pixel(self, render: &Render, x: u32, y: u32, want: DVec3, what: &str) {
+        self.assert_bytes(
+            render,
+            x,
+            y,
+            rgb8(want),
+            &format!("{what} (by hand: {want:?})"),
+        );
+    }
+
+    /// Asserts a pixel lies within `tolerance` of the bytes `want`.
+    pub fn assert_bytes(self, render: &Render, x: u32, y: u32, want: [u8; 3], what: &str) {
+        let got = render.image.pixel(x, y);
+        let off = (0..3).map(|k| got[k].abs_diff(want[k])).max().unwrap_or(0);
+        assert!(
+            off <= self.tolerance(),
+            "{self:?}: {what}: pixel ({x}, {y}) is {got:?}, expected {want:?} (off by {off}, allowed {})",
+            self.tolerance()
+        );
+    }
 }
 
 /// The camera ray direction of docs/model.md §2 for pixel (`i`, `j`) with sub-pixel
