@@ -461,12 +461,16 @@ fn failed_render_keeps_an_existing_output_untouched() {
 }
 
 #[test]
-fn unwritable_output_leaves_no_temporary_file() {
+fn an_output_that_is_a_folder_is_refused_before_rendering() {
     let dir = TempDir::new("unwritable");
-    // The output path is an existing folder: the final rename must fail,
-    // and the temporary file written beside it must be cleaned up.
+    // The output path is an existing folder: `check_output` refuses it
+    // before any work, so nothing is rendered and no file is made. (A
+    // rename that fails after that pre-check, and a write that fails
+    // midway, are tested on `vitrum::io::write_atomically` itself, in
+    // src/io.rs: no temporary file is left and the output is untouched.)
     std::fs::create_dir(dir.path().join("taken.png")).unwrap();
-    let err = fails_after_render(&vitrum(
+    std::fs::write(dir.path().join("taken.png/kept.txt"), b"precious").unwrap();
+    let o = vitrum(
         &dir,
         &[
             "render",
@@ -477,14 +481,21 @@ fn unwritable_output_leaves_no_temporary_file() {
             "-o",
             "taken.png",
         ],
-    ));
-    assert!(err.contains("cannot write taken.png"), "{err}");
-    assert_eq!(dir.entries(), ["taken.png"], "no temporary file is left");
+    );
+    let err = fails(&o);
     assert!(
-        std::fs::read_dir(dir.path().join("taken.png"))
-            .unwrap()
-            .next()
-            .is_none()
+        err.contains("taken.png") && err.contains("is a folder"),
+        "{err}"
+    );
+    assert!(
+        stdout(&o).is_empty(),
+        "refused before rendering: {}",
+        stdout(&o)
+    );
+    assert_eq!(dir.entries(), ["taken.png"], "no temporary file is left");
+    assert_eq!(
+        std::fs::read(dir.path().join("taken.png/kept.txt")).unwrap(),
+        b"precious"
     );
 }
 
@@ -531,7 +542,7 @@ fn auto_backend_renders_a_scene_too_fine_for_f32_on_the_cpu() {
     let out = succeeds(&o);
     assert!(out.contains("24x24 cpu"), "rendered on the CPU: {out}");
     let err = stderr(&o);
-    if vitrum::gpu::adapters().is_empty() {
+    if !gpu_available("auto_backend_renders_a_scene_too_fine_for_f32_on_the_cpu") {
         assert!(err.contains("no GPU adapter"), "{err}");
     } else {
         assert!(

@@ -454,10 +454,11 @@ fn the_progress_bar_names_the_gpu_backend_and_moves_by_tiles() {
 #[test]
 fn the_summary_reports_set_up_and_render_apart() {
     let dir = TempDir::new("io-setup");
-    let backends: &[&str] = if vitrum::gpu::adapters().is_empty() {
-        &["cpu"]
-    } else {
+    // The GPU part skips visibly without an adapter (and fails in CI).
+    let backends: &[&str] = if gpu_available("the_summary_reports_set_up_and_render_apart") {
         &["cpu", "gpu"]
+    } else {
+        &["cpu"]
     };
     for backend in backends {
         let o = vitrum(
@@ -483,11 +484,11 @@ fn the_summary_reports_set_up_and_render_apart() {
             let rest = &out[at + label.len()..];
             rest[..rest.find(" s").unwrap()].parse().unwrap()
         };
+        // Both figures are there and are durations. How long they are is a
+        // timing, not a test: benches/ measure it.
         let (setup, render) = (value("set-up "), value("render "));
-        assert!(setup >= 0.0 && render > 0.0, "{out}");
-        if *backend == "gpu" {
-            // Adapter, compilation and upload are never free.
-            assert!(setup > 0.0, "{out}");
+        for t in [setup, render] {
+            assert!(t.is_finite() && t >= 0.0, "{out}");
         }
     }
 }

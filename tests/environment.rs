@@ -245,16 +245,6 @@ fn texels_are_the_mean_of_the_function_over_them() {
 }
 
 #[test]
-fn the_default_studio_is_cheap() {
-    studio(64, 32);
-    let start = std::time::Instant::now();
-    studio(DEFAULT_WIDTH, DEFAULT_WIDTH / 2);
-    let took = start.elapsed();
-    // Well under 100 ms in release; a loose bound for busy test machines.
-    assert!(took.as_millis() < 1000, "{took:?}");
-}
-
-#[test]
 fn scene_files_load_written_environments() {
     let dir = TempDir::new("env-scene");
     let img = studio(32, 16);

@@ -99,6 +99,10 @@ fn absorption_and_linear_attenuation_multiply() {
     check_both_absorptions(false);
 }
 
+#[cfg_attr(
+    vitrum_no_gpu,
+    ignore = "no Vulkan driver: install mesa-vulkan-drivers"
+)]
 #[test]
 fn absorption_through_a_slab_on_the_gpu() {
     if !gpu_available("absorption_through_a_slab_on_the_gpu") {
@@ -164,6 +168,10 @@ fn realistic_shadows_are_tinted_by_absorption() {
     check_shadow(false);
 }
 
+#[cfg_attr(
+    vitrum_no_gpu,
+    ignore = "no Vulkan driver: install mesa-vulkan-drivers"
+)]
 #[test]
 fn realistic_shadows_are_tinted_on_the_gpu() {
     if gpu_available("realistic_shadows_are_tinted_on_the_gpu") {

@@ -70,6 +70,10 @@ fn vertex_uvs_map_the_texture_like_the_quads_uv() {
     );
 }
 
+#[cfg_attr(
+    vitrum_no_gpu,
+    ignore = "no Vulkan driver: install mesa-vulkan-drivers"
+)]
 #[test]
 fn vertex_uvs_agree_on_the_gpu() {
     if !gpu_available("vertex_uvs_agree_on_the_gpu") {

@@ -127,6 +127,10 @@ fn lists_and_loops_render_the_same_images() {
     }
 }
 
+#[cfg_attr(
+    vitrum_no_gpu,
+    ignore = "no Vulkan driver: install mesa-vulkan-drivers"
+)]
 #[test]
 fn scene_past_the_crossing_limit_matches_the_cpu() {
     // Unrolled nearest-hit and solid lists, the loops' realistic list.
