@@ -13,7 +13,7 @@ fn blocked(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> bool {
         return scene_blocked(o, d, t_max);
     }
     if SCENE_BVH {
-        var f = nothing_found(t_max);
+        var f = nothing_found(t_max, false);
         var unused: Crossings;
         return bvh_walk(WALK_BLOCKED, &f, &unused, o, d, t_max, 0.0, NONE);
     }
@@ -146,7 +146,7 @@ fn add_crossing(c: ptr<function, Crossings>, t: f32, i: u32, left: f32) {
 fn collect_crossings(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> Crossings {
     var c: Crossings;
     if SCENE_BVH {
-        var f = nothing_found(t_max);
+        var f = nothing_found(t_max, false);
         bvh_walk(WALK_CROSSINGS, &f, &c, o, d, t_max, 0.0, NONE);
         return c;
     }

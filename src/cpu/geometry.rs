@@ -7,7 +7,7 @@ use std::sync::Arc;
 use glam::{DMat3, DVec2, DVec3, Vec3Swizzles};
 
 use crate::accel::{Accel, CPU_LIST_MAX, Node, SceneBvh};
-use crate::scene::{Mesh, Object, Scene, Shape};
+use crate::scene::{Mesh, Scene, Shape};
 
 /// A ray with a unit direction.
 #[derive(Clone, Copy, Debug)]
@@ -232,6 +232,9 @@ struct Prepared {
     /// The scene object, and for a mesh which triangle.
     object: u32,
     index: u32,
+    /// Whether its material is opaque: an opaque surface wins a tie
+    /// (docs/model.md §3.11).
+    opaque: bool,
 }
 
 /// The scene's surfaces in a form made for fast intersection, with the
@@ -249,7 +252,9 @@ pub struct Geometry {
     meshes: Vec<Option<Arc<Mesh>>>,
 }
 
-fn prepare(o: &Object, object: u32, index: u32) -> Prepared {
+fn prepare(scene: &Scene, object: u32, index: u32) -> Prepared {
+    let o = &scene.objects[object as usize];
+    let opaque = scene.materials[o.material].ior.is_none();
     let flip = if o.flip_normal { -1.0 } else { 1.0 };
     let bounds = o.shape.culling_box();
     let prim = match o.shape {
@@ -301,6 +306,7 @@ fn prepare(o: &Object, object: u32, index: u32) -> Prepared {
         flip,
         object,
         index,
+        opaque,
     }
 }
 
@@ -498,8 +504,22 @@ fn edge_exact(a: DVec3, b: DVec3) -> f64 {
 /// a ray through the edge is inside one, the other or (at 0) both.
 /// This is the triangle's basic intersection; its crossings along a segment
 /// and its any-hit are this too (one crossing).
-#[inline]
+#[cfg(test)]
 fn triangle_basic(p: &[DVec3; 3], ray: &Ray, sh: &Sheared, t_max: f64) -> Option<(f64, DVec3)> {
+    triangle_near(p, ray, sh, t_max, false).map(|(t, b, _)| (t, b))
+}
+
+/// The watertight test with `t`'s error bound: `(t, weights, delta_t)`. With
+/// `slack` a hit is accepted up to `t_max + delta_t` (the nearest search's
+/// tie window, docs/model.md §3.11), else below `t_max`.
+#[inline]
+fn triangle_near(
+    p: &[DVec3; 3],
+    ray: &Ray,
+    sh: &Sheared,
+    t_max: f64,
+    slack: bool,
+) -> Option<(f64, DVec3, f64)> {
     let q = p.map(|v| sh.vertex(v, ray.origin));
     let mut e = DVec3::new(edge(q[1], q[2]), edge(q[2], q[0]), edge(q[0], q[1]));
     if e.cmpeq(DVec3::ZERO).any() {
@@ -524,7 +544,7 @@ fn triangle_basic(p: &[DVec3; 3], ray: &Ray, sh: &Sheared, t_max: f64) -> Option
     }
     let inv_det = 1.0 / det;
     let t = t_scaled * inv_det;
-    if t >= t_max {
+    if !slack && t >= t_max {
         return None;
     }
     // Ensure t is conservatively > 0, so that a ray spawned just off this
@@ -547,10 +567,10 @@ fn triangle_basic(p: &[DVec3; 3], ray: &Ray, sh: &Sheared, t_max: f64) -> Option
     let spread = (z - DVec3::splat(t)).abs().element_sum();
     let delta_t = delta_e * spread * inv_det.abs()
         + (delta_z + gamma(3) * max_z) * e.abs().element_sum() * inv_det.abs();
-    if t <= delta_t {
+    if t <= delta_t || (slack && t >= t_max + delta_t) {
         return None;
     }
-    Some((t, e * inv_det))
+    Some((t, e * inv_det, delta_t))
 }
 
 /// Triangle, interaction: the point from the barycentric weights `b`,
@@ -660,22 +680,26 @@ impl Prepared {
         }
     }
 
-    /// Calls `f(t, n_out, bary)` for every crossing with `0 < t < t_max`,
-    /// nearest first; `bary` holds a triangle's three barycentric weights.
-    /// `f` returns `false` to stop.
+    /// Calls `f(t, tol, n_out, bary)` for every crossing with `0 < t < t_max`,
+    /// nearest first; `tol` bounds the error of `t` (the tie window of
+    /// docs/model.md §3.11) and `bary` holds a triangle's three barycentric
+    /// weights. With `slack` a crossing is taken up to `t_max + tol` (the
+    /// nearest search, which must see a crossing that ties with its best so
+    /// far). `f` returns `false` to stop.
     #[inline]
     fn crossings(
         &self,
         ray: &Ray,
         sh: &Sheared,
         t_max: f64,
-        f: &mut impl FnMut(f64, DVec3, DVec3) -> bool,
+        slack: bool,
+        f: &mut impl FnMut(f64, f64, DVec3, DVec3) -> bool,
     ) {
         match &self.prim {
             Prim::Triangle { p } => {
-                if let Some((t, b)) = triangle_basic(p, ray, sh, t_max) {
+                if let Some((t, b, tol)) = triangle_near(p, ray, sh, t_max, slack) {
                     let n = self.flip * (p[1] - p[0]).cross(p[2] - p[0]).normalize();
-                    f(t, n, b);
+                    f(t, tol, n, b);
                 }
             }
             Prim::Quadric(q) => {
@@ -697,15 +721,17 @@ impl Prepared {
                     if k == 1 && t1 == t0 {
                         break;
                     }
+                    let tol = quadric_tolerance(t);
+                    let limit = if slack { t_max + tol } else { t_max };
                     let p = ray.at(t);
-                    if !quadric_in_segment(t, frame.clip_z(p), z_range, t_max) {
+                    if !quadric_in_segment(t, frame.clip_z(p), z_range, limit) {
                         continue;
                     }
                     let n = match frame.rotation {
                         None => quadric_gradient(p - center, inv_axes, sign),
                         Some(_) => frame.world(quadric_gradient(local.at(t), inv_axes, sign)),
                     };
-                    if !f(t, self.flip * n.normalize(), DVec3::ZERO) {
+                    if !f(t, tol, self.flip * n.normalize(), DVec3::ZERO) {
                         return;
                     }
                 }
@@ -718,12 +744,19 @@ impl Prepared {
                     frame,
                     ..
                 } = **d;
-                let t = match frame.rotation {
-                    None => disk_basic(center, r2, inner2, ray, t_max),
-                    Some(_) => disk_basic(DVec3::ZERO, r2, inner2, &frame.ray(ray, center), t_max),
+                let hit = match frame.rotation {
+                    None => disk_basic(center, r2, inner2, ray, t_max, slack),
+                    Some(_) => disk_basic(
+                        DVec3::ZERO,
+                        r2,
+                        inner2,
+                        &frame.ray(ray, center),
+                        t_max,
+                        slack,
+                    ),
                 };
-                if let Some(t) = t {
-                    f(t, self.flip * frame.world(DVec3::Z), DVec3::ZERO);
+                if let Some((t, tol)) = hit {
+                    f(t, tol, self.flip * frame.world(DVec3::Z), DVec3::ZERO);
                 }
             }
         }
@@ -795,17 +828,41 @@ pub struct BoundedPoint {
 /// Disk, basic intersection: the plane crossing `t` in `(0, t_max)` when it
 /// lies in the ring `inner2 <= rho^2 <= r2`. A disk has one crossing, so its
 /// crossings along a segment and its any-hit are this.
-fn disk_basic(center: DVec3, r2: f64, inner2: f64, ray: &Ray, t_max: f64) -> Option<f64> {
+/// Disk, basic intersection: the plane crossing `(t, tol)` in `(0, t_max)`
+/// (up to `t_max + tol` with `slack`) when it lies in the ring. `tol`
+/// bounds the error of `t = (z0 - o.z) / d.z`: the subtraction and the
+/// division round once each, and the ray of a rotated disk was carried into
+/// its frame (three roundings of `|o - centre|` per component, docs/model.md
+/// §3.11).
+fn disk_basic(
+    center: DVec3,
+    r2: f64,
+    inner2: f64,
+    ray: &Ray,
+    t_max: f64,
+    slack: bool,
+) -> Option<(f64, f64)> {
     if ray.dir.z == 0.0 {
         return None;
     }
     let t = (center.z - ray.origin.z) / ray.dir.z;
-    if !(t > 0.0 && t < t_max) {
+    let tol = gamma(3) * t.abs() + gamma(4) * (ray.origin - center).abs().element_sum() / ray.dir.z.abs();
+    let limit = if slack { t_max + tol } else { t_max };
+    if !(t > 0.0 && t < limit) {
         return None;
     }
     let q = ray.at(t) - center;
     let rho2 = q.x * q.x + q.y * q.y;
-    (rho2 <= r2 && rho2 >= inner2).then_some(t)
+    (rho2 <= r2 && rho2 >= inner2).then_some((t, tol))
+}
+
+/// Quadric, the tie window of a root `t`: the rounding of a well-conditioned
+/// root, relative to it. A quadric coincides with another surface only where
+/// the two touch, so the window needs only the roots that are not grazing
+/// (docs/model.md §3.11).
+#[inline]
+fn quadric_tolerance(t: f64) -> f64 {
+    gamma(8) * t.abs()
 }
 
 /// Disk, interaction at `t`: the point put in the plane exactly, so it has
@@ -850,6 +907,32 @@ fn reproject(l: DVec3, inv_axes: DVec3, sign: DVec3) -> (DVec3, DVec3, f64) {
     (l, err, if extra.is_finite() { extra } else { 0.0 })
 }
 
+/// A crossing the nearest search holds: prim `k` at `t` (within `tol`), its
+/// normal and weights, and its rank in a tie: opaque before transparent,
+/// then the lower object index.
+struct Candidate {
+    k: usize,
+    t: f64,
+    tol: f64,
+    n: DVec3,
+    b: DVec3,
+    rank: (bool, u32),
+}
+
+impl Candidate {
+    /// Whether this crossing replaces `best`: in a tie (distances within the
+    /// sum of their bounds) of two objects by rank, otherwise by distance
+    /// (so the triangles of one mesh keep the first found at an exact tie).
+    #[inline]
+    fn beats(&self, best: &Candidate) -> bool {
+        if self.rank != best.rank && (self.t - best.t).abs() <= self.tol + best.tol {
+            self.rank < best.rank
+        } else {
+            self.t < best.t
+        }
+    }
+}
+
 impl Geometry {
     /// The scene prepared, with a BVH where [`Accel::Auto`] picks one.
     pub fn new(scene: &Scene) -> Self {
@@ -877,7 +960,7 @@ impl Geometry {
                 .objects
                 .iter()
                 .enumerate()
-                .map(|(i, o)| prepare(o, i as u32, 0))
+                .map(|(i, _)| prepare(scene, i as u32, 0))
                 .collect();
             return Self {
                 always: (0..prims.len() as u32).collect(),
@@ -891,13 +974,13 @@ impl Geometry {
         let mut prims: Vec<Prepared> = tree
             .prims
             .par_iter()
-            .map(|p| prepare(&scene.objects[p.object as usize], p.object, p.index))
+            .map(|p| prepare(scene, p.object, p.index))
             .collect();
         let first = prims.len() as u32;
         prims.extend(
             tree.unbounded
                 .iter()
-                .map(|&i| prepare(&scene.objects[i as usize], i, 0)),
+                .map(|&i| prepare(scene, i, 0)),
         );
         Self {
             always: (first..prims.len() as u32).collect(),
@@ -994,11 +1077,14 @@ impl Geometry {
         }
     }
 
-    /// The nearest hit with `t > 0`.
+    /// The nearest hit with `t > 0`. Two crossings whose distances lie
+    /// within each other's error bounds are a tie, which the opaque surface
+    /// wins, then the lower object index (docs/model.md §3.11); the WGSL's
+    /// `try_*` functions decide the same way.
     pub fn nearest(&self, ray: &Ray) -> Option<Hit> {
         let inv = ray.dir.recip();
         let sh = Sheared::new(ray.dir);
-        let mut best: Option<(usize, f64, DVec3, DVec3)> = None;
+        let mut best: Option<Candidate> = None;
         self.walk(ray, inv, f64::INFINITY, &mut |i, t_max| {
             let o = &self.prims[i];
             if let Some((lo, hi)) = o.culling()
@@ -1006,16 +1092,29 @@ impl Geometry {
             {
                 return true;
             }
-            o.crossings(ray, &sh, *t_max, &mut |t, n, b| {
-                *t_max = t;
-                best = Some((i, t, n, b));
+            o.crossings(ray, &sh, *t_max, true, &mut |t, tol, n, b| {
+                let c = Candidate {
+                    k: i,
+                    t,
+                    tol,
+                    n,
+                    b,
+                    rank: (!o.opaque, o.object),
+                };
+                if best.as_ref().is_none_or(|b| c.beats(b)) {
+                    // The walk goes on up to where a tie is still possible:
+                    // a surface that coincides with this one meets the ray
+                    // within this crossing's own bound.
+                    *t_max = t + tol;
+                    best = Some(c);
+                }
                 false
             });
             true
         });
-        best.map(|(i, t, n, b)| {
-            let o = &self.prims[i];
-            o.interaction(ray, t, n, b, self.meshes[o.object as usize].as_deref())
+        best.map(|c| {
+            let o = &self.prims[c.k];
+            o.interaction(ray, c.t, c.n, c.b, self.meshes[o.object as usize].as_deref())
         })
     }
 
@@ -1037,7 +1136,7 @@ impl Geometry {
                 return true;
             }
             let mut go = true;
-            o.crossings(ray, &sh, t_max, &mut |t, n, _| {
+            o.crossings(ray, &sh, t_max, false, &mut |t, _, n, _| {
                 go = f(t, o.object as usize, n);
                 go
             });
@@ -1129,7 +1228,8 @@ mod tests {
             (ray([0.75, 0.0, 1.0], [1.0, 0.0, 0.0]), None), // parallel to the plane
         ];
         for (r, want) in &cases {
-            assert_eq!(disk_basic(center, r2, inner2, r, FAR), *want, "{r:?}");
+            let t = disk_basic(center, r2, inner2, r, FAR, false).map(|(t, _)| t);
+            assert_eq!(t, *want, "{r:?}");
         }
         let Some(g) = gpu(&s) else { return };
         let rays: Vec<Ray> = cases.iter().map(|c| c.0).collect();
@@ -1235,7 +1335,7 @@ mod tests {
     fn crossings(s: &Scene, r: &Ray) -> Vec<f64> {
         let g = Geometry::new(s);
         let mut out = Vec::new();
-        g.prims[0].crossings(r, &Sheared::new(r.dir), FAR, &mut |t, _, _| {
+        g.prims[0].crossings(r, &Sheared::new(r.dir), FAR, false, &mut |t, _, _, _| {
             out.push(t);
             true
         });

@@ -195,6 +195,9 @@ pub fn encode_with(
         } else if matches!(o.shape, Shape::Hyperboloid { .. }) {
             num_unbounded += 1;
         }
+        // The scene index ranks the object in a tie (docs/model.md §3.11);
+        // f32 holds it exactly (MAX_OBJECTS is 2^20).
+        g.hi[3] = i as f32;
         objects.push(g);
     }
     // A kind that is absent starts where the next present kind does.

@@ -268,7 +268,9 @@ pub struct GpuParams {
 /// | `uv_ab`  | uv of a and b   | —                              | —                     |
 /// | `uv_c`   | uv of c         | —                              | —                     |
 ///
-/// `lo`/`hi` bound the object; `lo.w` is 1 when the box is worth testing.
+/// `lo`/`hi` bound the object; `lo.w` is 1 when the box is worth testing;
+/// `hi.w` is the object's index in the scene, its rank in a tie of coincident
+/// surfaces (docs/model.md §3.11).
 /// `frame_x/y/z` are the columns of a quadric's or disk's rotation R:
 /// `(dot(frame_x, v), dot(frame_y, v), dot(frame_z, v))` is `R^T v`, the
 /// object's own frame (docs/model.md §3.9); `frame_z.w` is 1 when R is not

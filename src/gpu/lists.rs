@@ -71,7 +71,7 @@ pub fn stubs() -> String {
     "// No unrolled lists in this variant (SCENE_LISTS is false).\n\
      const SCENE_LISTS: bool = false;\n\
      const SCENE_CROSSINGS: bool = false;\n\
-     fn scene_nearest(o: vec3<f32>, d: vec3<f32>) -> Found {\n    return nothing_found(3.4028234e38);\n}\n\
+     fn scene_nearest(o: vec3<f32>, d: vec3<f32>) -> Found {\n    return nothing_found(3.4028234e38, true);\n}\n\
      fn scene_blocked(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> bool {\n    return false;\n}\n\
      fn scene_realistic(o: vec3<f32>, l: vec3<f32>, dist: f32) -> f32 {\n    return 1.0;\n}\n"
         .to_string()
@@ -139,7 +139,7 @@ impl SceneLists {
         unrolled(
             &mut c,
             "fn scene_nearest(o: vec3<f32>, d: vec3<f32>) -> Found {",
-            "    var f = nothing_found(3.4028234e38);",
+            "    var f = nothing_found(3.4028234e38, true);",
             &["    return f;", "}"],
             &|i, k| match k {
                 Kind::Triangle => format!("    try_triangle(&f, {i}u, o, sh, 0.0, NONE);"),

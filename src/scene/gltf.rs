@@ -444,7 +444,7 @@ pub fn load_gltf(path: &Path, camera_name: Option<&str>) -> Result<Scene, SceneE
         encoding: Encoding::Srgb,
         ..RenderSettings::default()
     };
-    Ok(Scene {
+    let mut scene = Scene {
         ambient: DVec3::ZERO,
         background: DVec3::ZERO,
         render,
@@ -456,7 +456,9 @@ pub fn load_gltf(path: &Path, camera_name: Option<&str>) -> Result<Scene, SceneE
         warnings: notes.finish(),
         animation: None,
         environment: None,
-    })
+    };
+    scene.warnings.extend(super::coplanar::coplanar_warnings(&scene));
+    Ok(scene)
 }
 
 /// A glTF file's meshes as objects of a TOML scene (`type = "gltf"`): the

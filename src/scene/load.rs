@@ -192,7 +192,7 @@ fn read_scene(root: &Table, base_dir: &Path) -> Result<Scene, SceneError> {
         read_environment(&n.table()?, base_dir)
     })?;
 
-    Ok(Scene {
+    let mut scene = Scene {
         animation,
         environment,
         ambient,
@@ -204,7 +204,9 @@ fn read_scene(root: &Table, base_dir: &Path) -> Result<Scene, SceneError> {
         lights,
         materials: all_materials,
         objects,
-    })
+    };
+    scene.warnings.extend(super::coplanar::coplanar_warnings(&scene));
+    Ok(scene)
 }
 
 fn bounded_u32(node: &Node, min: u64, max: u32, what: &str) -> Result<u32, SceneError> {

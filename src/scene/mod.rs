@@ -2,6 +2,7 @@
 //! read them (docs/model.md §1–§4), plus loading from TOML and the built-in scenes.
 
 mod builtin;
+mod coplanar;
 pub mod env_file;
 mod environment;
 mod gltf;

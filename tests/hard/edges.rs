@@ -92,58 +92,57 @@ fn table_shared_vertex() {
 
 #[test]
 fn disk_on_the_table_plane() {
-    // scenes/hard/coincident_disk.toml: each pixel must show the table or
-    // the disk, shaded as when the other is absent (within a level), and
-    // never the background (no crack), never a self-shadowed spot (acne).
+    // scenes/hard/coincident_disk.toml: an opaque disk listed after the
+    // opaque table, in its plane. Their hits tie and the first listed wins
+    // (docs/model.md §3.11), so every pixel equals (within a level) the
+    // table-only render of its backend: no disk pixel, no crack to the
+    // background, no self-shadowed spot. And with the disk listed first,
+    // the disk shows wherever it is. (Before the tie rule the last bit of
+    // two formulas decided, pixel by pixel: 79 % of the disk's pixels showed
+    // the table on the CPU, 53 % on the GPU.)
     let case = "disk_on_the_table_plane";
     let scene = load("coincident_disk");
-    let without = |keep: &dyn Fn(&vitrum::scene::Shape) -> bool| {
-        let mut s = scene.clone();
-        s.objects.retain(|o| keep(&o.shape));
-        s
-    };
     let is_disk = |s: &vitrum::scene::Shape| matches!(s, vitrum::scene::Shape::Disk { .. });
-    let table_only = without(&|s| !is_disk(s));
-    let disk_only = without(&is_disk);
-    let check_against = |backend: &str, r: &Render, table: &Image, disk: &Image| {
+    let mut table_only = scene.clone();
+    table_only.objects.retain(|o| !is_disk(&o.shape));
+    table_only.object_sources.truncate(table_only.objects.len());
+    let mut disk_first = scene.clone();
+    disk_first.objects.sort_by_key(|o| !is_disk(&o.shape));
+    let mut disk_only = scene.clone();
+    disk_only.objects.retain(|o| is_disk(&o.shape));
+    disk_only.object_sources.truncate(disk_only.objects.len());
+    let check_against = |backend: &str, r: &Render, first: &Render, table: &Image, disk: &Image| {
         assert_no_background(case, backend, r);
-        let (mut on_disk, mut on_table_in_disk) = (0, 0);
+        assert_no_background(case, backend, first);
+        let mut on_disk = 0;
         for y in 0..r.image.height {
             for x in 0..r.image.width {
-                let (p, t, k) = (r.image.pixel(x, y), table.pixel(x, y), disk.pixel(x, y));
-                let inside = k != MAGENTA;
-                let as_disk = inside && pixel_diff(p, k) <= 1;
-                let as_table = pixel_diff(p, t) <= 1;
+                let (p, t) = (r.image.pixel(x, y), table.pixel(x, y));
                 assert!(
-                    as_disk || as_table,
-                    "{case} ({backend}): pixel ({x}, {y}) is {p:?}: neither the table's {t:?} nor the disk's {k:?}"
+                    pixel_diff(p, t) <= 1,
+                    "{case} ({backend}): pixel ({x}, {y}) is {p:?}, not the table's {t:?}"
                 );
-                if inside {
-                    on_disk += usize::from(as_disk);
-                    on_table_in_disk += usize::from(!as_disk);
-                }
+                let (q, k) = (first.image.pixel(x, y), disk.pixel(x, y));
+                let want = if k == MAGENTA { t } else { k };
+                on_disk += usize::from(k != MAGENTA);
+                assert!(
+                    pixel_diff(q, want) <= 1,
+                    "{case} ({backend}, disk listed first): pixel ({x}, {y}) is {q:?}, not {want:?}"
+                );
             }
         }
-        println!(
-            "{case} ({backend}): inside the disk {on_disk} pixel(s) show the disk, {on_table_in_disk} the table"
-        );
+        assert!(on_disk > 1000, "{case}: the disk covers {on_disk} pixels");
     };
     let (c, g) = both(case, &scene, COINCIDENT, &no_check);
-    check_against("cpu", &c, &cpu(&table_only).image, &cpu(&disk_only).image);
+    check_against("cpu", &c, &cpu(&disk_first), &cpu(&table_only).image, &cpu(&disk_only).image);
     if let Some(g) = g {
-        check_against("gpu", &g, &gpu(&table_only).image, &gpu(&disk_only).image);
+        check_against("gpu", &g, &gpu(&disk_first), &gpu(&table_only).image, &gpu(&disk_only).image);
     }
 }
 
-/// Which of two coincident surfaces a ray sees is decided by the last bit
-/// of two different intersection formulas, differently in f32 and f64, so
-/// CPU and GPU may differ by the red/green contrast anywhere in the disk.
-/// Reported, not bounded, beyond that contrast.
-const COINCIDENT: Bound = Bound {
-    share_over_2: 1.0,
-    max: 255,
-    flip_mean: 1.0,
-};
+/// Both backends show the table wherever the disk lies (the tie rule), so
+/// they differ as on the table alone (`TABLE`).
+const COINCIDENT: Bound = TABLE;
 
 /// The glass resting on the table: contact-point pixels where the two
 /// precisions put a ray on the other side of the contact, and checker
