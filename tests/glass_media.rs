@@ -523,7 +523,9 @@ fn the_gpu_agrees_with_the_cpu_on_absorption_dispersion_and_environment() {
     if !gpu_available("the_gpu_agrees_with_the_cpu_on_absorption_dispersion_and_environment") {
         return;
     }
-    let (cpu, gpu) = compare("showroom", &s, 48);
+    // Max: measured 2 on lavapipe (Mesa 25.0.7), limit 4: no pixel
+    // switches surfaces here, so f32 shading alone, plus a margin.
+    let (cpu, gpu) = compare("showroom", &s, 4);
     support::gpu::assert_rays_close("showroom", &cpu.rays, &gpu.rays, 0.01);
     // Dispersion adds rays: the same scene without abbe traces fewer.
     let mut clear = s.clone();
@@ -635,7 +637,10 @@ fn the_showcase_uses_every_feature_and_the_gpu_agrees() {
     assert_eq!(s.render.encoding, vitrum::scene::Encoding::Srgb);
     assert_eq!(s.render.tone, vitrum::scene::Tone::Filmic);
     if gpu_available("the_showcase_uses_every_feature_and_the_gpu_agrees") {
-        let (cpu, gpu) = compare("showcase", &s, 64);
+        // Max: measured 41 on lavapipe (Mesa 25.0.7), limit 52: 3 pixels
+        // where a dispersive split's channels land on different surfaces
+        // in f32 and f64 (docs/accuracy.md), plus a quarter.
+        let (cpu, gpu) = compare("showcase", &s, 52);
         support::gpu::assert_rays_close("showcase", &cpu.rays, &gpu.rays, 0.01);
     }
 }

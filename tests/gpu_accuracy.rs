@@ -10,6 +10,17 @@
 //! pixel can be off by up to the contrast between the two things it sees.
 //! Smooth shading, highlights included (`cos^150` in f32 has a relative
 //! error of about 150 * 2^-24), stays within a level.
+//!
+//! Each max limit is set from the figure `compare` prints ("max N"),
+//! measured on lavapipe (llvmpipe, Mesa 25.0.7) at 200x200: measured + 2
+//! where no pixel switched surfaces (measured 0 to 2: f32 shading alone),
+//! about a quarter more where single pixels did (measured 5 to 71: a few
+//! edge pixels, fewer than 0.02% of the image). The comment at each call
+//! names what carries the max and both figures. Such switches move with any
+//! change to the numerics (on Mesa 22.3 and an older intersector the same
+//! scenes measured e.g. 3 for the shadow scenes and 33 for the disks), so a
+//! failing limit says the agreement changed: look at the PNGs `compare`
+//! leaves, and re-measure with `-- --nocapture` if the change is meant.
 
 mod support;
 
@@ -187,8 +198,8 @@ fn glass() {
     // Max: a few pixels where a ray refracted through both walls and the
     // cavity floor lands on the other checker colour of the table (0.85 vs
     // 0.35, times kd 0.75 and about 1.1 of light: ~105 levels, more where a
-    // highlight rides along); measured 57 on lavapipe.
-    check("glass", &builtin("glass", SIZE, SIZE), 128);
+    // highlight rides along); measured 17, limit 24.
+    check("glass", &builtin("glass", SIZE, SIZE), 24);
 }
 
 #[cfg_attr(
@@ -200,8 +211,8 @@ fn spheres() {
     // Max: single pixels at the rims of the mirror and glass balls, where
     // the reflected ray picks the other checker colour (yellow/red: green
     // differs by 0.8, times kd 0.8 and ~1.1 of light: ~180 levels);
-    // measured 55.
-    check("spheres", &builtin("spheres", SIZE, SIZE), 200);
+    // measured 55, limit 64.
+    check("spheres", &builtin("spheres", SIZE, SIZE), 64);
 }
 
 // ---- docs/model.md §3 on the GPU: the f32 spawn offset scales with the scene
@@ -212,9 +223,9 @@ fn spheres() {
 )]
 #[test]
 fn glass_scaled_down() {
-    // Same bound and reasons as `glass`; measured 61 (0.052% over 2/255).
+    // Same bound and reasons as `glass`; measured 16, limit 24.
     let s = support::known::scale_scene(&builtin("glass", SIZE, SIZE), 1e-3);
-    check("glass_scaled_down", &s, 128);
+    check("glass_scaled_down", &s, 24);
 }
 
 #[cfg_attr(
@@ -223,9 +234,9 @@ fn glass_scaled_down() {
 )]
 #[test]
 fn glass_scaled_up() {
-    // Same bound and reasons as `glass`; measured 57.
+    // Same bound and reasons as `glass`; measured 17, limit 24.
     let s = support::known::scale_scene(&builtin("glass", SIZE, SIZE), 1e4);
-    check("glass_scaled_up", &s, 128);
+    check("glass_scaled_up", &s, 24);
 }
 
 #[cfg_attr(
@@ -235,10 +246,10 @@ fn glass_scaled_up() {
 #[test]
 fn glass_far_from_origin() {
     // The encoder makes positions relative to the eye in f64, so a scene
-    // far from the origin keeps its f32 precision; measured 57.
+    // far from the origin keeps its f32 precision; measured 17, limit 24.
     let offset = DVec3::new(1e3, -2e3, 5e2);
     let s = support::known::translate_scene(&builtin("glass", SIZE, SIZE), offset);
-    check("glass_far_from_origin", &s, 128);
+    check("glass_far_from_origin", &s, 24);
 }
 
 // ---- one primitive kind alone
@@ -267,8 +278,8 @@ fn triangles_only() {
         + &cuboid(DVec3::new(1.0, 0.6, 0.5), DVec3::splat(0.4), 25.0, "matte");
     // Max: pixels along the tetrahedron's edges, where the ray meets the
     // other face (a different refraction) or misses the body: up to the
-    // contrast of a highlight against the floor; measured 27.
-    check("triangles_only", &scene(&toml("", &rest)), 200);
+    // contrast of a highlight against the floor; measured 65, limit 80.
+    check("triangles_only", &scene(&toml("", &rest)), 80);
 }
 
 #[cfg_attr(
@@ -297,8 +308,8 @@ fn ellipsoids_only() {
             "",
         );
     // Max: rim pixels of the balls, where a grazing ray hits or misses
-    // (highlight or floor against background); measured 4.
-    check("ellipsoids_only", &scene(&toml("", &rest)), 200);
+    // (highlight or floor against background); measured 1, limit 3.
+    check("ellipsoids_only", &scene(&toml("", &rest)), 3);
 }
 
 #[cfg_attr(
@@ -334,8 +345,8 @@ material = "matte"
 "#;
     // Max: pixels at the clip rims, where z of the hit lies within f32
     // rounding of a z_range bound and one backend takes the far root (the
-    // inside of the column against the backdrop); measured 1.
-    check("hyperboloids_only", &scene(&toml("", rest)), 200);
+    // inside of the column against the backdrop); measured 1, limit 3.
+    check("hyperboloids_only", &scene(&toml("", rest)), 3);
 }
 
 #[cfg_attr(
@@ -375,8 +386,8 @@ inner_radius = 0.2
 material = "matte"
 "#;
     // Max: pixels on the rings' inner and outer edges (rho^2 within f32
-    // rounding of the bound): ring against floor or background; measured 33.
-    check("disks_only", &scene(&toml("", rest)), 200);
+    // rounding of the bound): ring against floor or background; measured 0, limit 2.
+    check("disks_only", &scene(&toml("", rest)), 2);
 }
 
 // ---- shadow modes: an opaque ball and a glass slab with attenuation
@@ -399,8 +410,8 @@ fn shadow_scene(mode: &str) -> Scene {
 )]
 #[test]
 fn shadows_none() {
-    // Max: the slab's and the ball's silhouettes; measured 3.
-    check("shadows_none", &shadow_scene("none"), 200);
+    // Max: the slab's and the ball's silhouettes; measured 39, limit 48.
+    check("shadows_none", &shadow_scene("none"), 48);
 }
 
 #[cfg_attr(
@@ -410,8 +421,8 @@ fn shadows_none() {
 #[test]
 fn shadows_solid() {
     // Max: silhouettes, and shadow edges (a shadow ray grazing the slab or
-    // the ball: full light against full shadow); measured 3.
-    check("shadows_solid", &shadow_scene("solid"), 200);
+    // the ball: full light against full shadow); measured 30, limit 40.
+    check("shadows_solid", &shadow_scene("solid"), 40);
 }
 
 #[cfg_attr(
@@ -421,8 +432,8 @@ fn shadows_solid() {
 #[test]
 fn shadows_realistic() {
     // Max: silhouettes, and shadow edges (a shadow ray grazing the slab or
-    // the ball); measured 3.
-    check("shadows_realistic", &shadow_scene("realistic"), 200);
+    // the ball); measured 37, limit 48.
+    check("shadows_realistic", &shadow_scene("realistic"), 48);
 }
 
 #[cfg_attr(
@@ -434,7 +445,7 @@ fn shadows_through_many_crossings() {
     // Five stacked glass slabs: a shadow ray to the light crosses ten
     // surfaces, more than the shader's one-pass list holds (8), so the GPU
     // falls back to its walk of one search per crossing. Max: slab edges
-    // and silhouettes, as above.
+    // and silhouettes, as above; measured 71, limit 88.
     let mut rest = floor(4.0, "floor", "");
     for k in 0..5 {
         let z = 0.5 + 0.3 * f64::from(k);
@@ -448,7 +459,7 @@ fn shadows_through_many_crossings() {
     check(
         "shadows_through_many_crossings",
         &scene(&toml("shadows = \"realistic\"", &rest)),
-        200,
+        88,
     );
 }
 
@@ -489,8 +500,8 @@ material = "ball_checker"
 "#;
     // Max: pixels on cell edges, where f32 puts the hit in the other cell:
     // the red/white cells differ by 0.75, times kd 0.9 and ~1.1 of light
-    // (~190 levels); measured 5.
-    check("checker_texture", &scene(&toml("", &rest)), 200);
+    // (~190 levels); measured 5, limit 8.
+    check("checker_texture", &scene(&toml("", &rest)), 8);
 }
 
 #[cfg_attr(
@@ -506,8 +517,8 @@ fn file_texture() {
     // Max: texel edges seen through the balls and the lens, where f32 picks
     // the neighbouring texel; with samples = 2 (four per pixel) two samples
     // switching move a pixel by half the grain's contrast at most (< 128);
-    // measured 8.
-    check("file_texture", &s, 128);
+    // measured 2, limit 4.
+    check("file_texture", &s, 4);
 }
 
 #[cfg_attr(
@@ -530,8 +541,8 @@ texture = { checker = [[0.9, 0.85, 0.7], [0.25, 0.2, 0.15]], repeat = [8, 8] }
     let s = scene(&toml("samples = 3", &rest));
     assert_eq!(s.render.samples, 3);
     // Max: one of nine samples switching surface moves a pixel by 1/9 of
-    // the contrast at most (28 levels); two of them, 57; measured 10.
-    check("supersampling", &s, 60);
+    // the contrast at most (28 levels); two of them, 57; measured 1, limit 3.
+    check("supersampling", &s, 3);
 }
 
 // ---- media
@@ -561,8 +572,8 @@ attenuation = 6.0
     let s = scene(&toml("", &rest));
     assert!(s.objects.iter().any(|o| o.outside.is_some()));
     // Max: the inner balls' rims seen through the water's curved surface;
-    // measured 1.
-    check("outside_medium", &s, 200);
+    // measured 1, limit 3.
+    check("outside_medium", &s, 3);
 }
 
 #[cfg_attr(
@@ -599,8 +610,8 @@ ior = 1.0
     let s = scene(&text);
     assert!(s.camera.medium.is_some());
     // Max: the bubble's rim, where a ray meets the bubble near the critical
-    // angle and total internal reflection cuts in or not; measured 11.
-    check("camera_in_glass", &s, 200);
+    // angle and total internal reflection cuts in or not; measured 1, limit 3.
+    check("camera_in_glass", &s, 3);
 }
 
 #[cfg_attr(
@@ -626,8 +637,8 @@ texture = { checker = [[0.9, 0.85, 0.7], [0.25, 0.2, 0.15]], repeat = [8, 8] }
     let s = scene(&toml("", &rest));
     assert!(s.objects.iter().any(|o| o.flip_normal));
     // Max: rims of the inner surface and checker edges seen through it;
-    // measured 6.
-    check("flip_normal", &s, 200);
+    // measured 2, limit 4.
+    check("flip_normal", &s, 4);
 }
 
 #[cfg_attr(
@@ -666,6 +677,6 @@ p = 20
     let s = scene(&text);
     assert_eq!((s.render.max_depth, s.render.cutoff), (16, 0.0));
     // Max: long internal paths amplify an f32 difference in a normal at a
-    // near-critical bounce into a different exit point; measured 2.
-    check("deep_total_internal_reflection", &s, 200);
+    // near-critical bounce into a different exit point; measured 1, limit 3.
+    check("deep_total_internal_reflection", &s, 3);
 }

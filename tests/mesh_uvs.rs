@@ -82,5 +82,8 @@ fn vertex_uvs_agree_on_the_gpu() {
     let dir = TempDir::new("mesh-uvs-gpu");
     let s = with_uvs(scene(&dir, true));
     assert!(vitrum::gpu::Variant::for_scene(&s).mesh_uvs);
-    compare("mesh-uvs", &s, 255);
+    // Max: measured 0 on lavapipe (Mesa 25.0.7), limit 2: a texel lookup
+    // by interpolated vertex uvs, the same on both; f32 may move a value
+    // by a level, one more for margin. (255 could not fail.)
+    compare("mesh-uvs", &s, 2);
 }
