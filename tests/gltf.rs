@@ -411,8 +411,10 @@ fn the_gltf_glass_cube_renders_on_the_gpu_as_on_the_cpu() {
     let (bin, root) = glass_cube_doc();
     let scene = small(load_gltf(&write_gltf(&dir, "cube.gltf", &bin, root), None).unwrap());
     // As the glass meshes of tests/meshes.rs: edges of the cube and of its
-    // refracted image may land a pixel apart in f32.
-    compare("gltf_glass_cube", &scene, 200);
+    // refracted image may land a pixel apart in f32; at this size none do.
+    // Max: measured 0 on lavapipe (Mesa 25.0.7), limit 2 (f32 shading and a
+    // margin).
+    compare("gltf_glass_cube", &scene, 2);
 }
 
 // ------------------------------------------------------------ transforms

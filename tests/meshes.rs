@@ -116,8 +116,10 @@ fn a_one_triangle_mesh_renders_on_the_gpu_as_on_the_cpu() {
     }
     let dir = TempDir::new("one-triangle-gpu");
     // Max: pixels on the triangle's edges and checker cells (a cell's
-    // contrast, 0.65 times ~1.1 of light), as `gpu_accuracy::triangles_only`.
-    compare("one_triangle_mesh", &one_triangle(&dir).0, 200);
+    // contrast, 0.65 times ~1.1 of light), as `gpu_accuracy::triangles_only`;
+    // at this size none switch: measured 0 on lavapipe (Mesa 25.0.7),
+    // limit 2 (f32 shading and a margin).
+    compare("one_triangle_mesh", &one_triangle(&dir).0, 2);
 }
 
 /// A closed flat glass icosphere on the table, everything moved by `offset`.
@@ -161,9 +163,10 @@ fn a_mesh_far_from_the_origin_renders_on_the_gpu_as_on_the_cpu() {
     // The vertices are made relative to the eye in f64 before f32, so the
     // scene keeps the precision it has at the origin (`gpu::unresolved`
     // must not flag it: `compare` checks that). Max: facet edges seen
-    // through the glass, as `gpu_accuracy::triangles_only`.
+    // through the glass, as `gpu_accuracy::triangles_only`; measured 1 on
+    // lavapipe (Mesa 25.0.7), limit 3 (f32 shading and a margin).
     assert_eq!(vitrum::gpu::unresolved(&s), None);
-    compare("mesh_far_from_origin", &s, 200);
+    compare("mesh_far_from_origin", &s, 3);
 }
 
 #[test]
@@ -219,8 +222,9 @@ fn a_smooth_glass_mesh_renders_on_the_gpu_as_on_the_cpu() {
     }
     let dir = TempDir::new("smooth-glass-gpu");
     // Max: a refracted ray near a checker edge or the silhouette takes the
-    // other side in f32, as `gpu_accuracy::triangles_only`.
-    compare("smooth_glass_mesh", &glass_ball(&dir, true), 200);
+    // other side in f32, as `gpu_accuracy::triangles_only`; measured 1 on
+    // lavapipe (Mesa 25.0.7), limit 3 (f32 shading and a margin).
+    compare("smooth_glass_mesh", &glass_ball(&dir, true), 3);
 }
 
 #[cfg_attr(
@@ -234,8 +238,9 @@ fn a_flat_glass_mesh_renders_on_the_gpu_as_on_the_cpu() {
     }
     let dir = TempDir::new("flat-glass-gpu");
     // Max: facet edges and checker edges seen through the glass, as
-    // `gpu_accuracy::triangles_only`.
-    compare("flat_glass_mesh", &glass_ball(&dir, false), 200);
+    // `gpu_accuracy::triangles_only`; measured 0 on lavapipe (Mesa 25.0.7),
+    // limit 2 (f32 shading and a margin).
+    compare("flat_glass_mesh", &glass_ball(&dir, false), 2);
 }
 
 #[test]

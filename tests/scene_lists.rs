@@ -140,5 +140,7 @@ fn scene_past_the_crossing_limit_matches_the_cpu() {
     let mut s = glass_balls(MAX_LIST_CROSSINGS / 2 + 1);
     s.render.width = 240;
     s.render.height = 160;
-    compare("glass_balls_over_the_crossing_limit", &s, 64);
+    // Max: measured 1 on lavapipe (Mesa 25.0.7), limit 3: no pixel switches
+    // surfaces, so f32 shading alone, plus a margin.
+    compare("glass_balls_over_the_crossing_limit", &s, 3);
 }

@@ -254,8 +254,9 @@ fn gpu_check(r: &Rotated, max_bound: u8) {
 #[test]
 fn a_rotated_ellipsoid_renders_on_the_gpu_as_on_the_cpu() {
     // Max: rim pixels, where a grazing ray hits or misses in f32 (as
-    // `gpu_accuracy::ellipsoids_only`).
-    gpu_check(&ELLIPSOID, 200);
+    // `gpu_accuracy::ellipsoids_only`); at 64x64 none do: measured 0 on
+    // lavapipe (Mesa 25.0.7), limit 2 (f32 shading and a margin).
+    gpu_check(&ELLIPSOID, 2);
 }
 
 #[cfg_attr(
@@ -265,8 +266,9 @@ fn a_rotated_ellipsoid_renders_on_the_gpu_as_on_the_cpu() {
 #[test]
 fn a_rotated_clipped_hyperboloid_renders_on_the_gpu_as_on_the_cpu() {
     // Max: pixels at the clip rims, where one backend takes the far root
-    // (as `gpu_accuracy::hyperboloids_only`).
-    gpu_check(&HYPERBOLOID, 200);
+    // (as `gpu_accuracy::hyperboloids_only`); at 64x64 none do: measured 0
+    // on lavapipe (Mesa 25.0.7), limit 2 (f32 shading and a margin).
+    gpu_check(&HYPERBOLOID, 2);
 }
 
 #[cfg_attr(
@@ -276,8 +278,9 @@ fn a_rotated_clipped_hyperboloid_renders_on_the_gpu_as_on_the_cpu() {
 #[test]
 fn a_rotated_disk_renders_on_the_gpu_as_on_the_cpu() {
     // Max: pixels on the rim, disk against floor (as
-    // `gpu_accuracy::disks_only`).
-    gpu_check(&DISK, 200);
+    // `gpu_accuracy::disks_only`); at 64x64 none do: measured 0 on
+    // lavapipe (Mesa 25.0.7), limit 2 (f32 shading and a margin).
+    gpu_check(&DISK, 2);
 }
 
 #[test]
