@@ -316,11 +316,12 @@ fn gpu_bvh_against_lists(seed: u64) {
         list.seconds
     );
     // Both sides are the GPU's f32 with the same triangle test, so only a
-    // tie between two surfaces can part them: the bound of the GPU tests'
-    // triangle scenes (`gpu_accuracy::triangles_only`), a surface against
-    // another.
+    // tie between two surfaces can part them, by a surface's contrast
+    // against another. None did: measured 0 pixels differing (max 0) for
+    // both seeds on lavapipe (Mesa 25.0.7); limit 2 levels, a margin for
+    // another compiler's scheduling of the same arithmetic.
     assert!(
-        d.share_over(2) <= SHARE_OVER_2 && d.max_abs <= 200,
+        d.share_over(2) <= SHARE_OVER_2 && d.max_abs <= 2,
         "{name}: the tree and the loops differ: {:.3}% over 2/255, max {}",
         100.0 * d.share_over(2),
         d.max_abs
