@@ -67,6 +67,20 @@ pub struct Animation {
 /// Frames per second when the scene does not say.
 pub const DEFAULT_FPS: f64 = 24.0;
 
+/// Most frames an animation may have (a turntable's N, or a keyframed
+/// scene's frames up to its last key): 1,000,000 frames is over 11 hours at
+/// 24 fps. Frames are made one at a time, so memory does not grow with the
+/// count; the cap keeps a mistyped count from queueing years of work.
+pub const MAX_FRAMES: u32 = 1_000_000;
+
+/// How many frames an animation of `duration` seconds has at `fps`: frame
+/// `n` shows time `n / fps`, the last one the first at or past the end.
+/// `None` past [`MAX_FRAMES`].
+pub fn frame_count(duration: f64, fps: f64) -> Option<u32> {
+    let last = (duration * fps - 1e-9).ceil().max(0.0);
+    (last.is_finite() && last < f64::from(MAX_FRAMES)).then(|| last as u32 + 1)
+}
+
 /// Values of one channel at the keys that give it: `(time, value)`.
 fn value_at<T>(keys: &[(f64, T)], t: f64, how: Interpolation) -> Option<T>
 where
@@ -137,19 +151,10 @@ pub struct FrameError {
     pub message: String,
 }
 
-/// The scene at time `t` of its animation (the scene itself if it has
-/// none): the camera and the lights interpolated, everything else as is.
-pub fn scene_at(scene: &Scene, t: f64) -> Result<Scene, FrameError> {
-    let Some(a) = &scene.animation else {
-        return Ok(scene.clone());
-    };
-    let c = &scene.camera;
+/// The camera at time `t` of animation `a` over the scene's camera `c`.
+fn camera_at(a: &Animation, c: &Camera, t: f64) -> Result<Camera, &'static str> {
     let fov = a.scalar(t, c.fov, |k| k.fov);
     let look_at = a.vector(t, c.look_at, |k| k.look_at);
-    let fail = |message: &str| FrameError {
-        time: t,
-        message: message.into(),
-    };
     let mut camera = match c.orbit {
         Some(o) => {
             let orbit = Orbit {
@@ -158,9 +163,7 @@ pub fn scene_at(scene: &Scene, t: f64) -> Result<Scene, FrameError> {
                 elevation: a.scalar(t, o.elevation, |k| k.elevation),
             };
             if orbit.radius.is_nan() || orbit.radius <= 0.0 || orbit.elevation.abs() >= 90.0 {
-                return Err(fail(
-                    "the interpolated orbit needs radius > 0 and |elevation| < 90",
-                ));
+                return Err("the interpolated orbit needs radius > 0 and |elevation| < 90");
             }
             Camera::orbit(look_at, orbit, fov)
         }
@@ -169,11 +172,24 @@ pub fn scene_at(scene: &Scene, t: f64) -> Result<Scene, FrameError> {
             Camera::look_at(eye, look_at, c.up_hint, fov)
         }
     }
-    .ok_or_else(|| fail("no camera frame can be built (eye at look_at, or looking along up)"))?;
+    .ok_or("no camera frame can be built (eye at look_at, or looking along up)")?;
     if !(fov > 0.0 && fov < 180.0) {
-        return Err(fail("the interpolated fov is outside (0, 180) degrees"));
+        return Err("the interpolated fov is outside (0, 180) degrees");
     }
     camera.medium = c.medium;
+    Ok(camera)
+}
+
+/// The scene at time `t` of its animation (the scene itself if it has
+/// none): the camera and the lights interpolated, everything else as is.
+pub fn scene_at(scene: &Scene, t: f64) -> Result<Scene, FrameError> {
+    let Some(a) = &scene.animation else {
+        return Ok(scene.clone());
+    };
+    let camera = camera_at(a, &scene.camera, t).map_err(|message| FrameError {
+        time: t,
+        message: message.into(),
+    })?;
     let lights: Vec<Light> = scene
         .lights
         .iter()
@@ -198,7 +214,28 @@ pub fn scene_at(scene: &Scene, t: f64) -> Result<Scene, FrameError> {
 /// azimuth plus that angle, so frame `k` is the still with that azimuth;
 /// a look-at camera's eye and up hint turned with it).
 pub fn turntable(scene: &Scene, k: u32, n: u32) -> Scene {
-    let angle = 360.0 * f64::from(k) / f64::from(n);
+    turntable_arc(scene, k, n, 360.0)
+}
+
+/// The angle frame `k` of an `n`-frame turntable through `arc` degrees
+/// turns the still by: `360 k / n` for the full circle (its last frame
+/// leads back to the first), else an arc centred on the still from
+/// `-arc / 2` to `+arc / 2`, both ends included, so every frame stays on
+/// the side of the scene its camera looks at.
+pub fn turntable_angle(k: u32, n: u32, arc: f64) -> f64 {
+    if arc >= 360.0 {
+        360.0 * f64::from(k) / f64::from(n)
+    } else if n <= 1 {
+        0.0
+    } else {
+        -arc / 2.0 + arc * f64::from(k) / f64::from(n - 1)
+    }
+}
+
+/// Frame `k` of an `n`-frame turntable through `arc` degrees
+/// ([`turntable_angle`]); [`turntable`] is the full circle.
+pub fn turntable_arc(scene: &Scene, k: u32, n: u32, arc: f64) -> Scene {
+    let angle = turntable_angle(k, n, arc);
     let c = &scene.camera;
     let turned = match c.orbit {
         Some(o) => Camera::orbit(
@@ -269,12 +306,19 @@ pub(crate) fn read(
     };
     let orbit = camera.orbit.is_some();
     let mut keyframes: Vec<Keyframe> = Vec::new();
+    let mut locs = Vec::new();
     for item in list.array()? {
         let t = item.table()?;
         let time_node = t.require("time")?;
         let time = time_node.f64()?;
-        if time < 0.0 {
-            return Err(time_node.error("time must be >= 0 seconds"));
+        if !(time >= 0.0 && time.is_finite()) {
+            return Err(time_node.error("time must be a finite number >= 0 seconds"));
+        }
+        if frame_count(time, fps).is_none() {
+            return Err(time_node.error(format!(
+                "at {fps} fps, time {time} s is past frame {MAX_FRAMES}: an animation has at \
+                 most {MAX_FRAMES} frames (a shorter time, or a lower [animation] fps)"
+            )));
         }
         if let Some(prev) = keyframes.last()
             && time <= prev.time
@@ -324,6 +368,14 @@ pub(crate) fn read(
         {
             return Err(form_error("fov", "fov must be in (0, 180) degrees"));
         }
+        if let Some(e) = k.elevation
+            && !(e.abs() < 90.0)
+        {
+            return Err(form_error(
+                "elevation",
+                "elevation must be in (-90, 90) degrees (as the camera's)",
+            ));
+        }
         if let Some(n) = t.get("lights") {
             let items = n.array()?;
             if items.len() > lights {
@@ -350,15 +402,22 @@ pub(crate) fn read(
         }
         t.finish()?;
         keyframes.push(k);
+        locs.push(t.loc.clone());
     }
     if keyframes.is_empty() {
         return Err(list.error("keyframes must not be empty"));
     }
-    Ok(Some(Animation {
+    let animation = Animation {
         interpolation,
         fps,
         keyframes,
-    }))
+    };
+    // Each key's camera, as its frame will build it (the eye at look_at, a
+    // view along up): refused here, by the key, rather than at its frame.
+    for (k, loc) in animation.keyframes.iter().zip(locs) {
+        camera_at(&animation, camera, k.time).map_err(|m| loc.error(m))?;
+    }
+    Ok(Some(animation))
 }
 
 #[cfg(test)]

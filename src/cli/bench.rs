@@ -115,7 +115,7 @@ pub fn run(a: &BenchArgs) -> Result<(), Error> {
     }
     let r = &scene.render;
     outln!(
-        "scene {}x{}, depth {}, {} sample(s)/px, shadows {}, cutoff {}; median of {} runs after a warm-up",
+        "{name}: {}x{}, depth {}, {} sample(s)/px, shadows {}, cutoff {}; median of {} runs after a warm-up",
         r.width,
         r.height,
         r.max_depth,

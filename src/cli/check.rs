@@ -196,6 +196,14 @@ pub fn run(a: &CheckArgs) -> Result<(), Error> {
             });
         }
     }
+    if a.out_dir.exists() && !a.out_dir.is_dir() {
+        return Err(Error::Output {
+            path: a.out_dir.clone(),
+            message: "it is a file, not a folder: --out-dir names the folder that cpu.png, \
+                      gpu.png and diff.png go in"
+                .into(),
+        });
+    }
     std::fs::create_dir_all(&a.out_dir).map_err(|e| Error::Output {
         path: a.out_dir.clone(),
         message: e.to_string(),
@@ -206,7 +214,7 @@ pub fn run(a: &CheckArgs) -> Result<(), Error> {
         .file
         .iter()
         .map(PathBuf::as_path)
-        .chain(scene.texture_files())
+        .chain(scene.input_files())
         .collect();
     for path in &paths {
         check_output(path, Formats::Image)?;

@@ -3,15 +3,18 @@
 //! (`-o frames/glass_%04d.png`) or one animated `.gif` or `.apng`. The
 //! first frame makes the GPU renderer (device, pipelines, buffers); each
 //! later frame writes its camera and lights into it
-//! (`GpuRenderer::set_frame`).
+//! (`GpuRenderer::set_frame`). Frames are made, rendered and written one at
+//! a time (an animated image is encoded as they come), so memory does not
+//! grow with the number of frames.
 
+use std::ops::RangeInclusive;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use vitrum::anim::{self, DEFAULT_FPS};
+use vitrum::anim::{self, DEFAULT_FPS, MAX_FRAMES};
 use vitrum::{Error, Image, Region, Scene};
 
-use super::render::{RenderArgs, render_frame, setting};
+use super::render::{Choice, RenderArgs, Target, render_frame, setting};
 
 /// Where frames go.
 pub enum Output {
@@ -28,27 +31,65 @@ pub enum Animated {
     Apng,
 }
 
-/// The frames a render makes.
+/// How a frame's scene is made from the still's.
+#[derive(Clone, Copy)]
+pub enum Motion {
+    /// Frame `k` of `total`, turned through `arc` degrees.
+    Turntable { total: u32, arc: f64 },
+    /// The scene's `[[keyframes]]` at time `n / fps`.
+    Keyframes,
+}
+
+/// The frames a render makes: their numbers and how to make each one's
+/// scene (made only when the frame is rendered).
 pub struct Plan {
-    /// Frame numbers, each with its scene.
-    pub frames: Vec<(u32, Scene)>,
+    pub frames: RangeInclusive<u32>,
+    pub motion: Motion,
     pub output: Output,
     pub fps: f64,
+}
+
+impl Plan {
+    /// The scene of frame `n`.
+    pub fn scene(&self, scene: &Scene, n: u32) -> Result<Scene, Error> {
+        match self.motion {
+            Motion::Turntable { total, arc } => Ok(anim::turntable_arc(scene, n, total, arc)),
+            Motion::Keyframes => anim::scene_at(scene, f64::from(n) / self.fps)
+                .map_err(|e| setting("keyframes", e.to_string())),
+        }
+    }
+
+    /// How many frames are rendered.
+    pub fn count(&self) -> u32 {
+        self.frames.end() - self.frames.start() + 1
+    }
+}
+
+/// Where the `%d` / `%0Nd` patterns sit in a file name: the byte range of
+/// each.
+fn patterns(name: &str) -> Vec<std::ops::Range<usize>> {
+    let mut found = Vec::new();
+    let mut from = 0;
+    while let Some(at) = name[from..].find('%').map(|i| from + i) {
+        let rest = &name[at + 1..];
+        let digits = rest.chars().take_while(char::is_ascii_digit).count();
+        if rest[digits..].starts_with('d') {
+            found.push(at..at + digits + 2);
+            from = at + digits + 2;
+        } else {
+            from = at + 1;
+        }
+    }
+    found
 }
 
 /// The path of frame `n` for a `%d` / `%0Nd` pattern in the file name,
 /// `None` when the name has no such pattern.
 pub fn frame_path(pattern: &Path, n: u32) -> Option<PathBuf> {
     let name = pattern.file_name()?.to_str()?;
-    let at = name.find('%')?;
-    let rest = &name[at + 1..];
-    let digits: String = rest.chars().take_while(char::is_ascii_digit).collect();
-    if !rest[digits.len()..].starts_with('d') {
-        return None;
-    }
-    let width: usize = digits.parse().unwrap_or(0);
-    let number = format!("{n:0width$}");
-    let file = format!("{}{number}{}", &name[..at], &rest[digits.len() + 1..]);
+    let at = patterns(name).into_iter().next()?;
+    let width: usize = name[at.start + 1..at.end - 1].parse().unwrap_or(0);
+    let file = format!("{}{n:0width$}{}", &name[..at.start], &name[at.end..]);
     Some(pattern.with_file_name(file))
 }
 
@@ -76,9 +117,25 @@ fn parse_frames(s: &str) -> Option<(u32, u32)> {
 pub fn plan(a: &RenderArgs, scene: &Scene, out: &Path) -> Result<Option<Plan>, Error> {
     let animated = animated_kind(out);
     let pattern = frame_path(out, 0).is_some();
+    if let Some(name) = out.file_name().and_then(|n| n.to_str())
+        && patterns(name).len() > 1
+    {
+        return Err(setting(
+            "--output",
+            format!(
+                "{}: the file name has {} frame patterns (%d, %0Nd); a sequence takes one",
+                out.display(),
+                patterns(name).len()
+            ),
+        ));
+    }
     let keyed = scene.animation.as_ref();
     if a.turntable.is_none() && keyed.is_none() {
-        for (flag, given) in [("--frames", a.frames.is_some()), ("--fps", a.fps.is_some())] {
+        for (flag, given) in [
+            ("--frames", a.frames.is_some()),
+            ("--fps", a.fps.is_some()),
+            ("--arc", a.arc.is_some()),
+        ] {
             if given {
                 return Err(setting(
                     flag,
@@ -136,18 +193,43 @@ pub fn plan(a: &RenderArgs, scene: &Scene, out: &Path) -> Result<Option<Plan>, E
     };
     // Every frame the animation has: 0..N-1 for a turntable, frames up to
     // the last key's time for keyframes.
-    let last = match (a.turntable, keyed) {
-        (Some(0), _) => return Err(setting("--turntable", "must be >= 1 frames".into())),
-        (Some(n), _) => n - 1,
-        (None, Some(k)) => {
-            let frames = (k.duration() * fps - 1e-9).ceil().max(0.0);
-            if frames > f64::from(u32::MAX - 1) {
+    let (last, motion) = match (a.turntable, keyed) {
+        (Some(n), _) if !(1..=MAX_FRAMES).contains(&n) => {
+            return Err(setting(
+                "--turntable",
+                format!("must be in 1..={MAX_FRAMES} frames, got {n}"),
+            ));
+        }
+        (Some(n), _) => {
+            let arc = a.arc.unwrap_or(360.0);
+            if !(arc > 0.0 && arc <= 360.0) {
                 return Err(setting(
-                    "--fps",
-                    "makes more frames than can be numbered".into(),
+                    "--arc",
+                    format!("must be in (0, 360] degrees, got {arc}"),
                 ));
             }
-            frames as u32
+            (n - 1, Motion::Turntable { total: n, arc })
+        }
+        (None, Some(k)) => {
+            if a.arc.is_some() {
+                return Err(setting(
+                    "--arc",
+                    "applies to --turntable N, not to a scene's [[keyframes]]".into(),
+                ));
+            }
+            // The scene's own fps was checked against the cap at load, by
+            // the key; only --fps can pass it here.
+            let count = anim::frame_count(k.duration(), fps).ok_or_else(|| {
+                setting(
+                    "--fps",
+                    format!(
+                        "at {fps} fps the keyframes (the last at {} s) make more than \
+                         {MAX_FRAMES} frames, the most an animation may have",
+                        k.duration()
+                    ),
+                )
+            })?;
+            (count - 1, Motion::Keyframes)
         }
         (None, None) => unreachable!("checked above"),
     };
@@ -201,80 +283,66 @@ pub fn plan(a: &RenderArgs, scene: &Scene, out: &Path) -> Result<Option<Plan>, E
         }
         None => Output::Files(out.to_path_buf()),
     };
-    let mut frames = Vec::with_capacity((end - first + 1) as usize);
-    for n in first..=end {
-        let s = match a.turntable {
-            Some(total) => anim::turntable(scene, n, total),
-            None => anim::scene_at(scene, f64::from(n) / fps)
-                .map_err(|e| setting("keyframes", e.to_string()))?,
-        };
-        frames.push((n, s));
-    }
     Ok(Some(Plan {
-        frames,
+        frames: first..=end,
+        motion,
         output,
         fps,
     }))
 }
 
-/// Renders the planned frames, writing each as it is done (or all at the
-/// end into the animated image), and reports the first frame's time and
-/// the steady state.
+/// Renders the planned frames one at a time, writing each as it is done
+/// (or encoding it into the animated image), and reports the first
+/// frame's time and the steady state.
 pub fn run(
     a: &RenderArgs,
-    _scene: &Scene,
+    scene: &Scene,
     region: Option<Region>,
     plan: Plan,
-    use_gpu: bool,
+    choice: &Choice,
 ) -> Result<(), Error> {
-    let mut images: Vec<Image> = Vec::new();
-    let mut times = Vec::new();
-    let count = plan.frames.len();
+    let count = plan.count();
+    // Seconds of the first frame, and the sum over the others.
+    let (mut first, mut rest) = (0.0, 0.0);
     // The GPU renderer of the first frame serves the others.
     let mut kept = None;
-    for (n, frame) in &plan.frames {
+    let mut render = |n: u32, path: &Path, write: bool| -> Result<Image, Error> {
         let start = Instant::now();
-        let (path, write) = match &plan.output {
-            Output::Files(p) => (frame_path(p, *n).unwrap_or_else(|| p.clone()), true),
-            Output::Animated(p, _) => (p.clone(), false),
-        };
-        let render = render_frame(
-            a,
-            frame,
-            region,
-            &path,
-            use_gpu,
-            false,
+        let frame = plan.scene(scene, n)?;
+        let target = Target {
+            path,
             write,
-            Some(&mut kept),
-        )?;
-        times.push(start.elapsed().as_secs_f64());
-        if !write {
-            images.push(render.image);
+            frame: Some(n),
+        };
+        let render = render_frame(a, &frame, region, target, choice, false, Some(&mut kept))?;
+        let seconds = start.elapsed().as_secs_f64();
+        if n == *plan.frames.start() {
+            first = seconds;
+        } else {
+            rest += seconds;
+        }
+        Ok(render.image)
+    };
+    match &plan.output {
+        Output::Files(p) => {
+            for n in plan.frames.clone() {
+                let path = frame_path(p, n).unwrap_or_else(|| p.clone());
+                render(n, &path, true)?;
+            }
+        }
+        Output::Animated(path, kind) => {
+            let r = &scene.render;
+            let frames = plan.frames.clone().map(|n| render(n, path, false));
+            write_animated(path, *kind, (r.width, r.height), count, frames, plan.fps)?;
+            outln!("{}: {count} frames at {} fps", path.display(), plan.fps)?;
         }
     }
-    if let Output::Animated(path, kind) = &plan.output {
-        write_animated(path, *kind, &images, plan.fps)?;
-        outln!(
-            "{}: {} frames at {} fps",
-            path.display(),
-            images.len(),
-            plan.fps
-        )?;
-    }
-    let steady = if times.len() > 1 {
-        let rest = &times[1..];
-        format!(
-            ", then {:.3} s per frame",
-            rest.iter().sum::<f64>() / rest.len() as f64
-        )
+    let steady = if count > 1 {
+        format!(", then {:.3} s per frame", rest / f64::from(count - 1))
     } else {
         String::new()
     };
-    note!(
-        "{count} frame(s): the first {:.3} s (set-up included){steady}",
-        times[0]
-    );
+    note!("{count} frame(s): the first {first:.3} s (set-up included){steady}");
     Ok(())
 }
 
@@ -290,27 +358,48 @@ fn apng_delay(fps: f64) -> (u16, u16) {
     }
 }
 
-/// Writes every frame into one looping animated image, atomically.
-fn write_animated(path: &Path, kind: Animated, frames: &[Image], fps: f64) -> Result<(), Error> {
-    let first = frames.first().expect("at least one frame");
-    let (w, h) = (first.width, first.height);
-    vitrum::io::write_atomically(path, |tmp| {
+/// Writes `count` frames of `size` into one looping animated image,
+/// atomically, encoding each as `frames` yields it (none is kept). The
+/// first error, the encoder's or a frame's, ends the file and is returned.
+fn write_animated(
+    path: &Path,
+    kind: Animated,
+    (w, h): (u32, u32),
+    count: u32,
+    frames: impl Iterator<Item = Result<Image, Error>>,
+    fps: f64,
+) -> Result<(), Error> {
+    // A frame's own error (a render that failed) is returned as itself, not
+    // as a failure to write the file.
+    let mut failed = None;
+    let mut frames = frames.map_while(|f| match f {
+        Ok(image) => Some(image),
+        Err(e) => {
+            failed = Some(e);
+            None
+        }
+    });
+    let written = vitrum::io::write_atomically(path, |tmp| {
         let file = std::fs::File::create(tmp).map_err(|e| e.to_string())?;
         let mut out = std::io::BufWriter::new(file);
+        let mut encoded = 0;
         match kind {
             Animated::Apng => {
                 let mut e = png::Encoder::new(&mut out, w, h);
                 e.set_color(png::ColorType::Rgb);
                 e.set_depth(png::BitDepth::Eight);
-                e.set_animated(frames.len() as u32, 0)
-                    .map_err(|e| e.to_string())?;
+                e.set_animated(count, 0).map_err(|e| e.to_string())?;
                 let (num, den) = apng_delay(fps);
                 e.set_frame_delay(num, den).map_err(|e| e.to_string())?;
                 let mut writer = e.write_header().map_err(|e| e.to_string())?;
-                for f in frames {
+                for f in frames.by_ref() {
                     writer
                         .write_image_data(&f.rgb8)
                         .map_err(|e| e.to_string())?;
+                    encoded += 1;
+                }
+                if encoded < count {
+                    return Err("a frame failed".into());
                 }
                 writer.finish().map_err(|e| e.to_string())?;
             }
@@ -319,18 +408,27 @@ fn write_animated(path: &Path, kind: Animated, frames: &[Image], fps: f64) -> Re
                 let mut e = GifEncoder::new_with_speed(&mut out, 10);
                 e.set_repeat(Repeat::Infinite).map_err(|e| e.to_string())?;
                 let delay = image::Delay::from_numer_denom_ms(1000, fps.round().max(1.0) as u32);
-                for f in frames {
+                for f in frames.by_ref() {
                     let rgba = image::RgbaImage::from_fn(w, h, |x, y| {
                         let i = (y as usize * w as usize + x as usize) * 3;
                         image::Rgba([f.rgb8[i], f.rgb8[i + 1], f.rgb8[i + 2], 255])
                     });
                     e.encode_frame(image::Frame::from_parts(rgba, 0, 0, delay))
                         .map_err(|e| e.to_string())?;
+                    encoded += 1;
+                }
+                if encoded < count {
+                    return Err("a frame failed".into());
                 }
             }
         }
         use std::io::Write;
         out.flush().map_err(|e| e.to_string())?;
         out.get_ref().sync_all().map_err(|e| e.to_string())
-    })
+    });
+    drop(frames);
+    match failed {
+        Some(e) => Err(e),
+        None => written,
+    }
 }

@@ -77,8 +77,20 @@ struct ShaderArgs {
     loops: bool,
 }
 
+/// The note before a GPU shader compile that no cache holds: it can take
+/// many seconds on a software adapter, which would otherwise look like a
+/// hang.
+fn cold_compile_note(c: vitrum::gpu::ColdCompile) {
+    if c.cached_after {
+        note!("note: compiling the GPU shader (first run only; later runs use the driver's cache)");
+    } else {
+        note!("note: compiling the GPU shader (no pipeline cache is kept between runs here)");
+    }
+}
+
 pub fn run() -> Result<(), Error> {
     let cli = Cli::parse();
+    vitrum::gpu::set_cold_compile_notice(Some(cold_compile_note));
     match cli.command {
         None => render::run(&render::RenderArgs::default()),
         Some(Command::Render(args)) => render::run(&args),

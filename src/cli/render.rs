@@ -213,8 +213,9 @@ pub struct RenderArgs {
     /// perspective camera in node order); glTF scenes only.
     #[arg(long, value_name = "NAME")]
     pub camera: Option<String>,
-    /// Output image (default NAME.png for scene NAME); the extension picks
-    /// the format: png, bmp, ppm, tga, jpg, or exr for unclamped floats.
+    /// Output image (default NAME.png for scene NAME, NAME.preview.png with
+    /// --preview); the extension picks the format: png, bmp, ppm, tga, jpg,
+    /// or exr for unclamped floats.
     #[arg(short, long)]
     pub output: Option<PathBuf>,
     #[command(flatten)]
@@ -227,8 +228,9 @@ pub struct RenderArgs {
     /// CPU worker threads, 1..=256 (default: one per core).
     #[arg(long)]
     pub threads: Option<usize>,
-    /// auto (GPU if an adapter exists and the scene is within its f32
-    /// precision, else CPU), gpu or cpu.
+    /// auto (a hardware GPU if one exists and the scene is within its f32
+    /// precision; on a software GPU such as lavapipe, the faster tracer for
+    /// what the scene holds; else CPU), gpu or cpu.
     #[arg(long, value_enum, default_value_t = Backend::Auto)]
     pub backend: Backend,
     /// GPU adapter: an index from `vitrum info` or part of its name.
@@ -261,6 +263,11 @@ pub struct RenderArgs {
     /// vertical through its look_at (-o with a %04d pattern, .gif or .apng).
     #[arg(long, value_name = "N")]
     pub turntable: Option<u32>,
+    /// Degrees the turntable turns through, in (0, 360] (default 360): less
+    /// sweeps an arc centred on the still's view, both ends included, so a
+    /// scene with a backdrop is never seen from behind it.
+    #[arg(long, value_name = "DEGREES")]
+    pub arc: Option<f64>,
     /// The frames to render, A..B (both included) or one frame A, of the
     /// turntable or of the scene's [[keyframes]].
     #[arg(long, value_name = "A..B")]
@@ -461,7 +468,9 @@ pub fn progress_bar(len: u64, quiet: bool) -> Option<ProgressBar> {
 }
 
 /// Checks the output before any work: format, folder, permission, and that
-/// it is not the scene file or one of its textures.
+/// it is none of the files the scene was read from (the scene file, its
+/// textures, meshes, glTF files with their buffers and images, the
+/// environment).
 fn check_render_output(a: &RenderArgs, scene: &Scene, out: &Path) -> Result<(), Error> {
     let hdr = image::is_exr(out);
     if hdr && a.heatmap.is_some() {
@@ -472,17 +481,51 @@ fn check_render_output(a: &RenderArgs, scene: &Scene, out: &Path) -> Result<(), 
     }
     image::check_output(out, image::Formats::Animation)?;
     let inputs = a.file.iter().map(PathBuf::as_path);
-    image::refuse_overwrite(
-        out,
-        inputs
-            .chain(scene.texture_files())
-            .chain(scene.mesh_files()),
-    )
+    image::refuse_overwrite(out, inputs.chain(scene.input_files()))
+}
+
+/// Which tracer renders, and why, where `--backend auto` chose (for the
+/// summary line).
+#[derive(Clone, Debug)]
+pub struct Choice {
+    pub gpu: bool,
+    pub why: Option<&'static str>,
+}
+
+impl Choice {
+    /// The backend as the summary line names it: `gpu`, or `cpu (auto: ...)`.
+    pub fn label(&self) -> String {
+        let backend = if self.gpu { "gpu" } else { "cpu" };
+        match self.why {
+            Some(why) => format!("{backend} (auto: {why})"),
+            None => backend.to_string(),
+        }
+    }
+}
+
+/// What `--backend auto` picks on a software adapter (lavapipe, llvmpipe:
+/// the GPU path run by the CPU) for a scene, and why. Measured in
+/// BENCHMARKS.md, "--backend auto on a software adapter": there the GPU
+/// path is faster than the CPU reference on analytic scenes and slower on
+/// scenes with meshes, whose BVH walk it runs in f32 on the same cores.
+pub fn software_choice(scene: &Scene) -> Choice {
+    if scene.mesh_triangles() > 0 {
+        Choice {
+            gpu: false,
+            why: Some("software GPU adapter and a mesh scene: the CPU is faster"),
+        }
+    } else {
+        Choice {
+            gpu: true,
+            why: Some("software GPU adapter and an analytic scene: its GPU path is faster"),
+        }
+    }
 }
 
 /// Whether to render on the GPU, with the notes that explain the choice.
-fn choose_gpu(a: &RenderArgs, scene: &Scene) -> bool {
+fn choose_gpu(a: &RenderArgs, scene: &Scene) -> Choice {
     let unresolved = gpu::unresolved(scene);
+    let plain = |gpu| Choice { gpu, why: None };
     match a.backend {
         Backend::Cpu => {
             for (flag, given) in [
@@ -493,25 +536,33 @@ fn choose_gpu(a: &RenderArgs, scene: &Scene) -> bool {
                     note!("warning: {flag} applies to the GPU only; ignored with --backend cpu");
                 }
             }
-            false
+            plain(false)
         }
         Backend::Gpu => {
             if let Some(u) = &unresolved {
                 note!("warning: {u}; the image will differ from the CPU reference's");
             }
-            true
+            plain(true)
         }
         Backend::Auto => {
-            let any = !gpu::adapters().is_empty();
-            if !any {
-                note!("note: no GPU adapter found, rendering with the CPU reference");
-            }
-            match &unresolved {
-                Some(u) if any => {
-                    note!("note: {u}; rendering with the CPU reference (f64)");
-                    false
+            // The adapter the GPU would use; a bad --adapter is reported
+            // by the GPU's own set-up, as before.
+            let adapter = gpu::select_adapter(a.adapter.as_deref()).ok();
+            let Some(adapter) = adapter else {
+                if gpu::adapters().is_empty() {
+                    note!("note: no GPU adapter found, rendering with the CPU reference");
+                    return plain(false);
                 }
-                _ => any,
+                return plain(true);
+            };
+            if let Some(u) = &unresolved {
+                note!("note: {u}; rendering with the CPU reference (f64)");
+                return plain(false);
+            }
+            if adapter.get_info().device_type == wgpu::DeviceType::Cpu {
+                software_choice(scene)
+            } else {
+                plain(true)
             }
         }
     }
@@ -564,6 +615,10 @@ pub fn requested_region(a: &RenderArgs, scene: &Scene) -> Result<Option<vitrum::
 }
 
 pub fn run(a: &RenderArgs) -> Result<(), Error> {
+    if a.progress == ProgressArg::Json {
+        // Every line on stderr is then JSON: no notes between them.
+        gpu::set_cold_compile_notice(None);
+    }
     let (mut scene, stem) = load_scene_with(&a.file, &a.scene, a.camera.as_deref())?;
     apply_render_args(&mut scene, a)?;
     let region = requested_region(a, &scene)?;
@@ -573,10 +628,13 @@ pub fn run(a: &RenderArgs) -> Result<(), Error> {
             "cannot be combined with --tile or --region".into(),
         ));
     }
-    let out = a
-        .output
-        .clone()
-        .unwrap_or_else(|| PathBuf::from(format!("{stem}.png")));
+    // A preview never takes the full-quality image's default name.
+    let default = if a.preview {
+        format!("{stem}.preview.png")
+    } else {
+        format!("{stem}.png")
+    };
+    let out = a.output.clone().unwrap_or_else(|| PathBuf::from(default));
     check_render_output(a, &scene, &out)?;
     if region.is_some()
         && !out
@@ -594,33 +652,53 @@ pub fn run(a: &RenderArgs) -> Result<(), Error> {
     }
     let pixel_data = image::is_exr(&out) || a.heatmap.is_some();
     let frames = super::frames::plan(a, &scene, &out)?;
-    let use_gpu = choose_gpu(a, &scene);
+    if a.heatmap == Some(Heatmap::Samples) && scene.render.adaptive.is_none() {
+        note!(
+            "warning: --heatmap samples: the scene is not adaptive (render.samples = \"adaptive\"), \
+             so every pixel traces the same {} sample(s) and the map is one colour",
+            scene.render.samples * scene.render.samples
+        );
+    }
+    let choice = choose_gpu(a, &scene);
     match frames {
         None => {
-            render_frame(a, &scene, region, &out, use_gpu, pixel_data, true, None)?;
+            let target = Target {
+                path: &out,
+                write: true,
+                frame: None,
+            };
+            render_frame(a, &scene, region, target, &choice, pixel_data, None)?;
             Ok(())
         }
-        Some(plan) => super::frames::run(a, &scene, region, plan, use_gpu),
+        Some(plan) => super::frames::run(a, &scene, region, plan, &choice),
     }
 }
 
-/// Renders one image (a still or a frame) and, if `write`, writes it to
-/// `out` and prints its summary line. `kept` holds the GPU renderer across
-/// the frames of an animation: the first frame makes it, the others set
-/// their camera and lights in it (`GpuRenderer::set_frame`).
-#[allow(clippy::too_many_arguments)]
+/// Where a rendered image goes: written to `path`, or (a frame of an
+/// animated image) handed back with only its summary line printed.
+pub struct Target<'p> {
+    pub path: &'p Path,
+    pub write: bool,
+    /// The frame's number, if it is one.
+    pub frame: Option<u32>,
+}
+
+/// Renders one image (a still or a frame), writes it to the target's path
+/// if it says so, and prints its summary line. `kept` holds the GPU
+/// renderer across the frames of an animation: the first frame makes it,
+/// the others set their camera and lights in it (`GpuRenderer::set_frame`).
 pub fn render_frame(
     a: &RenderArgs,
     scene: &Scene,
     region: Option<vitrum::Region>,
-    out: &Path,
-    use_gpu: bool,
+    target: Target,
+    choice: &Choice,
     pixel_data: bool,
-    write: bool,
     kept: Option<&mut Option<gpu::GpuRenderer>>,
 ) -> Result<vitrum::Render, Error> {
     let r = &scene.render;
     let setup = Instant::now();
+    let use_gpu = choice.gpu;
     let backend = if use_gpu { "gpu" } else { "cpu" };
     let bar: std::sync::OnceLock<Option<ProgressBar>> = std::sync::OnceLock::new();
     let pixels = region.map_or(u64::from(r.width) * u64::from(r.height), |g| g.pixels());
@@ -700,11 +778,9 @@ pub fn render_frame(
     if let Some(Some(b)) = bar.get() {
         b.finish_and_clear();
     }
-    if !write {
-        return Ok(render);
-    }
-    let out = out.to_path_buf();
+    let out = target.path.to_path_buf();
     let legend = match region {
+        _ if !target.write => None,
         Some(region) => {
             let part = vitrum::tiles::Part {
                 region,
@@ -733,9 +809,13 @@ pub fn render_frame(
         ),
         None => format!("{} sample(s)/px", r.samples * r.samples),
     };
+    let name = match (target.write, target.frame) {
+        (false, Some(n)) => format!("{} frame {n}", out.display()),
+        _ => out.display().to_string(),
+    };
     outln!(
-        "{}: {size} {backend}, depth {}, {samples}, shadows {}: set-up {:.3} s, render {:.3} s, {} rays ({} primary, {} secondary, {} shadow), {:.2} Mrays/s",
-        out.display(),
+        "{name}: {size} {}, depth {}, {samples}, shadows {}: set-up {:.3} s, render {:.3} s, {} rays ({} primary, {} secondary, {} shadow), {:.2} Mrays/s",
+        choice.label(),
         r.max_depth,
         r.shadows.name(),
         render.setup_seconds,
@@ -752,7 +832,7 @@ pub fn render_frame(
     if json.is_some() {
         json_line(&serde_json::json!({
             "event": "done",
-            "output": out.display().to_string(),
+            "output": name,
             "backend": backend,
             "width": r.width,
             "height": r.height,

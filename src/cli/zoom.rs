@@ -39,12 +39,24 @@ fn parse_point(s: &str) -> Result<(u32, u32), String> {
     Ok((parse(x)?, parse(y)?))
 }
 
+/// The library names a setting by its parameter (`at`); the command line
+/// names the flag that gave it (`--at`), as every other command does.
+fn flag(e: Error) -> Error {
+    match e {
+        Error::Setting { key, message } if !key.starts_with('-') => Error::Setting {
+            key: format!("--{key}"),
+            message,
+        },
+        other => other,
+    }
+}
+
 pub fn run(args: &ZoomArgs) -> Result<(), Error> {
     image::check_output(&args.output, image::Formats::Image)?;
     image::refuse_overwrite(&args.output, [args.image.as_path()])?;
     let source = Image::load(&args.image)?;
-    let out = zoom(&source, args.at, args.size, args.scale)?;
-    let w = window(&source, args.at, args.size)?;
+    let out = zoom(&source, args.at, args.size, args.scale).map_err(flag)?;
+    let w = window(&source, args.at, args.size).map_err(flag)?;
     out.save(&args.output)?;
     outln!(
         "{}: {}x{}, pixels x {}..{}, y {}..{} of {} at {}x",

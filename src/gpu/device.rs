@@ -147,6 +147,26 @@ pub struct Gpu {
 /// Devices opened by this process, one per adapter.
 static OPEN: Mutex<Vec<Arc<Gpu>>> = Mutex::new(Vec::new());
 
+/// A cold compile: pipelines about to be compiled that no cache on this
+/// machine is known to hold (see [`set_cold_compile_notice`]).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct ColdCompile {
+    /// Whether the compiled pipelines are kept for later runs (a pipeline
+    /// cache file exists for the adapter; none where `VITRUM_CACHE_DIR` is
+    /// empty or the backend has no cache).
+    pub cached_after: bool,
+}
+
+/// Called just before a cold compile, so a front end can say why the set-up
+/// is slow: on lavapipe a mesh scene's first compile took 13-21 s, later
+/// runs 1.4 s (docs/gpu.md).
+static COLD_COMPILE_NOTICE: Mutex<Option<fn(ColdCompile)>> = Mutex::new(None);
+
+/// Sets (or, with `None`, clears) what is called before a cold compile.
+pub fn set_cold_compile_notice(notice: Option<fn(ColdCompile)>) {
+    *COLD_COMPILE_NOTICE.lock().expect("notice lock") = notice;
+}
+
 /// What tells two adapters apart across `wgpu::Instance`s.
 fn adapter_key(info: &wgpu::AdapterInfo) -> String {
     format!(
@@ -206,6 +226,17 @@ impl Gpu {
         if let Some(p) = self.compiled.lock().expect("pipeline lock").get(source) {
             return Ok(p.clone());
         }
+        let seen = self.seen_file();
+        let id = crate::tiles::render_id(source.as_bytes(), "pipelines", "");
+        let known = seen
+            .as_ref()
+            .and_then(|f| std::fs::read_to_string(f).ok())
+            .is_some_and(|t| t.lines().any(|l| l == id));
+        if !known && let Some(notice) = *COLD_COMPILE_NOTICE.lock().expect("notice lock") {
+            notice(ColdCompile {
+                cached_after: seen.is_some(),
+            });
+        }
         // Compiled outside the lock (other sources compile meanwhile); if
         // another thread compiled the same source first, its pipelines win,
         // so every renderer of a source shares one set.
@@ -218,7 +249,25 @@ impl Gpu {
             .or_insert(p)
             .clone();
         self.save_cache();
+        if !known && let Some(file) = seen {
+            // One line per source compiled into the cache; a list that cannot
+            // be written only brings the notice back next time.
+            let mut text = std::fs::read_to_string(&file).unwrap_or_default();
+            text.push_str(&id);
+            text.push('\n');
+            let _ = crate::io::write_file(&file, text);
+        }
         Ok(p)
+    }
+
+    /// The list of the sources whose pipelines the cache file holds, beside
+    /// it (`NAME.sources`): what tells a cold compile from a cached one
+    /// before it starts.
+    fn seen_file(&self) -> Option<PathBuf> {
+        let (_, file) = self.cache.as_ref()?;
+        let mut name = file.clone().into_os_string();
+        name.push(".sources");
+        Some(name.into())
     }
 
     /// Writes the driver's pipeline cache back to its file. A cache that

@@ -14,7 +14,8 @@ mod setup;
 pub mod shader;
 
 pub use device::{
-    AdapterSummary, Gpu, NO_ADAPTER_HELP, Needs, adapters, select_adapter, summaries,
+    AdapterSummary, ColdCompile, Gpu, NO_ADAPTER_HELP, Needs, adapters, select_adapter,
+    set_cold_compile_notice, summaries,
 };
 pub use encode::{Encoded, encode, object_order};
 pub use error::GpuError;

@@ -59,6 +59,8 @@ pub(super) struct Asset {
     pub base: PathBuf,
     pub doc: ::gltf::Document,
     pub buffers: Vec<Vec<u8>>,
+    /// The files read: the asset and its buffer files (`Scene::inputs`).
+    pub files: Vec<PathBuf>,
 }
 
 /// Warnings: lines as they come, and features vitrum does not model, one
@@ -228,6 +230,7 @@ impl Asset {
         let base = path.parent().unwrap_or(Path::new(".")).to_path_buf();
         let mut bin = c.bin;
         let mut buffers = Vec::new();
+        let mut files = vec![path.to_path_buf()];
         for b in doc.buffers() {
             let at = format!("buffers[{}]", b.index());
             let mut bytes = match b.source() {
@@ -240,6 +243,7 @@ impl Asset {
                 ::gltf::buffer::Source::Uri(uri) => match data::locate(uri, &base) {
                     Ok(data::Location::Inline(bytes)) => bytes,
                     Ok(data::Location::File(p)) => {
+                        files.push(p.clone());
                         data::read_file(&p, "buffer file").map_err(|m| fail(&at, m))?
                     }
                     Err(m) => return Err(fail(&format!("{at}.uri"), m)),
@@ -263,6 +267,7 @@ impl Asset {
             base,
             doc,
             buffers,
+            files,
         })
     }
 
@@ -456,6 +461,7 @@ pub fn load_gltf(path: &Path, camera_name: Option<&str>) -> Result<Scene, SceneE
         warnings: notes.finish(),
         animation: None,
         environment: None,
+        inputs: a.files.clone(),
     };
     scene.warnings.extend(super::coplanar::coplanar_warnings(&scene));
     Ok(scene)
@@ -472,8 +478,21 @@ pub fn place_gltf(
     materials: &mut Vec<Material>,
     warnings: &mut Vec<String>,
 ) -> Result<Vec<Object>, SceneError> {
+    place_gltf_reading(path, tf, materials, warnings, &mut Vec::new())
+}
+
+/// [`place_gltf`], adding the files it reads (the asset and its buffer
+/// files) to `inputs` (`Scene::inputs`).
+pub(crate) fn place_gltf_reading(
+    path: &Path,
+    tf: &Transform,
+    materials: &mut Vec<Material>,
+    warnings: &mut Vec<String>,
+    inputs: &mut Vec<PathBuf>,
+) -> Result<Vec<Object>, SceneError> {
     let mut notes = Notes::new(path);
     let a = Asset::open(path, &mut notes)?;
+    inputs.extend(a.files.iter().cloned());
     a.note_unsupported(&mut notes);
     let nodes = a.walk(&mut notes)?;
     let all: Vec<::gltf::Node<'_>> = a.doc.nodes().collect();

@@ -61,10 +61,12 @@ impl Scene {
             file: None,
         })?;
         let dir = path.parent().unwrap_or(Path::new("."));
-        Self::from_toml_str(&text, dir).map_err(|mut e| {
+        let mut scene = Self::from_toml_str(&text, dir).map_err(|mut e| {
             e.file = Some(path.to_path_buf());
             e
-        })
+        })?;
+        scene.inputs.insert(0, path.to_path_buf());
+        Ok(scene)
     }
 
     /// Parses and validates scene TOML; `base_dir` resolves texture paths.
@@ -160,6 +162,7 @@ fn read_scene(root: &Table, base_dir: &Path) -> Result<Scene, SceneError> {
     };
 
     let mut warnings = Vec::new();
+    let mut inputs = Vec::new();
     // The scene's materials, and after them those of placed glTF files.
     let mut all_materials = materials.clone();
     let objects = match root.get("objects") {
@@ -173,6 +176,7 @@ fn read_scene(root: &Table, base_dir: &Path) -> Result<Scene, SceneError> {
             let mut reading = Reading {
                 base_dir,
                 warnings: &mut warnings,
+                inputs: &mut inputs,
                 triangles: 0,
                 materials: &mut all_materials,
             };
@@ -204,6 +208,7 @@ fn read_scene(root: &Table, base_dir: &Path) -> Result<Scene, SceneError> {
         lights,
         materials: all_materials,
         objects,
+        inputs,
     };
     scene.warnings.extend(super::coplanar::coplanar_warnings(&scene));
     Ok(scene)
@@ -625,6 +630,8 @@ const OBJECT_TYPES: &[&str] = &[
 struct Reading<'a> {
     base_dir: &'a Path,
     warnings: &'a mut Vec<String>,
+    /// Files read that no object records (a placed glTF file's buffers).
+    inputs: &'a mut Vec<PathBuf>,
     /// Mesh triangles read so far.
     triangles: usize,
     /// The scene's materials, to which placed glTF files add theirs.
@@ -792,7 +799,13 @@ fn placed_gltf(
     let material = opt(t, "material", |n| lookup(n))?;
     let outside = opt(t, "outside", |n| transparent(n))?;
     let before = reading.materials.len();
-    let mut objects = super::place_gltf(&path, tf, reading.materials, reading.warnings)
+    let mut objects = super::gltf::place_gltf_reading(
+        &path,
+        tf,
+        reading.materials,
+        reading.warnings,
+        reading.inputs,
+    )
         .map_err(|e| f.error(e.to_string()))?;
     if material.is_some() {
         // The file's own materials are not used: drop the ones it added.

@@ -621,6 +621,10 @@ pub struct Scene {
     /// `[environment]`: what escaping rays see instead of `background`
     /// (docs/model.md §5.12).
     pub environment: Option<Environment>,
+    /// Files read that no other field names: the scene file and a glTF
+    /// file's buffer files ([`Scene::input_files`] adds the textures, the
+    /// meshes and the environment).
+    pub inputs: Vec<PathBuf>,
 }
 
 impl Scene {
@@ -684,6 +688,18 @@ impl Scene {
                 _ => 0,
             })
             .sum()
+    }
+
+    /// Every file the scene was read from: the scene file, its textures,
+    /// meshes, glTF files with their buffers and images, the environment
+    /// (an output must be none of them).
+    pub fn input_files(&self) -> impl Iterator<Item = &std::path::Path> {
+        self.inputs
+            .iter()
+            .map(PathBuf::as_path)
+            .chain(self.texture_files())
+            .chain(self.mesh_files())
+            .chain(self.environment.iter().map(|e| e.source.as_path()))
     }
 
     /// The image files the scene's textures were read from.
