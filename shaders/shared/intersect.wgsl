@@ -528,13 +528,15 @@ fn slack_of(f: Found) -> bool {
     return f.ties && f.object != NONE;
 }
 
-// Offers a crossing to the search: in a tie (distances within the sum of
-// their bounds) of two objects by rank, otherwise by distance (the CPU's
-// Candidate::beats).
+// Offers a crossing to the search: in a tie of two objects by rank,
+// otherwise by distance (the CPU's Candidate::beats). Two flat crossings tie
+// within the sum of their bounds, a quadric's (bound 0) only at exactly the
+// same distance.
 fn offer(f: ptr<function, Found>, c: Found) {
     let b = *f;
     var wins = c.t < b.t;
-    if slack_of(b) && c.rank != b.rank && abs(c.t - b.t) <= c.tol + b.tol {
+    let window = select(0.0, c.tol + b.tol, c.tol > 0.0 && b.tol > 0.0);
+    if slack_of(b) && c.rank != b.rank && abs(c.t - b.t) <= window {
         wins = c.rank < b.rank;
     }
     if wins {
@@ -565,8 +567,8 @@ fn try_quadric(f: ptr<function, Found>, i: u32, kind: u32, o: vec3<f32>, d: vec3
     if boxed && !hits_box(objects[i].lo.xyz, objects[i].hi.xyz, o, inv, limit) {
         return;
     }
-    // With slack, a root up to limit + its own bound (quadric_tolerance).
-    let c = quadric_crossings(i, o, d, select(limit, limit / (1.0 - gamma(8.0)), slack_of(*f)));
+    // A root has no slack of its own (quadric_tolerance).
+    let c = quadric_crossings(i, o, d, limit);
     for (var k = 0u; k < 2u; k++) {
         let t = select(c.y, c.x, k == 0u);
         if t > 0.0 && comes_after(t, i, after_t, after_i) {
@@ -577,10 +579,10 @@ fn try_quadric(f: ptr<function, Found>, i: u32, kind: u32, o: vec3<f32>, d: vec3
     }
 }
 
-// Quadric, the tie window of a root t: the rounding of a well-conditioned
-// root, relative to it (the CPU's quadric_tolerance).
+// Quadric, the tie window of a root t: none, only an exactly equal distance
+// ties (the CPU's quadric_tolerance says why).
 fn quadric_tolerance(t: f32) -> f32 {
-    return gamma(8.0) * abs(t);
+    return 0.0;
 }
 
 // ---- Disk: a flat ring in the plane z = center.z (docs/model.md §3). The

@@ -856,13 +856,16 @@ fn disk_basic(
     (rho2 <= r2 && rho2 >= inner2).then_some((t, tol))
 }
 
-/// Quadric, the tie window of a root `t`: the rounding of a well-conditioned
-/// root, relative to it. A quadric coincides with another surface only where
-/// the two touch, so the window needs only the roots that are not grazing
-/// (docs/model.md §3.11).
+/// Quadric, the tie window of a root `t`: none, so only an exactly equal
+/// distance ties. A quadric meets another surface in a shared point only
+/// where the two touch (the glass scene's bottom on the table), and there
+/// the surfaces are apart on either side of the contact: f64 resolves that
+/// gap, and a window would hand the contact's neighbourhood to the rule
+/// instead (docs/model.md §3.11). Identical quadrics of two objects give
+/// equal roots, which do tie.
 #[inline]
-fn quadric_tolerance(t: f64) -> f64 {
-    gamma(8) * t.abs()
+fn quadric_tolerance(_t: f64) -> f64 {
+    0.0
 }
 
 /// Disk, interaction at `t`: the point put in the plane exactly, so it has
@@ -920,12 +923,19 @@ struct Candidate {
 }
 
 impl Candidate {
-    /// Whether this crossing replaces `best`: in a tie (distances within the
-    /// sum of their bounds) of two objects by rank, otherwise by distance
-    /// (so the triangles of one mesh keep the first found at an exact tie).
+    /// Whether this crossing replaces `best`: in a tie of two objects by
+    /// rank, otherwise by distance (so the triangles of one mesh keep the
+    /// first found at an exact tie). Two flat crossings tie when their
+    /// distances lie within the sum of their bounds; a quadric's (bound 0)
+    /// only at exactly the same distance.
     #[inline]
     fn beats(&self, best: &Candidate) -> bool {
-        if self.rank != best.rank && (self.t - best.t).abs() <= self.tol + best.tol {
+        let window = if self.tol > 0.0 && best.tol > 0.0 {
+            self.tol + best.tol
+        } else {
+            0.0
+        };
+        if self.rank != best.rank && (self.t - best.t).abs() <= window {
             self.rank < best.rank
         } else {
             self.t < best.t
