@@ -9,7 +9,7 @@
 
 use std::collections::HashMap;
 use std::fmt;
-use std::io::Cursor;
+use std::io::{BufRead, BufReader, Cursor};
 use std::path::{Path, PathBuf};
 
 use glam::DVec3;
@@ -17,6 +17,42 @@ use ply_rs_bw::parser::{ParseError, Parser, Reader};
 use ply_rs_bw::ply::{
     Encoding, Property, PropertyAccess, PropertyAccessResult, PropertyType, ScalarType,
 };
+
+/// Most triangles one mesh file may hold: the scene-wide limit. A file
+/// over it is refused on the line (OBJ) or header (PLY) where its count
+/// passes the limit, before its vertices and faces are read.
+pub const MAX_FILE_TRIANGLES: usize = super::load::MAX_MESH_TRIANGLES;
+/// Most vertices one mesh file may hold: three for each triangle of
+/// [`MAX_FILE_TRIANGLES`], refused the same way.
+pub const MAX_FILE_VERTICES: usize = 3 * MAX_FILE_TRIANGLES;
+
+/// At most this many characters of a file's text are quoted in a message.
+const QUOTED_CHARS: usize = 80;
+
+/// Text from a file as a message quotes it: at most [`QUOTED_CHARS`]
+/// characters (then `...`), control characters (an escape sequence, a
+/// carriage return) written as Rust escapes, so that a message is one
+/// short line that cannot drive the terminal.
+pub(crate) fn quote(text: &str) -> String {
+    escaped(text, QUOTED_CHARS)
+}
+
+/// `text`, control characters escaped, cut after `most` characters.
+fn escaped(text: &str, most: usize) -> String {
+    let mut out = String::new();
+    for (i, c) in text.chars().enumerate() {
+        if i == most {
+            out.push_str("...");
+            break;
+        }
+        if c.is_control() {
+            out.extend(c.escape_debug());
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
 
 /// A triangle mesh as read from a file.
 #[derive(Clone, Debug, PartialEq)]
@@ -114,6 +150,48 @@ impl std::error::Error for MeshError {}
 /// [`read_mesh`] adds the file.
 type Fail = (Option<usize>, String);
 
+/// A mesh format: a cheap first pass over the file that refuses it when
+/// a count passes the limits (without keeping what it reads), and the
+/// reader proper.
+struct Format {
+    precheck: fn(&mut dyn BufRead) -> Result<(), Fail>,
+    read: fn(&[u8]) -> Result<RawMesh, Fail>,
+}
+
+const OBJ: Format = Format {
+    precheck: precheck_obj,
+    read: read_obj,
+};
+const PLY: Format = Format {
+    precheck: precheck_ply,
+    read: read_ply,
+};
+
+/// The format `path`'s extension names (.obj, .ply, any case).
+fn format_of(path: &Path) -> Result<Format, Fail> {
+    let ext = path.extension().map(|e| e.to_string_lossy());
+    let lower = ext.as_deref().map(str::to_ascii_lowercase);
+    match lower.as_deref() {
+        Some("obj") => Ok(OBJ),
+        Some("ply") => Ok(PLY),
+        Some(_) => {
+            let other = ext.as_deref().unwrap_or_default();
+            Err((
+                None,
+                format!(
+                    "unknown mesh format `.{}` (the formats read are .obj and .ply)",
+                    quote(other)
+                ),
+            ))
+        }
+        None => Err((
+            None,
+            "no file extension to choose the format by (the formats read are .obj and .ply)"
+                .to_string(),
+        )),
+    }
+}
+
 /// Reads a mesh, the format chosen by the extension (.obj, .ply; anything
 /// else is an error naming the extension and the formats).
 ///
@@ -125,28 +203,30 @@ pub fn read_mesh(path: &Path) -> Result<MeshData, MeshError> {
         line,
         message,
     };
-    let ext = path.extension().map(|e| e.to_string_lossy());
-    let lower = ext.as_deref().map(str::to_ascii_lowercase);
-    let read: fn(&[u8]) -> Result<RawMesh, Fail> = match lower.as_deref() {
-        Some("obj") => read_obj,
-        Some("ply") => read_ply,
-        Some(_) => {
-            let other = ext.as_deref().unwrap_or_default();
-            return Err(fail((
-                None,
-                format!("unknown mesh format `.{other}` (the formats read are .obj and .ply)"),
-            )));
-        }
-        None => {
-            return Err(fail((
-                None,
-                "no file extension to choose the format by (the formats read are .obj and .ply)"
-                    .to_string(),
-            )));
-        }
-    };
-    let bytes = std::fs::read(path).map_err(|e| fail((None, format!("cannot read: {e}"))))?;
-    read(&bytes).and_then(finish).map_err(fail)
+    let format = format_of(path).map_err(fail)?;
+    let cannot_read = |e: std::io::Error| fail((None, format!("cannot read: {e}")));
+    // Streamed from the file: a file over the limits is refused having
+    // held no more of it than the reader's buffer.
+    let file = std::fs::File::open(path).map_err(cannot_read)?;
+    (format.precheck)(&mut BufReader::new(file)).map_err(fail)?;
+    let bytes = std::fs::read(path).map_err(cannot_read)?;
+    (format.read)(&bytes).and_then(finish).map_err(fail)
+}
+
+impl MeshData {
+    /// Reads a mesh from the bytes of a file named `name` (whose extension
+    /// chooses the format), as [`read_mesh`] reads the file: the same
+    /// checks and the same errors, naming `name`.
+    pub fn from_bytes(name: &Path, bytes: &[u8]) -> Result<MeshData, MeshError> {
+        let fail = |(line, message): Fail| MeshError {
+            file: name.to_path_buf(),
+            line,
+            message,
+        };
+        let format = format_of(name).map_err(fail)?;
+        (format.precheck)(&mut &bytes[..]).map_err(fail)?;
+        (format.read)(bytes).and_then(finish).map_err(fail)
+    }
 }
 
 /// A format reader's output, before the checks common to all formats.
@@ -282,6 +362,89 @@ fn plural(n: usize, one: &str, many: &str) -> String {
 
 // ---------------------------------------------------------------- OBJ
 
+/// Counts an OBJ's `v` lines and its faces' triangles (fan-triangulated)
+/// as the bytes stream past, keeping none of them, and refuses the file on
+/// the line where a count passes [`MAX_FILE_VERTICES`] or
+/// [`MAX_FILE_TRIANGLES`]: a file far over the limits costs a read, not
+/// the memory of parsing it.
+fn precheck_obj(r: &mut dyn BufRead) -> Result<(), Fail> {
+    let (mut line, mut vertices, mut triangles) = (1usize, 0usize, 0usize);
+    // The line's first word (its first two bytes and its length), how
+    // many words the line has so far, and whether a word is under way.
+    let (mut key, mut key_len, mut words, mut in_word) = ([0u8; 2], 0usize, 0usize, false);
+    let mut first = true;
+    let mut end_line = |line: usize, key: [u8; 2], key_len: usize, words: usize| {
+        match (key_len, key[0]) {
+            (1, b'v') => {
+                vertices += 1;
+                if vertices > MAX_FILE_VERTICES {
+                    return Err((
+                        Some(line),
+                        format!(
+                            "more than {MAX_FILE_VERTICES} vertices: at most {MAX_FILE_VERTICES} are read"
+                        ),
+                    ));
+                }
+            }
+            (1, b'f') => {
+                // The words after `f` are the face's vertices.
+                triangles += words.saturating_sub(3);
+                if triangles > MAX_FILE_TRIANGLES {
+                    return Err((
+                        Some(line),
+                        format!(
+                            "the faces so far make {triangles} triangles: at most {MAX_FILE_TRIANGLES} are supported"
+                        ),
+                    ));
+                }
+            }
+            _ => {}
+        }
+        Ok(())
+    };
+    loop {
+        let buf = match r.fill_buf() {
+            Ok(b) => b,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => continue,
+            Err(e) => return Err((None, format!("cannot read: {e}"))),
+        };
+        if buf.is_empty() {
+            break;
+        }
+        // A byte-order mark is not part of the first line's keyword.
+        let skip = if std::mem::take(&mut first) && buf.starts_with(b"\xEF\xBB\xBF") {
+            3
+        } else {
+            0
+        };
+        for &b in &buf[skip..] {
+            match b {
+                b'\n' => {
+                    end_line(line, key, key_len, words)?;
+                    line += 1;
+                    (key_len, words, in_word) = (0, 0, false);
+                }
+                b' ' | b'\t' | b'\r' | 0x0b | 0x0c => in_word = false,
+                _ => {
+                    if !in_word {
+                        words += 1;
+                        in_word = true;
+                    }
+                    if words == 1 {
+                        if key_len < 2 {
+                            key[key_len] = b;
+                        }
+                        key_len += 1;
+                    }
+                }
+            }
+        }
+        let n = buf.len();
+        r.consume(n);
+    }
+    end_line(line, key, key_len, words)
+}
+
 /// Reads OBJ through tobj. tobj's errors carry no line, so the text is
 /// checked line by line first (`check_obj`); what tobj then rejects is
 /// reported without one.
@@ -403,8 +566,8 @@ fn check_vertex(words: &[&str], number: usize) -> Result<(), String> {
     let values: Option<Vec<f64>> = words.iter().map(|w| w.parse().ok()).collect();
     let Some(values) = values.filter(|v| matches!(v.len(), 3 | 4 | 6)) else {
         return Err(format!(
-            "malformed vertex line: expected `v x y z` with 3 numbers, found `v {}`",
-            words.join(" ")
+            "malformed vertex line: expected `v x y z` with 3 numbers, found `{}`",
+            quote(&format!("v {}", words.join(" ")))
         ));
     };
     let mut p = DVec3::from_slice(&values);
@@ -427,7 +590,7 @@ fn check_numbers(words: &[&str], n: usize, what: &str, form: &str) -> Result<(),
     } else {
         Err(format!(
             "malformed {what} line: expected `{form}` with {n} numbers, found `{}`",
-            words.join(" ")
+            quote(&words.join(" "))
         ))
     }
 }
@@ -449,8 +612,12 @@ fn check_face(words: &[&str], counts: [usize; 3]) -> Result<(), String> {
         ("normal", "normals"),
     ];
     for word in words {
-        let malformed =
-            || format!("malformed face vertex `{word}` (expected v, v/vt, v//vn or v/vt/vn)");
+        let malformed = || {
+            format!(
+                "malformed face vertex `{}` (expected v, v/vt, v//vn or v/vt/vn)",
+                quote(word)
+            )
+        };
         let parts: Vec<&str> = word.split('/').collect();
         if parts.len() > 3 || parts[0].is_empty() {
             return Err(malformed());
@@ -569,15 +736,11 @@ fn ply_message(e: &ParseError, line: Option<usize>, bytes: &[u8]) -> String {
         .unwrap_or_default()
         .trim()
         .trim_end_matches('.');
+    // The crate's message can hold the file's own words (an element's name).
+    let summary = escaped(summary, 3 * QUOTED_CHARS);
     let quoted = line
         .and_then(|n| bytes.split(|&b| b == b'\n').nth(n.checked_sub(1)?))
-        .map(|l| {
-            String::from_utf8_lossy(l)
-                .trim()
-                .chars()
-                .take(80)
-                .collect::<String>()
-        })
+        .map(|l| quote(String::from_utf8_lossy(l).trim()))
         .filter(|l| !l.is_empty());
     match quoted {
         Some(l) => format!("malformed PLY: {summary}: `{l}`"),
@@ -587,6 +750,37 @@ fn ply_message(e: &ParseError, line: Option<usize>, bytes: &[u8]) -> String {
 
 fn is_integer(t: &ScalarType) -> bool {
     !matches!(t, ScalarType::Float | ScalarType::Double)
+}
+
+/// Reads a PLY header from the stream and refuses the file when an
+/// element holds more than the limits allow: faces more than
+/// [`MAX_FILE_TRIANGLES`], vertices (or any other element: a binary file's
+/// element of no properties costs time, not bytes) more than
+/// [`MAX_FILE_VERTICES`]. A header that does not parse passes, for the
+/// reader to report with its line.
+fn precheck_ply(r: &mut dyn BufRead) -> Result<(), Fail> {
+    let mut reader = Reader::new(r);
+    let Ok(header) = Parser::<Skip>::new().read_header(&mut reader) else {
+        return Ok(());
+    };
+    for e in header.elements.values() {
+        let most = if e.name == "face" {
+            MAX_FILE_TRIANGLES
+        } else {
+            MAX_FILE_VERTICES
+        };
+        if e.count > most {
+            return Err((
+                None,
+                format!(
+                    "the header's `element {} {}`: at most {most} are read",
+                    quote(&e.name),
+                    e.count
+                ),
+            ));
+        }
+    }
+    Ok(())
 }
 
 /// Reads PLY through ply-rs-bw: the header first, checked for what a mesh
@@ -717,6 +911,12 @@ fn read_ply(bytes: &[u8]) -> Result<RawMesh, Fail> {
             }
         }
         triangles.extend(ids.windows(2).skip(1).map(|w| [ids[0], w[0], w[1]]));
+        if triangles.len() > MAX_FILE_TRIANGLES {
+            return Err(at(format!(
+                "the faces up to face {f} make {} triangles: at most {MAX_FILE_TRIANGLES} are supported",
+                triangles.len()
+            )));
+        }
     }
     Ok(RawMesh {
         positions,
