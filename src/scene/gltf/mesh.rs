@@ -124,6 +124,21 @@ impl Builder<'_> {
             );
             return Ok(None);
         }
+        // The triangles the primitive will add, from the accessors' counts,
+        // checked before any of their data is read or allocated.
+        let corners = match (prim.indices(), prim.get(&Semantic::Positions)) {
+            (Some(acc), _) | (None, Some(acc)) => acc.count(),
+            (None, None) => 0,
+        };
+        let total = self.triangles.saturating_add(corners / 3);
+        if total > MAX_MESH_TRIANGLES {
+            return Err(a.error(
+                &at,
+                format!(
+                    "the file's meshes hold at least {total} triangles (each node drawing a mesh counts): at most {MAX_MESH_TRIANGLES} are supported"
+                ),
+            ));
+        }
         let (material, set) = self
             .materials
             .get(a, &prim.material(), &self.prefix, out, notes)?;
