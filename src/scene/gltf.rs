@@ -17,7 +17,7 @@ use std::path::{Path, PathBuf};
 use ::gltf::mesh::Semantic;
 use glam::{DMat3, DMat4, DQuat, DVec3};
 
-use super::load::{MAX_SCENE_BYTES, MAX_SIZE};
+use super::load::MAX_SCENE_BYTES;
 use super::transform::Transform;
 use super::{Encoding, Light, Material, Object, RenderSettings, Scene, SceneError};
 use mesh::Builder;
@@ -126,9 +126,18 @@ impl Asset {
 
     /// Reads, parses and validates the file and reads its buffers.
     fn open(path: &Path, notes: &mut Notes) -> Result<Asset, SceneError> {
+        let bytes = data::read_file(path, "glTF file").map_err(|m| whole(path, "", m))?;
+        Self::from_bytes(path, bytes, notes)
+    }
+
+    /// Parses and validates the bytes of the file `path` and reads its
+    /// buffers (external ones relative to `path`'s folder).
+    fn from_bytes(path: &Path, bytes: Vec<u8>, notes: &mut Notes) -> Result<Asset, SceneError> {
         let fail = |p: &str, m: String| whole(path, p, m);
-        let bytes = data::read_file(path, "glTF file").map_err(|m| fail("", m))?;
-        let c = data::container(bytes).map_err(|m| fail("", m))?;
+        let glb = path
+            .extension()
+            .is_some_and(|e| e.eq_ignore_ascii_case("glb"));
+        let c = data::container(bytes, glb).map_err(|m| fail("", m))?;
         if c.json.len() as u64 > MAX_SCENE_BYTES {
             return Err(fail(
                 "",
@@ -411,6 +420,26 @@ fn whole(file: &Path, path: &str, message: impl Into<String>) -> SceneError {
 pub fn load_gltf(path: &Path, camera_name: Option<&str>) -> Result<Scene, SceneError> {
     let mut notes = Notes::new(path);
     let a = Asset::open(path, &mut notes)?;
+    scene_of(a, camera_name, notes)
+}
+
+impl Scene {
+    /// A glTF scene from the bytes of the file `path` (`.glb` or `.gltf`),
+    /// as [`load_gltf`] reads the file: the same checks and errors, naming
+    /// `path`; external buffers and images are read from its folder.
+    pub fn from_gltf_bytes(
+        path: &Path,
+        bytes: Vec<u8>,
+        camera_name: Option<&str>,
+    ) -> Result<Scene, SceneError> {
+        let mut notes = Notes::new(path);
+        let a = Asset::from_bytes(path, bytes, &mut notes)?;
+        scene_of(a, camera_name, notes)
+    }
+}
+
+/// The scene of an opened asset (see [`load_gltf`]).
+fn scene_of(a: Asset, camera_name: Option<&str>, mut notes: Notes) -> Result<Scene, SceneError> {
     a.note_unsupported(&mut notes);
     let nodes = a.walk(&mut notes)?;
     let mut materials = Vec::new();
@@ -437,12 +466,7 @@ pub fn load_gltf(path: &Path, camera_name: Option<&str>) -> Result<Scene, SceneE
             intensity: DVec3::ONE,
         });
     }
-    let height = match aspect {
-        Some(r) => (f64::from(GLTF_WIDTH) / r)
-            .round()
-            .clamp(1.0, f64::from(MAX_SIZE)) as u32,
-        None => GLTF_WIDTH * 3 / 4,
-    };
+    let height = view::image_height(aspect);
     let render = RenderSettings {
         width: GLTF_WIDTH,
         height,
@@ -463,7 +487,9 @@ pub fn load_gltf(path: &Path, camera_name: Option<&str>) -> Result<Scene, SceneE
         environment: None,
         inputs: a.files.clone(),
     };
-    scene.warnings.extend(super::coplanar::coplanar_warnings(&scene));
+    scene
+        .warnings
+        .extend(super::coplanar::coplanar_warnings(&scene));
     Ok(scene)
 }
 

@@ -41,7 +41,28 @@ fn u32_at(bytes: &[u8], at: usize) -> Option<u32> {
 
 /// Splits a GLB (magic `glTF`, version 2, a JSON chunk, an optional BIN
 /// chunk) or takes the whole file as JSON (a UTF-8 byte order mark dropped).
-pub fn container(bytes: Vec<u8>) -> Result<Container, String> {
+/// A file named `.glb` (`glb`) must be a GLB: one that does not start with
+/// the magic is refused as such rather than parsed as JSON.
+pub fn container(bytes: Vec<u8>, glb: bool) -> Result<Container, String> {
+    if glb && !bytes.starts_with(b"glTF") {
+        let magic = &bytes[..bytes.len().min(4)];
+        let shown: String = magic
+            .iter()
+            .map(|&b| match b {
+                b'"' | b'\\' => format!("\\{}", b as char),
+                0x20..=0x7e => (b as char).to_string(),
+                _ => format!("\\x{b:02x}"),
+            })
+            .collect();
+        let hex: String = magic.iter().map(|b| format!("{b:02x}")).collect();
+        return Err(if magic.is_empty() {
+            "not a GLB file (it is empty; a GLB starts with the magic \"glTF\")".to_string()
+        } else {
+            format!(
+                "not a GLB file (magic \"{shown}\", bytes {hex}; a GLB starts with \"glTF\", bytes 676c5446)"
+            )
+        });
+    }
     if !bytes.starts_with(b"glTF") {
         let json = match bytes.strip_prefix(b"\xEF\xBB\xBF") {
             Some(rest) => rest.to_vec(),
@@ -375,15 +396,19 @@ mod tests {
 
     #[test]
     fn glb_containers_are_checked_before_they_are_split() {
-        assert!(container(b"glTF\x02\0\0\0\x05\0\0\0".to_vec()).is_err());
-        assert!(container(b"glTF\x01\0\0\0\x14\0\0\0\0\0\0\0\0\0\0\0".to_vec()).is_err());
+        assert!(container(b"glTF\x02\0\0\0\x05\0\0\0".to_vec(), true).is_err());
+        assert!(container(b"glTF\x01\0\0\0\x14\0\0\0\0\0\0\0\0\0\0\0".to_vec(), true).is_err());
         // A JSON chunk of 4 bytes "{}  ", no BIN.
         let mut glb = b"glTF\x02\0\0\0\x18\0\0\0\x04\0\0\0JSON{}  ".to_vec();
-        let c = container(glb.clone()).unwrap();
+        let c = container(glb.clone(), true).unwrap();
         assert_eq!(c.json, b"{}  ");
         assert!(c.bin.is_none());
         // A chunk longer than the file says it is.
         glb[12] = 0xff;
-        assert!(container(glb).is_err());
+        assert!(container(glb, true).is_err());
+        // Named .glb but not one: the magic is named, not parsed as JSON.
+        let e = container(b"{\"asset\":{}}".to_vec(), true).err().unwrap();
+        assert!(e.starts_with("not a GLB file (magic \"{\\\"as\""), "{e}");
+        assert!(container(b"{}".to_vec(), false).is_ok());
     }
 }

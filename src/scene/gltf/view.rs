@@ -3,8 +3,8 @@
 
 use glam::{DMat3, DMat4, DVec3};
 
-use super::{Asset, Notes, listed, wide};
-use crate::scene::load::MAX_LIGHTS;
+use super::{Asset, GLTF_WIDTH, Notes, listed, wide};
+use crate::scene::load::{MAX_LIGHTS, MAX_SIZE};
 use crate::scene::{Camera, Light, SceneError};
 
 /// A node's camera: its index and, for a perspective one, its `yfov` and
@@ -133,6 +133,21 @@ pub(super) fn camera(
             format!("must be > 0, got {r}"),
         ));
     }
+    if let Some(r) = aspect {
+        let exact = f64::from(GLTF_WIDTH) / r;
+        let height = image_height(Some(r));
+        if exact.round() != f64::from(height) {
+            let name = labels
+                .get(c)
+                .map_or(String::new(), |l| format!(" (\"{l}\")"));
+            notes.line(format!(
+                "{at}.aspectRatio{name} is {r}: an image {GLTF_WIDTH} pixels wide would be {exact:.0} high; \
+                 it is rendered {GLTF_WIDTH}x{height} (heights are 1..={MAX_SIZE}), its aspect ratio {:.4}, \
+                 not the camera's (--width and --height choose another size)",
+                f64::from(GLTF_WIDTH) / f64::from(height)
+            ));
+        }
+    }
     // The camera looks along its local -z with +y up (glTF 2.0, 3.10.1).
     let eye = m.transform_point3(DVec3::ZERO);
     let m3 = DMat3::from_mat4(m);
@@ -152,6 +167,18 @@ pub(super) fn camera(
     };
     let cam = Camera::look_at(eye, eye + reach * forward, up, fov).ok_or_else(bad)?;
     Ok((cam, aspect))
+}
+
+/// The image height for a camera's aspect ratio at [`GLTF_WIDTH`] pixels
+/// wide, within 1..=[`MAX_SIZE`] (a camera whose ratio needs more is
+/// warned about in [`camera`]); 3:4 of the width without one.
+pub(super) fn image_height(aspect: Option<f64>) -> u32 {
+    match aspect {
+        Some(r) => (f64::from(GLTF_WIDTH) / r)
+            .round()
+            .clamp(1.0, f64::from(MAX_SIZE)) as u32,
+        None => GLTF_WIDTH * 3 / 4,
+    }
 }
 
 /// KHR_lights_punctual point lights (docs/model.md §10.6): intensity
