@@ -517,7 +517,7 @@ pub fn software_choice(scene: &Scene) -> Choice {
     } else {
         Choice {
             gpu: true,
-            why: Some("software GPU adapter and an analytic scene: its GPU path is faster"),
+            why: Some("software GPU adapter and an analytic scene: its GPU path traces faster"),
         }
     }
 }
