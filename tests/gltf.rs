@@ -417,6 +417,35 @@ fn the_gltf_glass_cube_renders_on_the_gpu_as_on_the_cpu() {
     compare("gltf_glass_cube", &scene, 2);
 }
 
+#[cfg_attr(
+    vitrum_no_gpu,
+    ignore = "no Vulkan driver: install mesa-vulkan-drivers"
+)]
+#[test]
+fn a_gltf_glass_cube_standing_on_its_floor_renders_alike_on_both_backends() {
+    if !gpu_available("a_gltf_glass_cube_standing_on_its_floor_renders_alike_on_both_backends") {
+        return;
+    }
+    // The cube's bottom face in the floor's plane (y = 0), as files from
+    // modelling tools arrive: the coincident hits tie and the floor wins
+    // (docs/model.md §3.11), on both backends. Before the tie rule the top
+    // face and the lower third speckled black and white, differently on each
+    // backend (94 % of the pixels within 2 levels).
+    let dir = TempDir::new("gltf-cube-standing");
+    let (bin, mut root) = glass_cube_doc();
+    root["nodes"][1]["translation"] = json!([0.0, 0.5, 0.0]);
+    let mut scene = load_gltf(&write_gltf(&dir, "cube.gltf", &bin, root), None).unwrap();
+    (scene.render.width, scene.render.height) = (160, 120);
+    assert!(
+        scene.warnings.iter().any(|w| w.contains("overlapping faces in one plane")),
+        "the contact is named: {:?}",
+        scene.warnings
+    );
+    // As the lifted cube's comparison above: measured 0 levels at 64x48
+    // there, and here at 160x120 with the rule.
+    compare("gltf_glass_cube_standing", &scene, 2);
+}
+
 // ------------------------------------------------------------ transforms
 
 /// One triangle (glTF coordinates) under the given nodes; node 0 is the root.
