@@ -2,7 +2,7 @@
 //! equirectangular, linear RGB (docs/model.md §5.12).
 
 use std::fs::File;
-use std::io::{BufReader, BufWriter, Write};
+use std::io::{BufRead, BufReader, BufWriter, Seek, Write};
 use std::path::Path;
 
 use image::{ExtendedColorType, ImageDecoder, ImageEncoder, ImageFormat};
@@ -46,9 +46,82 @@ pub fn read_environment(path: &Path) -> Result<EnvImage, String> {
     let format = format_of(path)?;
     let file = File::open(path)
         .map_err(|e| format!("cannot open environment file {}: {e}", path.display()))?;
-    let decode_error =
-        |e: image::ImageError| format!("cannot decode environment file {}: {e}", path.display());
-    let mut reader = image::ImageReader::with_format(BufReader::new(file), format);
+    decode(path, BufReader::new(file), format)
+}
+
+impl EnvImage {
+    /// An environment from the bytes of a file named `name` (its extension
+    /// chooses .hdr or .exr), as [`read_environment`] reads the file: the
+    /// same checks and errors, naming `name`.
+    pub fn from_bytes(name: &Path, bytes: &[u8]) -> Result<EnvImage, String> {
+        decode(name, std::io::Cursor::new(bytes), format_of(name)?)
+    }
+}
+
+/// The signature each format's files start with, and its name.
+fn signature(format: ImageFormat) -> (&'static [u8], &'static str) {
+    match format {
+        // "#?RADIANCE" or "#?RGBE": the image crate accepts either.
+        ImageFormat::Hdr => (b"#?", "Radiance HDR"),
+        _ => (b"\x76\x2f\x31\x01", "OpenEXR"),
+    }
+}
+
+/// A decoder's message as one short printable line: control characters
+/// escaped, at most 200 characters.
+fn printable(message: &str) -> String {
+    let mut out = String::new();
+    for (i, c) in message.chars().enumerate() {
+        if i == 200 {
+            out.push_str("...");
+            break;
+        }
+        if c.is_control() {
+            out.extend(c.escape_debug());
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}
+
+/// Decodes `file` (named `path`) as `format`.
+fn decode<R: BufRead + Seek>(
+    path: &Path,
+    mut file: R,
+    format: ImageFormat,
+) -> Result<EnvImage, String> {
+    let name = path.display();
+    let (magic, kind) = signature(format);
+    let head = file
+        .fill_buf()
+        .map_err(|e| format!("cannot read environment file {name}: {e}"))?;
+    if !head.starts_with(magic) {
+        let start: String = head.iter().take(8).map(|b| format!("{b:02x}")).collect();
+        return Err(if head.is_empty() {
+            format!("environment file {name} is empty: it is not {kind}")
+        } else {
+            format!(
+                "environment file {name} is not {kind} (it starts with bytes {start}, not {})",
+                magic.iter().map(|b| format!("{b:02x}")).collect::<String>()
+            )
+        });
+    }
+    let decode_error = |e: image::ImageError| match &e {
+        image::ImageError::IoError(io) if io.kind() == std::io::ErrorKind::UnexpectedEof => {
+            format!("environment file {name} is truncated: its {kind} data ends early")
+        }
+        // The OpenEXR decoder's word for an offset past the end of the file.
+        image::ImageError::Decoding(d) if d.to_string().contains("missing bytes") => {
+            format!("environment file {name} is truncated: its {kind} data ends early")
+        }
+        // The decoders quote the file's bytes (a header line): escaped, cut short.
+        _ => format!(
+            "cannot decode environment file {name} as {kind}: {}",
+            printable(&e.to_string())
+        ),
+    };
+    let mut reader = image::ImageReader::with_format(file, format);
     // The size is checked below against MAX_TEXELS, from the header, and
     // the default 512 MiB allocation cap would refuse sizes under it.
     reader.no_limits();
@@ -57,8 +130,7 @@ pub fn read_environment(path: &Path) -> Result<EnvImage, String> {
     let (width, height) = decoder.dimensions();
     if width == 0 || height == 0 || u64::from(width) * u64::from(height) > MAX_TEXELS {
         return Err(format!(
-            "environment file {} is {width}x{height}: environments must be non-empty and at most {MAX_TEXELS} texels",
-            path.display()
+            "environment file {name} is {width}x{height}: environments must be non-empty and at most {MAX_TEXELS} texels"
         ));
     }
     let rgb = image::DynamicImage::from_decoder(decoder)
@@ -71,8 +143,7 @@ pub fn read_environment(path: &Path) -> Result<EnvImage, String> {
     };
     if let Some((x, y, t)) = first_bad_texel(&image) {
         return Err(format!(
-            "environment file {} has texel ({x}, {y}) = {t:?}: radiance must be finite and non-negative",
-            path.display()
+            "environment file {name} has texel ({x}, {y}) = {t:?}: radiance must be finite and non-negative"
         ));
     }
     Ok(image)
