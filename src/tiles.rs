@@ -98,7 +98,19 @@ impl Part {
                     let n = numbers(key, value, 2)?;
                     size = Some((n[0], n[1]));
                 }
-                "render" => render = Some(value.to_string()),
+                "render" => {
+                    // An id as [`render_id`] writes it: printable ASCII, short.
+                    if value.is_empty()
+                        || value.len() > 64
+                        || !value.bytes().all(|b| b.is_ascii_graphic())
+                    {
+                        return Err(format!(
+                            "`render={}` is not a render id (1 to 64 printable ASCII characters)",
+                            quote(value)
+                        ));
+                    }
+                    render = Some(value.to_string());
+                }
                 _ => {}
             }
         }
