@@ -43,7 +43,16 @@ fn main() {
         println!("cargo::rerun-if-changed={d}");
     }
     println!("cargo::rerun-if-changed=build.rs");
-    let ci = std::env::var("CI").is_ok_and(|v| v == "true");
+    // CI is running for any value but unset, empty, false, 0, no or off (any
+    // case): the rule of `vitrum::gpu::ci_requires_gpu`, which a build
+    // script cannot call.
+    let ci = std::env::var("CI").is_ok_and(|v| {
+        let v = v.trim();
+        !v.is_empty()
+            && !["false", "0", "no", "off"]
+                .iter()
+                .any(|f| v.eq_ignore_ascii_case(f))
+    });
     if !ci && !has_vulkan_driver() {
         println!("cargo::rustc-cfg=vitrum_no_gpu");
     }

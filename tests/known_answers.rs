@@ -959,16 +959,12 @@ material = "b"
 
 known_answer!(cutoff_traces_a_ray_of_exactly_that_weight);
 fn cutoff_traces_a_ray_of_exactly_that_weight(on: Backend) {
-    // The smallest cutoff above `x` the backend holds. The GPU keeps the
-    // cutoff in f32, rounded to nearest (`gpu::encode`), so the f64
-    // next_up(0.25) arrives there as 0.25 and the 0.25 ray is traced:
-    // measured [83, 73, 73] against [69, 66, 69] by hand, 14 levels. The
-    // rule itself (a ray of exactly the cutoff's weight is traced, a lighter
-    // one is not) is checked at the GPU's own precision.
-    let next_up = |x: f64| match on {
-        Backend::Cpu => f64::from_bits(x.to_bits() + 1),
-        Backend::Gpu => f64::from(f32::from_bits((x as f32).to_bits() + 1)),
-    };
+    // The smallest f64 cutoff above `x`, on both backends. The GPU keeps
+    // the cutoff in f32 rounded up (`gpu::encode`), so that it traces no ray
+    // the CPU would not; rounded to nearest, next_up(0.25) arrived as 0.25
+    // and the 0.25 ray was traced: [83, 73, 73] against [69, 66, 69] by
+    // hand, 14 levels.
+    let next_up = |x: f64| f64::from_bits(x.to_bits() + 1);
     // Local light of each mirror: IA KD C.
     let la = 0.5 * v(0.44, 0.22, 0.14);
     let lb = 0.5 * v(0.2, 0.6, 0.8);

@@ -1190,8 +1190,8 @@ mod tests {
     fn gpu(scene: &Scene) -> Option<GpuRenderer> {
         if crate::gpu::adapters().is_empty() {
             assert!(
-                std::env::var("CI").map_or(true, |v| v != "true"),
-                "CI=true requires a GPU adapter"
+                !crate::gpu::ci_requires_gpu(std::env::var("CI").ok().as_deref()),
+                "CI requires a GPU adapter"
             );
             use std::io::Write;
             let _ = writeln!(std::io::stderr(), "SKIPPED (GPU part): no GPU adapter");

@@ -398,7 +398,10 @@ pub fn encode_with(
         first_mesh: first[Kind::Mesh.code() as usize],
         num_nodes: nodes.len() as u32,
         num_unbounded: if bvh { num_unbounded } else { 0 },
-        cutoff: r.cutoff as f32,
+        // Rounded up, not to nearest: a ray traced when its weight is at
+        // least the cutoff must not be traced in f32 where f64 would not (a
+        // cutoff just above 0.25 rounds to nearest onto 0.25 itself).
+        cutoff: up(r.cutoff),
         exposure: r.exposure.exp2() as f32,
         tone: r.tone.code(),
         encoding: r.encoding.code(),

@@ -27,3 +27,20 @@ pub use render::{
 };
 pub use setup::scene_source;
 pub use shader::Variant;
+
+/// Whether the value of the `CI` variable says that CI is running, so a
+/// missing GPU adapter must fail a GPU test instead of skipping it. CI
+/// services set `CI=true` (GitLab, GitHub, Buildkite), some `CI=1` or a
+/// name; so every non-empty value counts except the false ones (`false`,
+/// `0`, `no`, `off`, any case): a typo fails towards running the GPU tests.
+/// Unset or empty is not CI. (build.rs applies the same rule; a build script
+/// cannot call the crate it builds.)
+pub fn ci_requires_gpu(value: Option<&str>) -> bool {
+    let Some(v) = value.map(str::trim) else {
+        return false;
+    };
+    !v.is_empty()
+        && !["false", "0", "no", "off"]
+            .iter()
+            .any(|f| v.eq_ignore_ascii_case(f))
+}

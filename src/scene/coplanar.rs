@@ -4,8 +4,6 @@
 //! of docs/model.md §3.11. The check names each such pair once, so that a
 //! user who did not mean the contact can lift one of them.
 
-use std::collections::HashMap;
-
 use glam::{DVec2, DVec3};
 
 use super::{Object, Scene, Shape};
@@ -34,39 +32,57 @@ struct Face {
 /// The warnings for pairs of objects whose flat faces are coplanar and
 /// overlap, one line per pair.
 pub fn coplanar_warnings(scene: &Scene) -> Vec<String> {
-    let faces = match flat_faces(&scene.objects) {
-        Some(f) => f,
-        None => return Vec::new(),
-    };
-    if faces.is_empty() {
+    let objects = &scene.objects;
+    let count: usize = objects.iter().map(flat_face_count).sum();
+    if count == 0 || count > MAX_CHECKED_FACES {
         return Vec::new();
     }
-    let (lo, hi) = faces.iter().flat_map(|f| f.points.iter()).fold(
-        (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
-        |(lo, hi), p| (lo.min(*p), hi.max(*p)),
-    );
+    let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+    for_each_face(objects, &mut |_, _, p| {
+        for q in p {
+            lo = lo.min(*q);
+            hi = hi.max(*q);
+        }
+    });
     let size = (hi - lo).max_element().max(f64::MIN_POSITIVE);
     let cell = size * PLANE_TOLERANCE;
-    // Faces by their plane, rounded: a normal turned to point its largest
-    // component up, and its offset from the origin.
-    let mut planes: HashMap<[i64; 4], Vec<usize>> = HashMap::new();
-    for (k, f) in faces.iter().enumerate() {
-        let d = f.normal.dot(f.points[0]);
-        let key = [
-            (f.normal.x / PLANE_TOLERANCE).round() as i64,
-            (f.normal.y / PLANE_TOLERANCE).round() as i64,
-            (f.normal.z / PLANE_TOLERANCE).round() as i64,
-            (d / cell).round() as i64,
-        ];
-        planes.entry(key).or_default().push(k);
-    }
+    // Every face's plane, rounded (a normal turned to point its largest
+    // component up, and its offset from the origin), sorted so that the
+    // faces of one plane are neighbours; only planes that hold faces of two
+    // objects are looked at further.
+    let mut keyed: Vec<([i64; 4], u32, u32)> = Vec::with_capacity(count);
+    for_each_face(objects, &mut |object, face, p| {
+        if let Some(n) = plane_normal(p) {
+            let d = n.dot(p[0]);
+            let key = [
+                (n.x / PLANE_TOLERANCE).round() as i64,
+                (n.y / PLANE_TOLERANCE).round() as i64,
+                (n.z / PLANE_TOLERANCE).round() as i64,
+                (d / cell).round() as i64,
+            ];
+            keyed.push((key, object as u32, face as u32));
+        }
+    });
+    keyed.sort_unstable();
     let mut pairs: Vec<(usize, usize)> = Vec::new();
-    for members in planes.values() {
-        let first = faces[members[0]].object;
-        if members.iter().all(|&k| faces[k].object == first) {
+    for group in keyed.chunk_by(|a, b| a.0 == b.0) {
+        if group.iter().all(|g| g.1 == group[0].1) {
             continue;
         }
-        overlapping_pairs(&faces, members, cell, &mut pairs);
+        let faces: Vec<Face> = group
+            .iter()
+            .map(|&(_, object, face)| {
+                let points = face_points(&objects[object as usize], face as usize);
+                let normal = plane_normal(&points).expect("a face with a plane");
+                Face {
+                    object: object as usize,
+                    points,
+                    normal,
+                }
+            })
+            .collect();
+        let members: Vec<usize> = (0..faces.len()).collect();
+        overlapping_pairs(&faces, &members, cell, &mut pairs);
     }
     pairs.sort_unstable();
     pairs.dedup();
@@ -105,66 +121,65 @@ pub fn coplanar_warnings(scene: &Scene) -> Vec<String> {
     lines
 }
 
-/// Every flat face of the objects (triangles, mesh triangles, disks as
-/// polygons), or `None` when there are more than [`MAX_CHECKED_FACES`].
-fn flat_faces(objects: &[Object]) -> Option<Vec<Face>> {
-    let count: usize = objects
-        .iter()
-        .map(|o| match &o.shape {
-            Shape::Triangle { .. } | Shape::Disk { .. } => 1,
-            Shape::Mesh { mesh } => mesh.triangles.len(),
-            _ => 0,
-        })
-        .sum();
-    if count > MAX_CHECKED_FACES {
-        return None;
+/// How many flat faces an object has: a triangle or a disk one, a mesh one
+/// per triangle, a quadric none.
+fn flat_face_count(o: &Object) -> usize {
+    match &o.shape {
+        Shape::Triangle { .. } | Shape::Disk { .. } => 1,
+        Shape::Mesh { mesh } => mesh.triangles.len(),
+        _ => 0,
     }
-    let mut faces = Vec::with_capacity(count);
-    let mut push = |object: usize, points: Vec<DVec3>| {
-        let n = (points[1] - points[0]).cross(points[2] - points[0]);
-        let Some(n) = n.try_normalize() else { return };
-        // One sign per plane: the largest component positive.
-        let a = n.abs();
-        let axis = if a.x >= a.y && a.x >= a.z {
-            n.x
-        } else if a.y >= a.z {
-            n.y
-        } else {
-            n.z
-        };
-        let normal = if axis < 0.0 { -n } else { n };
-        faces.push(Face {
-            object,
-            points,
-            normal,
-        });
-    };
+}
+
+/// Calls `f(object, face, points)` for every flat face.
+fn for_each_face(objects: &[Object], f: &mut impl FnMut(usize, usize, &[DVec3])) {
     for (i, o) in objects.iter().enumerate() {
         match &o.shape {
-            Shape::Triangle { vertices, .. } => push(i, vertices.to_vec()),
             Shape::Mesh { mesh } => {
                 for k in 0..mesh.triangles.len() {
-                    push(i, mesh.vertices(k).to_vec());
+                    f(i, k, &mesh.vertices(k));
                 }
             }
-            Shape::Disk {
-                center,
-                radius,
-                rotation,
-                ..
-            } => {
-                let points = (0..DISK_SIDES)
-                    .map(|k| {
-                        let a = std::f64::consts::TAU * k as f64 / DISK_SIDES as f64;
-                        *center + *rotation * DVec3::new(radius * a.cos(), radius * a.sin(), 0.0)
-                    })
-                    .collect();
-                push(i, points);
-            }
+            Shape::Triangle { .. } | Shape::Disk { .. } => f(i, 0, &face_points(o, 0)),
             _ => {}
         }
     }
-    Some(faces)
+}
+
+/// The corners of an object's flat face: a triangle's, a mesh triangle's, or
+/// the polygon a disk is checked as.
+fn face_points(o: &Object, face: usize) -> Vec<DVec3> {
+    match &o.shape {
+        Shape::Triangle { vertices, .. } => vertices.to_vec(),
+        Shape::Mesh { mesh } => mesh.vertices(face).to_vec(),
+        Shape::Disk {
+            center,
+            radius,
+            rotation,
+            ..
+        } => (0..DISK_SIDES)
+            .map(|k| {
+                let a = std::f64::consts::TAU * k as f64 / DISK_SIDES as f64;
+                *center + *rotation * DVec3::new(radius * a.cos(), radius * a.sin(), 0.0)
+            })
+            .collect(),
+        _ => Vec::new(),
+    }
+}
+
+/// A face's unit normal, turned so that its largest component is positive
+/// (one sign per plane); `None` for a degenerate face.
+fn plane_normal(p: &[DVec3]) -> Option<DVec3> {
+    let n = (p[1] - p[0]).cross(p[2] - p[0]).try_normalize()?;
+    let a = n.abs();
+    let axis = if a.x >= a.y && a.x >= a.z {
+        n.x
+    } else if a.y >= a.z {
+        n.y
+    } else {
+        n.z
+    };
+    Some(if axis < 0.0 { -n } else { n })
 }
 
 /// Adds the pairs of objects (lower index first) with overlapping faces among

@@ -10,20 +10,11 @@ use vitrum::gpu::{self, GpuOptions};
 use vitrum::image::{Image, difference, heat_map};
 use vitrum::{RayCounts, Render};
 
-/// Whether the value of the `CI` variable says that CI is running, so a
-/// missing GPU adapter must fail a GPU test instead of skipping it. CI
-/// services set `CI=true` (GitLab, GitHub, Buildkite), some `CI=1` or a
-/// name; so every non-empty value counts except the false ones (`false`,
-/// `0`, `no`, `off`, any case): a typo fails towards running the GPU tests.
-/// Unset or empty is not CI.
+/// Whether the value of the `CI` variable says that CI is running: the
+/// library's rule (`vitrum::gpu::ci_requires_gpu`), which build.rs and the
+/// library's own GPU tests apply too.
 pub fn ci_requires_gpu(value: Option<&str>) -> bool {
-    let Some(v) = value.map(str::trim) else {
-        return false;
-    };
-    !v.is_empty()
-        && !["false", "0", "no", "off"]
-            .iter()
-            .any(|f| v.eq_ignore_ascii_case(f))
+    gpu::ci_requires_gpu(value)
 }
 
 /// Whether a GPU adapter exists. Without one, panics when CI is running
