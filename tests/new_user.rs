@@ -422,6 +422,7 @@ fn a_turntable_arc_keeps_every_frame_in_front_of_the_wall() {
 }
 
 #[test]
+#[cfg_attr(vitrum_no_gpu, ignore = "no Vulkan driver on this machine")]
 fn auto_picks_the_faster_backend_on_a_software_adapter_and_says_why() {
     if !gpu_available("auto_picks_the_faster_backend_on_a_software_adapter_and_says_why") {
         return;
@@ -461,6 +462,7 @@ fn auto_picks_the_faster_backend_on_a_software_adapter_and_says_why() {
 }
 
 #[test]
+#[cfg_attr(vitrum_no_gpu, ignore = "no Vulkan driver on this machine")]
 fn a_cold_shader_compile_says_so_once() {
     if !gpu_available("a_cold_shader_compile_says_so_once") {
         return;

@@ -213,9 +213,10 @@ pub struct RenderArgs {
     /// perspective camera in node order); glTF scenes only.
     #[arg(long, value_name = "NAME")]
     pub camera: Option<String>,
-    /// Output image (default NAME.png for scene NAME, NAME.preview.png with
-    /// --preview); the extension picks the format: png, bmp, ppm, tga, jpg,
-    /// or exr for unclamped floats.
+    /// Output image: default NAME.png for scene NAME, or NAME.preview.png
+    /// for a preview. The extension picks the format: png, bmp, ppm, tga,
+    /// jpg, exr for unclamped floats, or gif and apng for the frames of
+    /// --turntable or [[keyframes]].
     #[arg(short, long)]
     pub output: Option<PathBuf>,
     #[command(flatten)]
