@@ -32,3 +32,22 @@ pub enum Error {
     #[error("cannot merge: {0}")]
     Merge(#[from] crate::tiles::MergeError),
 }
+
+/// Text from a file or a decoder as a message quotes it: control characters
+/// escaped (so a terminal shows them, not obeys them) and cut after `most`
+/// characters with `...`.
+pub(crate) fn escaped(text: &str, most: usize) -> String {
+    let mut out = String::new();
+    for (i, c) in text.chars().enumerate() {
+        if i == most {
+            out.push_str("...");
+            break;
+        }
+        if c.is_control() {
+            out.extend(c.escape_debug());
+        } else {
+            out.push(c);
+        }
+    }
+    out
+}

@@ -142,19 +142,7 @@ impl Part {
 /// A piece of a chunk's text as a message quotes it: at most 40
 /// characters, control characters escaped.
 fn quote(text: &str) -> String {
-    let mut out = String::new();
-    for (i, c) in text.chars().enumerate() {
-        if i == 40 {
-            out.push_str("...");
-            break;
-        }
-        if c.is_control() {
-            out.extend(c.escape_debug());
-        } else {
-            out.push(c);
-        }
-    }
-    out
+    crate::error::escaped(text, 40)
 }
 
 /// Writes a part: its pixels as PNG with the [`Part`] in a text chunk,

@@ -177,7 +177,10 @@ fn a_clear_box_standing_on_the_table_is_invisible_on_the_cpu() {
             }
             let got = cpu_image(&with_box, accel);
             assert_same(
-                &format!("cpu, box of {}, {accel:?}", if mesh { "one mesh" } else { "triangles" }),
+                &format!(
+                    "cpu, box of {}, {accel:?}",
+                    if mesh { "one mesh" } else { "triangles" }
+                ),
                 &got,
                 &want,
                 CPU_LEVELS,
@@ -211,7 +214,11 @@ fn a_clear_box_standing_on_the_table_is_invisible_on_the_gpu() {
     for mesh in [false, true] {
         let (base, with_box) = scenes(&dir, mesh);
         let want = gpu_image(&base, Accel::List, true);
-        for (accel, loops) in [(Accel::List, false), (Accel::List, true), (Accel::Bvh, false)] {
+        for (accel, loops) in [
+            (Accel::List, false),
+            (Accel::List, true),
+            (Accel::Bvh, false),
+        ] {
             if mesh && accel == Accel::List {
                 continue;
             }
@@ -271,9 +278,20 @@ fn the_loader_names_objects_whose_faces_overlap_in_one_plane() {
         .iter()
         .filter(|w| w.contains("overlapping faces in one plane"))
         .collect();
-    assert_eq!(named.len(), 2, "one line per table triangle: {:?}", scene.warnings);
-    assert!(named[0].contains("objects[0] and objects[4] (tumbler.obj)"), "{named:?}");
-    assert!(named[1].contains("objects[1] and objects[4] (tumbler.obj)"), "{named:?}");
+    assert_eq!(
+        named.len(),
+        2,
+        "one line per table triangle: {:?}",
+        scene.warnings
+    );
+    assert!(
+        named[0].contains("objects[0] and objects[4] (tumbler.obj)"),
+        "{named:?}"
+    );
+    assert!(
+        named[1].contains("objects[1] and objects[4] (tumbler.obj)"),
+        "{named:?}"
+    );
 
     // Lifted off the table, or the table's two triangles alone (they share
     // an edge, not an area): no such warning.

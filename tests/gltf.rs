@@ -437,7 +437,10 @@ fn a_gltf_glass_cube_standing_on_its_floor_renders_alike_on_both_backends() {
     let mut scene = load_gltf(&write_gltf(&dir, "cube.gltf", &bin, root), None).unwrap();
     (scene.render.width, scene.render.height) = (160, 120);
     assert!(
-        scene.warnings.iter().any(|w| w.contains("overlapping faces in one plane")),
+        scene
+            .warnings
+            .iter()
+            .any(|w| w.contains("overlapping faces in one plane")),
         "the contact is named: {:?}",
         scene.warnings
     );
@@ -1005,9 +1008,12 @@ fn malformed_files_are_refused_with_the_file_and_the_gltf_path() {
         &dir,
         "huge.gltf",
         edited(|b, _| b.accessors[0]["count"] = json!(4_000_000_000u64)),
+        // Refused from the accessors' counts, before any data is read: the
+        // triangles such a count would make pass the mesh limit.
         &[
-            "meshes[0].primitives[0].attributes.POSITION",
-            "count 4000000000",
+            "meshes[0].primitives[0]",
+            "1333333333 triangles",
+            "at most 20000000",
         ],
     );
     refused(

@@ -846,7 +846,8 @@ fn disk_basic(
         return None;
     }
     let t = (center.z - ray.origin.z) / ray.dir.z;
-    let tol = gamma(3) * t.abs() + gamma(4) * (ray.origin - center).abs().element_sum() / ray.dir.z.abs();
+    let tol =
+        gamma(3) * t.abs() + gamma(4) * (ray.origin - center).abs().element_sum() / ray.dir.z.abs();
     let limit = if slack { t_max + tol } else { t_max };
     if !(t > 0.0 && t < limit) {
         return None;
@@ -987,11 +988,7 @@ impl Geometry {
             .map(|p| prepare(scene, p.object, p.index))
             .collect();
         let first = prims.len() as u32;
-        prims.extend(
-            tree.unbounded
-                .iter()
-                .map(|&i| prepare(scene, i, 0)),
-        );
+        prims.extend(tree.unbounded.iter().map(|&i| prepare(scene, i, 0)));
         Self {
             always: (first..prims.len() as u32).collect(),
             prims,
@@ -1124,7 +1121,13 @@ impl Geometry {
         });
         best.map(|c| {
             let o = &self.prims[c.k];
-            o.interaction(ray, c.t, c.n, c.b, self.meshes[o.object as usize].as_deref())
+            o.interaction(
+                ray,
+                c.t,
+                c.n,
+                c.b,
+                self.meshes[o.object as usize].as_deref(),
+            )
         })
     }
 

@@ -12,6 +12,10 @@ use super::{Object, Scene, Shape};
 /// (its memory would grow with the faces, and a large mesh is rarely flat).
 pub const MAX_CHECKED_FACES: usize = 1 << 21;
 
+/// Up to this many flat objects, a face is keyed only if it meets another
+/// object's box.
+const MAX_BOXED_OBJECTS: usize = 64;
+
 /// At most this many pairs are named; more are counted.
 const MAX_NAMED_PAIRS: usize = 8;
 
@@ -39,10 +43,9 @@ pub fn coplanar_warnings(scene: &Scene) -> Vec<String> {
     }
     let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
     for_each_face(objects, &mut |_, _, p| {
-        for q in p {
-            lo = lo.min(*q);
-            hi = hi.max(*q);
-        }
+        let (a, b) = points_box(p);
+        lo = lo.min(a);
+        hi = hi.max(b);
     });
     let size = (hi - lo).max_element().max(f64::MIN_POSITIVE);
     let cell = size * PLANE_TOLERANCE;
@@ -50,8 +53,24 @@ pub fn coplanar_warnings(scene: &Scene) -> Vec<String> {
     // component up, and its offset from the origin), sorted so that the
     // faces of one plane are neighbours; only planes that hold faces of two
     // objects are looked at further.
-    let mut keyed: Vec<([i64; 4], u32, u32)> = Vec::with_capacity(count);
+    // Only a face that meets another flat object's box can overlap one of
+    // its faces (a mesh alone in a scene is not keyed at all). With many
+    // objects the boxes are not consulted: a face then meets them all.
+    let boxes = object_boxes(objects, cell);
+    let others = |object: usize, p: &[DVec3]| {
+        if boxes.len() > MAX_BOXED_OBJECTS {
+            return true;
+        }
+        let (lo, hi) = points_box(p);
+        boxes
+            .iter()
+            .any(|&(k, b_lo, b_hi)| k != object && lo.cmple(b_hi).all() && hi.cmpge(b_lo).all())
+    };
+    let mut keyed: Vec<([i64; 4], u32, u32)> = Vec::new();
     for_each_face(objects, &mut |object, face, p| {
+        if !others(object, p) {
+            return;
+        }
         if let Some(n) = plane_normal(p) {
             let d = n.dot(p[0]);
             let key = [
@@ -121,6 +140,31 @@ pub fn coplanar_warnings(scene: &Scene) -> Vec<String> {
     lines
 }
 
+/// The objects with flat faces, each with the box of those faces widened
+/// by `cell`.
+fn object_boxes(objects: &[Object], cell: f64) -> Vec<(usize, DVec3, DVec3)> {
+    let mut boxes: Vec<(usize, DVec3, DVec3)> = Vec::new();
+    for_each_face(objects, &mut |object, _, p| {
+        let (lo, hi) = points_box(p);
+        match boxes.last_mut() {
+            Some((k, b_lo, b_hi)) if *k == object => {
+                *b_lo = b_lo.min(lo - cell);
+                *b_hi = b_hi.max(hi + cell);
+            }
+            _ => boxes.push((object, lo - cell, hi + cell)),
+        }
+    });
+    boxes
+}
+
+/// The box of a face's corners.
+fn points_box(p: &[DVec3]) -> (DVec3, DVec3) {
+    p.iter().fold(
+        (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+        |(lo, hi), q| (lo.min(*q), hi.max(*q)),
+    )
+}
+
 /// How many flat faces an object has: a triangle or a disk one, a mesh one
 /// per triangle, a quadric none.
 fn flat_face_count(o: &Object) -> usize {
@@ -185,7 +229,12 @@ fn plane_normal(p: &[DVec3]) -> Option<DVec3> {
 /// Adds the pairs of objects (lower index first) with overlapping faces among
 /// `members`, faces of one plane: a sweep along the plane's first axis, then
 /// a separating-axis test of each pair of convex polygons that overlap on it.
-fn overlapping_pairs(faces: &[Face], members: &[usize], cell: f64, pairs: &mut Vec<(usize, usize)>) {
+fn overlapping_pairs(
+    faces: &[Face],
+    members: &[usize],
+    cell: f64,
+    pairs: &mut Vec<(usize, usize)>,
+) {
     let n = faces[members[0]].normal;
     // Project onto the plane by dropping the normal's largest axis.
     let drop = if n.x.abs() >= n.y.abs() && n.x.abs() >= n.z.abs() {
@@ -244,10 +293,11 @@ fn overlap(a: &[DVec2], b: &[DVec2], cell: f64) -> bool {
                 continue;
             };
             let span = |p: &[DVec2]| {
-                p.iter().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), q| {
-                    let s = axis.dot(*q);
-                    (lo.min(s), hi.max(s))
-                })
+                p.iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), q| {
+                        let s = axis.dot(*q);
+                        (lo.min(s), hi.max(s))
+                    })
             };
             let (lo_a, hi_a) = span(a);
             let (lo_b, hi_b) = span(b);

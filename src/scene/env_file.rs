@@ -1,6 +1,7 @@
 //! Reading and writing environment images: Radiance .hdr and OpenEXR,
 //! equirectangular, linear RGB (docs/model.md §5.12).
 
+use crate::error::escaped;
 use std::fs::File;
 use std::io::{BufRead, BufReader, BufWriter, Seek, Write};
 use std::path::Path;
@@ -67,24 +68,6 @@ fn signature(format: ImageFormat) -> (&'static [u8], &'static str) {
     }
 }
 
-/// A decoder's message as one short printable line: control characters
-/// escaped, at most 200 characters.
-fn printable(message: &str) -> String {
-    let mut out = String::new();
-    for (i, c) in message.chars().enumerate() {
-        if i == 200 {
-            out.push_str("...");
-            break;
-        }
-        if c.is_control() {
-            out.extend(c.escape_debug());
-        } else {
-            out.push(c);
-        }
-    }
-    out
-}
-
 /// Decodes `file` (named `path`) as `format`.
 fn decode<R: BufRead + Seek>(
     path: &Path,
@@ -118,7 +101,7 @@ fn decode<R: BufRead + Seek>(
         // The decoders quote the file's bytes (a header line): escaped, cut short.
         _ => format!(
             "cannot decode environment file {name} as {kind}: {}",
-            printable(&e.to_string())
+            escaped(&e.to_string(), 200)
         ),
     };
     let mut reader = image::ImageReader::with_format(file, format);

@@ -210,7 +210,9 @@ fn read_scene(root: &Table, base_dir: &Path) -> Result<Scene, SceneError> {
         objects,
         inputs,
     };
-    scene.warnings.extend(super::coplanar::coplanar_warnings(&scene));
+    scene
+        .warnings
+        .extend(super::coplanar::coplanar_warnings(&scene));
     Ok(scene)
 }
 
@@ -806,7 +808,7 @@ fn placed_gltf(
         reading.warnings,
         reading.inputs,
     )
-        .map_err(|e| f.error(e.to_string()))?;
+    .map_err(|e| f.error(e.to_string()))?;
     if material.is_some() {
         // The file's own materials are not used: drop the ones it added.
         reading.materials.truncate(before);

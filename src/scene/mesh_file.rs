@@ -7,6 +7,7 @@
 //! Numbers in messages count as each format does: OBJ vertices from 1, PLY
 //! vertices and faces from 0 (the numbers the file's own indices use).
 
+use crate::error::escaped;
 use std::collections::HashMap;
 use std::fmt;
 use std::io::{BufRead, BufReader, Cursor};
@@ -35,23 +36,6 @@ const QUOTED_CHARS: usize = 80;
 /// short line that cannot drive the terminal.
 pub(crate) fn quote(text: &str) -> String {
     escaped(text, QUOTED_CHARS)
-}
-
-/// `text`, control characters escaped, cut after `most` characters.
-fn escaped(text: &str, most: usize) -> String {
-    let mut out = String::new();
-    for (i, c) in text.chars().enumerate() {
-        if i == most {
-            out.push_str("...");
-            break;
-        }
-        if c.is_control() {
-            out.extend(c.escape_debug());
-        } else {
-            out.push(c);
-        }
-    }
-    out
 }
 
 /// A triangle mesh as read from a file.

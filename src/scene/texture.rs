@@ -112,9 +112,13 @@ pub(crate) fn load_image(path: &Path) -> Result<TextureImage, String> {
             path.display()
         ));
     }
-    let (w, h) = reader
-        .into_dimensions()
-        .map_err(|e| format!("cannot decode texture file {}: {e}", path.display()))?;
+    let (w, h) = reader.into_dimensions().map_err(|e| {
+        format!(
+            "cannot decode texture file {}: {}",
+            path.display(),
+            crate::error::escaped(&e.to_string(), 200)
+        )
+    })?;
     if w == 0 || h == 0 || u64::from(w) * u64::from(h) > MAX_TEXELS {
         return Err(format!(
             "texture file {} is {w}x{h}: textures must be non-empty and at most {MAX_TEXELS} texels",
@@ -125,7 +129,13 @@ pub(crate) fn load_image(path: &Path) -> Result<TextureImage, String> {
         .and_then(|r| r.with_guessed_format())
         .map_err(|e| format!("cannot read texture file {}: {e}", path.display()))?
         .decode()
-        .map_err(|e| format!("cannot decode texture file {}: {e}", path.display()))?
+        .map_err(|e| {
+            format!(
+                "cannot decode texture file {}: {}",
+                path.display(),
+                crate::error::escaped(&e.to_string(), 200)
+            )
+        })?
         .to_rgb8();
     let texels = img.pixels().map(|p| p.0).collect();
     Ok(TextureImage {

@@ -134,9 +134,21 @@ fn disk_on_the_table_plane() {
         assert!(on_disk > 1000, "{case}: the disk covers {on_disk} pixels");
     };
     let (c, g) = both(case, &scene, COINCIDENT, &no_check);
-    check_against("cpu", &c, &cpu(&disk_first), &cpu(&table_only).image, &cpu(&disk_only).image);
+    check_against(
+        "cpu",
+        &c,
+        &cpu(&disk_first),
+        &cpu(&table_only).image,
+        &cpu(&disk_only).image,
+    );
     if let Some(g) = g {
-        check_against("gpu", &g, &gpu(&disk_first), &gpu(&table_only).image, &gpu(&disk_only).image);
+        check_against(
+            "gpu",
+            &g,
+            &gpu(&disk_first),
+            &gpu(&table_only).image,
+            &gpu(&disk_only).image,
+        );
     }
 }
 
