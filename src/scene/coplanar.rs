@@ -41,12 +41,15 @@ pub fn coplanar_warnings(scene: &Scene) -> Vec<String> {
     if count == 0 || count > MAX_CHECKED_FACES {
         return Vec::new();
     }
-    let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
-    for_each_face(objects, &mut |_, _, p| {
-        let (a, b) = points_box(p);
-        lo = lo.min(a);
-        hi = hi.max(b);
-    });
+    // Each flat object's box; fewer than two such objects cannot overlap.
+    let boxes = object_boxes(objects);
+    if boxes.len() < 2 {
+        return Vec::new();
+    }
+    let (lo, hi) = boxes.iter().fold(
+        (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
+        |(lo, hi), b| (lo.min(b.1), hi.max(b.2)),
+    );
     let size = (hi - lo).max_element().max(f64::MIN_POSITIVE);
     let cell = size * PLANE_TOLERANCE;
     // Every face's plane, rounded (a normal turned to point its largest
@@ -56,15 +59,14 @@ pub fn coplanar_warnings(scene: &Scene) -> Vec<String> {
     // Only a face that meets another flat object's box can overlap one of
     // its faces (a mesh alone in a scene is not keyed at all). With many
     // objects the boxes are not consulted: a face then meets them all.
-    let boxes = object_boxes(objects, cell);
     let others = |object: usize, p: &[DVec3]| {
         if boxes.len() > MAX_BOXED_OBJECTS {
             return true;
         }
         let (lo, hi) = points_box(p);
-        boxes
-            .iter()
-            .any(|&(k, b_lo, b_hi)| k != object && lo.cmple(b_hi).all() && hi.cmpge(b_lo).all())
+        boxes.iter().any(|&(k, b_lo, b_hi)| {
+            k != object && lo.cmple(b_hi + cell).all() && hi.cmpge(b_lo - cell).all()
+        })
     };
     let mut keyed: Vec<([i64; 4], u32, u32)> = Vec::new();
     for_each_face(objects, &mut |object, face, p| {
@@ -140,18 +142,17 @@ pub fn coplanar_warnings(scene: &Scene) -> Vec<String> {
     lines
 }
 
-/// The objects with flat faces, each with the box of those faces widened
-/// by `cell`.
-fn object_boxes(objects: &[Object], cell: f64) -> Vec<(usize, DVec3, DVec3)> {
+/// The objects with flat faces, each with the box of those faces.
+fn object_boxes(objects: &[Object]) -> Vec<(usize, DVec3, DVec3)> {
     let mut boxes: Vec<(usize, DVec3, DVec3)> = Vec::new();
     for_each_face(objects, &mut |object, _, p| {
         let (lo, hi) = points_box(p);
         match boxes.last_mut() {
             Some((k, b_lo, b_hi)) if *k == object => {
-                *b_lo = b_lo.min(lo - cell);
-                *b_hi = b_hi.max(hi + cell);
+                *b_lo = b_lo.min(lo);
+                *b_hi = b_hi.max(hi);
             }
-            _ => boxes.push((object, lo - cell, hi + cell)),
+            _ => boxes.push((object, lo, hi)),
         }
     });
     boxes
