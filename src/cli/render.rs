@@ -98,8 +98,9 @@ pub enum ProgressArg {
 pub struct JsonProgress {
     start: std::sync::OnceLock<Instant>,
     total: u64,
-    done: std::sync::atomic::AtomicU64,
-    rays: std::sync::atomic::AtomicU64,
+    /// Pixels and rays so far. A lock, not two atomics: the sum and its line
+    /// go out together, so lines from two workers never go backwards.
+    so_far: std::sync::Mutex<(u64, u64)>,
 }
 
 impl JsonProgress {
@@ -107,8 +108,7 @@ impl JsonProgress {
         Self {
             start: std::sync::OnceLock::new(),
             total,
-            done: 0.into(),
-            rays: 0.into(),
+            so_far: std::sync::Mutex::new((0, 0)),
         }
     }
 
@@ -118,9 +118,15 @@ impl JsonProgress {
     }
 
     pub fn tick(&self, t: vitrum::Tick) {
-        use std::sync::atomic::Ordering::Relaxed;
-        let done = self.done.fetch_add(t.pixels, Relaxed) + t.pixels;
-        let rays = self.rays.fetch_add(t.rays, Relaxed) + t.rays;
+        // A worker that panicked while holding the lock left the sums whole
+        // (two additions): go on with them.
+        let mut so_far = self
+            .so_far
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        so_far.0 += t.pixels;
+        so_far.1 += t.rays;
+        let (done, rays) = *so_far;
         let elapsed = self.start.get_or_init(Instant::now).elapsed().as_secs_f64();
         let eta = if done > 0 {
             elapsed * (self.total.saturating_sub(done)) as f64 / done as f64
