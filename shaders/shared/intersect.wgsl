@@ -497,7 +497,7 @@ fn miss(t_max: f32) -> Hit {
 // The nearest crossing found so far: distance, object, kind and what
 // interaction needs (a triangle's barycentrics, which root of a quadric),
 // with what a tie needs (docs/model.md §3.11): the distance's error bound
-// and the object's rank.
+// (the objects' ranks are read only when a tie happens, off the hot path).
 struct Found {
     t: f32,
     object: u32,
@@ -506,14 +506,13 @@ struct Found {
     // The BVH primitive of a mesh triangle (kind KIND_MESH); NONE otherwise.
     prim: u32,
     tol: f32,
-    rank: u32,
     // Whether coincident crossings tie (a traced ray's search), or are taken
     // strictly by distance (the shadow walk that steps from one to the next).
     ties: bool,
 }
 
 fn nothing_found(t_max: f32, ties: bool) -> Found {
-    return Found(t_max, NONE, KIND_TRIANGLE, vec3<f32>(0.0), NONE, 0.0, NONE, ties);
+    return Found(t_max, NONE, KIND_TRIANGLE, vec3<f32>(0.0), NONE, 0.0, ties);
 }
 
 // An object's rank in a tie, as the CPU's Candidate::rank: opaque before
@@ -536,8 +535,8 @@ fn offer(f: ptr<function, Found>, c: Found) {
     let b = *f;
     var wins = c.t < b.t;
     let window = select(0.0, c.tol + b.tol, c.tol > 0.0 && b.tol > 0.0);
-    if slack_of(b) && c.rank != b.rank && abs(c.t - b.t) <= window {
-        wins = c.rank < b.rank;
+    if slack_of(b) && c.object != b.object && abs(c.t - b.t) <= window {
+        wins = rank_of(c.object) < rank_of(b.object);
     }
     if wins {
         *f = c;
@@ -556,7 +555,7 @@ fn search_limit(f: ptr<function, Found>) -> f32 {
 fn try_triangle(f: ptr<function, Found>, i: u32, o: vec3<f32>, sh: Sheared, after_t: f32, after_i: u32) {
     let h = triangle_near(objects[i].origin.xyz, objects[i].axis_u.xyz, objects[i].axis_v.xyz, o, sh, search_limit(f), slack_of(*f));
     if h.t > 0.0 && comes_after(h.t, i, after_t, after_i) {
-        offer(f, Found(h.t, i, KIND_TRIANGLE, h.bary, NONE, h.tol, rank_of(i), (*f).ties));
+        offer(f, Found(h.t, i, KIND_TRIANGLE, h.bary, NONE, h.tol, (*f).ties));
     }
 }
 
@@ -573,7 +572,7 @@ fn try_quadric(f: ptr<function, Found>, i: u32, kind: u32, o: vec3<f32>, d: vec3
         let t = select(c.y, c.x, k == 0u);
         if t > 0.0 && comes_after(t, i, after_t, after_i) {
             // Which root: quadric_interaction steps from the roots' midpoint.
-            offer(f, Found(t, i, kind, vec3<f32>(f32(k), 0.0, 0.0), NONE, quadric_tolerance(t), rank_of(i), (*f).ties));
+            offer(f, Found(t, i, kind, vec3<f32>(f32(k), 0.0, 0.0), NONE, quadric_tolerance(t), (*f).ties));
             break;
         }
     }
@@ -655,7 +654,7 @@ fn try_disk(f: ptr<function, Found>, i: u32, o: vec3<f32>, d: vec3<f32>, after_t
     if t > 0.0 && comes_after(t, i, after_t, after_i) {
         let tol = disk_tolerance(i, o, d, t);
         if !slack || t < limit + tol {
-            offer(f, Found(t, i, KIND_DISK, vec3<f32>(0.0), NONE, tol, rank_of(i), (*f).ties));
+            offer(f, Found(t, i, KIND_DISK, vec3<f32>(0.0), NONE, tol, (*f).ties));
         }
     }
 }
@@ -826,7 +825,7 @@ fn walk_prim(mode: u32, f: ptr<function, Found>, c: ptr<function, Crossings>, k:
         if mode == WALK_NEAREST {
             let n = triangle_near(v0, v1, v2, o, sh, t_max, slack_of(*f));
             if n.t > 0.0 && comes_after(n.t, prim.object, after_t, after_i) {
-                offer(f, Found(n.t, prim.object, KIND_MESH, n.bary, k, n.tol, rank_of(prim.object), (*f).ties));
+                offer(f, Found(n.t, prim.object, KIND_MESH, n.bary, k, n.tol, (*f).ties));
             }
             return false;
         }
