@@ -24,6 +24,7 @@ pub mod image;
 pub mod io;
 pub mod render;
 pub mod scene;
+pub mod shape;
 pub mod tiles;
 
 pub use error::Error;

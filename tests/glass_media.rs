@@ -631,7 +631,11 @@ fn the_showcase_uses_every_feature_and_the_gpu_agrees() {
     s.render.samples = 1;
     let v = Variant::for_scene(&s);
     assert!(
-        v.absorption && v.dispersion && v.environment && v.meshes && v.smooth,
+        v.absorption
+            && v.dispersion
+            && v.environment
+            && v.kinds[vitrum::scene::Kind::Mesh.code() as usize]
+            && v.smooth,
         "{v:?}"
     );
     assert_eq!(s.render.encoding, vitrum::scene::Encoding::Srgb);

@@ -19,13 +19,11 @@ const STACK_SIZES: [u32; 3] = [1, 9, 17];
 fn variant(bits: u32, shadows: Option<ShadowMode>, stack_size: u32) -> Variant {
     let bit = |k: u32| bits & (1 << k) != 0;
     Variant {
-        triangles: bit(0),
-        ellipsoids: bit(1),
-        hyperboloids: bit(2),
-        disks: bit(3),
+        // Triangles, ellipsoids, hyperboloids, disks; the solids (off here,
+        // see `every_solid_variant_validates`); meshes.
+        kinds: [bit(0), bit(1), bit(2), bit(3), false, false, bit(6)],
         checker: bit(4),
         image_textures: bit(5),
-        meshes: bit(6),
         smooth: bit(7),
         mesh_uvs: bit(7),
         bvh: bit(8),
@@ -63,6 +61,34 @@ fn every_variant_validates() {
     assert!(
         failures.is_empty(),
         "{} of {count} shader variants fail naga validation; the first:\n{}",
+        failures.len(),
+        failures[0]
+    );
+}
+
+/// The solids (box, cylinder) in each combination, over every other
+/// feature off, on, and the quadric/disk/mesh/BVH mixes, each shadow mode.
+#[test]
+fn every_solid_variant_validates() {
+    let mut failures = Vec::new();
+    let mut count = 0;
+    for base in [0, (1 << 9) - 1, 0b1_0000_1110, 0b1_0100_0001, 0b0_0000_1000] {
+        for solids in 0..4 {
+            for shadows in SHADOWS {
+                let mut v = variant(base, shadows, 9);
+                v.kinds[4] = solids & 1 != 0;
+                v.kinds[5] = solids & 2 != 0;
+                count += 1;
+                if let Err(e) = shader::validate(&v.source()) {
+                    failures.push(format!("{v:?}:\n{e}"));
+                }
+            }
+        }
+    }
+    assert_eq!(count, 5 * 4 * 4);
+    assert!(
+        failures.is_empty(),
+        "{} of {count} fail; the first:\n{}",
         failures.len(),
         failures[0]
     );
@@ -109,18 +135,11 @@ fn generic_variant_validates() {
 #[test]
 fn glass_scene_asks_for_exactly_its_features() {
     let v = Variant::for_scene(&glass());
-    let features = (
-        v.triangles,
-        v.ellipsoids,
-        v.hyperboloids,
-        v.disks,
-        v.checker,
-        v.image_textures,
-    );
+    let features = (v.kinds, v.checker, v.image_textures);
     assert_eq!(
         features,
-        (true, true, true, true, true, false),
-        "(triangles, ellipsoids, hyperboloids, disks, checker, image_textures) of {v:?}"
+        ([true, true, true, true, false, false, false], true, false),
+        "(kinds, checker, image_textures) of {v:?}"
     );
     assert_eq!(v.shadows, Some(ShadowMode::Realistic), "shadows of {v:?}");
     assert_eq!(v.stack_size, 9, "stack size (max_depth 8 + 1) of {v:?}");

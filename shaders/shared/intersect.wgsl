@@ -351,6 +351,9 @@ fn surface_with(i: u32, g: Geometry, kind: u32, t: f32, p: vec3<f32>, bary: vec2
     var n = to_world(i, vec3<f32>(0.0, 0.0, 1.0));
     if kind == KIND_TRIANGLE {
         n = g.normal;
+    } else if (HAS_CUBOIDS || HAS_CYLINDERS) && is_solid(kind) {
+        // A solid's face travels in bary.x (see hit_of).
+        n = to_world(i, solid_normal(kind, u32(bary.x), to_local(i, p - g.origin)));
     } else if kind != KIND_DISK {
         if rotated(i) {
             n = normalize(to_world(i, quadric_gradient(to_local(i, p - g.origin), g.axis_u, g.normal)));
@@ -395,6 +398,12 @@ fn interaction(hit: ptr<function, Hit>, g: Geometry, kind: u32, o: vec3<f32>, d:
         let b = disk_interaction(g.object, center, o, d, t);
         p = b.p;
         err = b.err;
+    } else if (HAS_CUBOIDS || HAS_CYLINDERS) && is_solid(kind) {
+        let q = solid_interaction(g, kind, o, d, t, u32(bary.x));
+        p = q.point.p;
+        err = q.point.err;
+        n = q.n;
+        extra = q.extra;
     } else {
         let q = quadric_interaction(g, o, d, t, bary.x, n);
         p = q.point.p;
@@ -666,6 +675,9 @@ fn kind_of(i: u32) -> u32 {
     if i < params.first_hyperboloid {
         return KIND_ELLIPSOID;
     }
+    if (HAS_CUBOIDS || HAS_CYLINDERS) && i >= params.first_cuboid {
+        return select(KIND_CYLINDER, KIND_CUBOID, i < params.first_cylinder);
+    }
     return select(KIND_DISK, KIND_HYPERBOLOID, i < params.first_disk);
 }
 
@@ -694,8 +706,13 @@ fn search_after(o: vec3<f32>, d: vec3<f32>, t_max: f32, after_t: f32, after_i: u
         }
     }
     if HAS_DISKS {
-        for (var i = params.first_disk; i < params.num_objects; i++) {
+        for (var i = params.first_disk; i < params.first_cuboid; i++) {
             try_disk(&f, i, o, d, after_t, after_i);
+        }
+    }
+    if HAS_CUBOIDS || HAS_CYLINDERS {
+        for (var i = params.first_cuboid; i < params.num_objects; i++) {
+            try_solid(&f, i, kind_of(i), o, d, inv, true, after_t, after_i);
         }
     }
     return f;
@@ -720,6 +737,10 @@ fn hit_of(f: Found, o: vec3<f32>, d: vec3<f32>, t_max: f32, shade: bool) -> Hit 
     // normals'): the interpolated uv, which the mesh record's barycentric
     // mapping passes through unchanged.
     var uv = f.bary.yz;
+    if (HAS_CUBOIDS || HAS_CYLINDERS) && is_solid(kind) {
+        // A solid's face, for its normal and uv.
+        uv = f.bary.xy;
+    }
     if HAS_MESH_UVS && f.kind == KIND_MESH && objects[f.object].uv_c.z != 0.0 {
         let p = prims[f.prim];
         let b = f.bary;
@@ -794,6 +815,21 @@ fn walk_object(mode: u32, f: ptr<function, Found>, c: ptr<function, Crossings>, 
                     return true;
                 }
                 add_crossing(c, t, i, left_attenuation_of(i, kind, t, o, d));
+            }
+        }
+    } else if (HAS_CUBOIDS || HAS_CYLINDERS) && is_solid(kind) {
+        if mode == WALK_NEAREST {
+            try_solid(f, i, kind, o, d, inv, false, after_t, after_i);
+        } else {
+            let r = solid_crossings(i, kind, o, d, t_max);
+            if mode == WALK_BLOCKED {
+                return r.x > 0.0 || r.y > 0.0;
+            }
+            if r.x > 0.0 {
+                add_crossing(c, r.x, i, solid_left_of(i, false));
+            }
+            if r.y > 0.0 {
+                add_crossing(c, r.y, i, solid_left_of(i, true));
             }
         }
     } else if HAS_ELLIPSOIDS || HAS_HYPERBOLOIDS {

@@ -16,8 +16,11 @@ fn surface_uv(i: u32, g: Geometry, kind: u32, p: vec3<f32>, bary: vec2<f32>) -> 
         let ab = objects[i].uv_ab;
         return (1.0 - bary.x - bary.y) * ab.xy + bary.x * ab.zw + bary.y * objects[i].uv_c.xy;
     }
-    // Quadrics and disks: in their own frame.
+    // Quadrics, disks and solids: in their own frame.
     let q = to_local(i, p - g.origin);
+    if (HAS_CUBOIDS || HAS_CYLINDERS) && is_solid(kind) {
+        return solid_uv(i, kind, q, u32(bary.x));
+    }
     if kind == KIND_DISK {
         return vec2<f32>(turn(q.x, q.y), sqrt(q.x * q.x + q.y * q.y) / objects[i].axis_u.z);
     }

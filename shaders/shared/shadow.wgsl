@@ -39,8 +39,15 @@ fn blocked(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> bool {
         }
     }
     if HAS_DISKS {
-        for (var i = params.first_disk; i < params.num_objects; i++) {
+        for (var i = params.first_disk; i < params.first_cuboid; i++) {
             if disk_blocks(i, o, d, t_max) {
+                return true;
+            }
+        }
+    }
+    if HAS_CUBOIDS || HAS_CYLINDERS {
+        for (var i = params.first_cuboid; i < params.num_objects; i++) {
+            if hits_box(objects[i].lo.xyz, objects[i].hi.xyz, o, inv, t_max) && solid_blocks(i, kind_of(i), o, d, t_max) {
                 return true;
             }
         }
@@ -178,10 +185,24 @@ fn collect_crossings(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> Crossings {
         }
     }
     if HAS_DISKS {
-        for (var i = params.first_disk; i < params.num_objects; i++) {
+        for (var i = params.first_disk; i < params.first_cuboid; i++) {
             let t = disk_basic(i, o, d, t_max);
             if t > 0.0 {
                 add_crossing(&c, t, i, left_attenuation_of(i, KIND_DISK, t, o, d));
+            }
+        }
+    }
+    if HAS_CUBOIDS || HAS_CYLINDERS {
+        for (var i = params.first_cuboid; i < params.num_objects; i++) {
+            if !hits_box(objects[i].lo.xyz, objects[i].hi.xyz, o, inv, t_max) {
+                continue;
+            }
+            let r = solid_crossings(i, kind_of(i), o, d, t_max);
+            if r.x > 0.0 {
+                add_crossing(&c, r.x, i, solid_left_of(i, false));
+            }
+            if r.y > 0.0 {
+                add_crossing(&c, r.y, i, solid_left_of(i, true));
             }
         }
     }

@@ -38,7 +38,11 @@ struct GpuParams {
     env_offset: u32,
     env_rotate: f32,
     env_intensity: f32,
+    first_cuboid: u32,
+    first_cylinder: u32,
     _pad0: u32,
+    _pad1: u32,
+    _pad2: u32,
 }
 
 struct GpuObject {

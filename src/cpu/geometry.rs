@@ -8,6 +8,7 @@ use glam::{DMat3, DVec2, DVec3, Vec3Swizzles};
 
 use crate::accel::{Accel, CPU_LIST_MAX, Node, SceneBvh};
 use crate::scene::{Mesh, Scene, Shape};
+use crate::shape::{Span, cuboid, cylinder};
 
 /// A ray with a unit direction.
 #[derive(Clone, Copy, Debug)]
@@ -31,7 +32,8 @@ pub struct Hit {
     pub n_out: DVec3,
     /// Barycentric (b, c) weights on a triangle; unused elsewhere.
     pub bary: DVec2,
-    /// The triangle of a mesh; 0 elsewhere.
+    /// The triangle of a mesh, the face of a solid (its kind's code in
+    /// crate::shape); 0 elsewhere.
     pub prim: u32,
     /// The shading normal: outward, unit, on `n_out`'s side; interpolated
     /// on a smooth mesh, `n_out` everywhere else (docs/model.md §3.10).
@@ -95,7 +97,7 @@ const ROUNDOFF: f64 = f64::EPSILON / 2.0;
 
 /// Higham's bound on the relative error of `n` rounded f64 operations,
 /// `n u / (1 - n u)` (pbrt's `gamma`).
-const fn gamma(n: u32) -> f64 {
+pub(crate) const fn gamma(n: u32) -> f64 {
     let nu = n as f64 * ROUNDOFF;
     nu / (1.0 - nu)
 }
@@ -128,6 +130,8 @@ enum Prim {
     },
     Quadric(Box<Quadric>),
     Disk(Box<Disk>),
+    /// A convex solid, entered and left once by a line (crate::shape).
+    Solid(Box<Solid>),
 }
 
 /// `sign` is `(1, 1, 1)` for an ellipsoid, `(1, 1, -1)` for a hyperboloid.
@@ -149,6 +153,56 @@ struct Disk {
     inner2: f64,
     frame: Frame,
     bounds: Option<(DVec3, DVec3)>,
+}
+
+/// A box or a cylinder, intersected in its own frame by its kind's file.
+#[derive(Clone, Copy, Debug)]
+struct Solid {
+    form: Form,
+    center: DVec3,
+    frame: Frame,
+    bounds: Option<(DVec3, DVec3)>,
+}
+
+#[derive(Clone, Copy, Debug)]
+enum Form {
+    Cuboid { half: DVec3 },
+    Cylinder { radius: f64, height: f64 },
+}
+
+impl Form {
+    #[inline]
+    fn basic(&self, local: &Ray) -> Option<Span> {
+        match *self {
+            Form::Cuboid { half } => cuboid::cuboid_basic(half, local),
+            Form::Cylinder { radius, height } => cylinder::cylinder_basic(radius, height, local),
+        }
+    }
+
+    fn normal(&self, face: u32, l: DVec3) -> DVec3 {
+        match *self {
+            Form::Cuboid { .. } => cuboid::cuboid_normal(face),
+            Form::Cylinder { .. } => cylinder::cylinder_normal(face, l),
+        }
+    }
+
+    fn tolerance(&self, local: &Ray, t: f64, face: u32, rel: f64) -> f64 {
+        match *self {
+            Form::Cuboid { half } => cuboid::cuboid_tolerance(half, local, t, face, rel),
+            Form::Cylinder { height, .. } => {
+                cylinder::cylinder_tolerance(height, local, t, face, rel)
+            }
+        }
+    }
+
+    fn interaction(&self, local: &Ray, t: f64, face: u32) -> (DVec3, DVec3, f64) {
+        match *self {
+            Form::Cuboid { half } => cuboid::cuboid_interaction(half, local, t, face),
+            Form::Cylinder { radius, height } => {
+                cylinder::cylinder_interaction(radius, height, local, t, face)
+            }
+        }
+    }
 }
 
 /// The rotation of a quadric's or a disk's own frame (docs/model.md §3.9):
@@ -297,6 +351,27 @@ fn prepare(scene: &Scene, object: u32, index: u32) -> Prepared {
             center,
             r2: radius * radius,
             inner2: inner_radius * inner_radius,
+            frame: Frame::new(rotation),
+            bounds,
+        })),
+        Shape::Cuboid {
+            center,
+            half,
+            rotation,
+        } => Prim::Solid(Box::new(Solid {
+            form: Form::Cuboid { half },
+            center,
+            frame: Frame::new(rotation),
+            bounds,
+        })),
+        Shape::Cylinder {
+            center,
+            radius,
+            height,
+            rotation,
+        } => Prim::Solid(Box::new(Solid {
+            form: Form::Cylinder { radius, height },
+            center,
             frame: Frame::new(rotation),
             bounds,
         })),
@@ -677,6 +752,7 @@ impl Prepared {
             Prim::Triangle { .. } => None,
             Prim::Quadric(q) => q.bounds,
             Prim::Disk(d) => d.bounds,
+            Prim::Solid(s) => s.bounds,
         }
     }
 
@@ -759,6 +835,26 @@ impl Prepared {
                     f(t, tol, self.flip * frame.world(DVec3::Z), DVec3::ZERO);
                 }
             }
+            Prim::Solid(s) => {
+                let local = s.frame.ray(ray, s.center);
+                let Some(span) = s.form.basic(&local) else {
+                    return;
+                };
+                let rel = (ray.origin - s.center).abs().element_sum();
+                // Entering, then leaving; the face travels in the weights' x.
+                for k in 0..2 {
+                    let (t, face) = (span.t[k], span.face[k]);
+                    let tol = s.form.tolerance(&local, t, face, rel);
+                    let limit = if slack { t_max + tol } else { t_max };
+                    if !(t > 0.0 && t < limit) {
+                        continue;
+                    }
+                    let n = s.frame.world(s.form.normal(face, local.at(t)));
+                    if !f(t, tol, self.flip * n, DVec3::new(face as f64, 0.0, 0.0)) {
+                        return;
+                    }
+                }
+            }
         }
     }
 
@@ -780,18 +876,29 @@ impl Prepared {
                     (d.frame.world_point(d.center, l, DVec3::ZERO), n, 0.0)
                 }
             },
+            Prim::Solid(s) => {
+                let face = b.x as u32;
+                let local = s.frame.ray(ray, s.center);
+                let (l, err, extra) = s.form.interaction(&local, t, face);
+                let n = self.flip * s.frame.world(s.form.normal(face, l));
+                (s.frame.world_point(s.center, l, err), n, extra)
+            }
         };
         let offset = spawn_offset(n, point.p, point.err, extra);
         let n_shade = match mesh.and_then(|m| m.normals.as_ref().map(|ns| (m, ns))) {
             Some((m, ns)) => smooth_normal(ns, m.triangles[self.index as usize], b, n),
             None => n,
         };
+        let prim = match &self.prim {
+            Prim::Solid(_) => b.x as u32,
+            _ => self.index,
+        };
         Hit {
             t,
             object: self.object as usize,
             n_out: n,
             bary: DVec2::new(b.y, b.z),
-            prim: self.index,
+            prim,
             n_shade,
             point,
             offset,

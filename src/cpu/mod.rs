@@ -10,6 +10,7 @@ use std::time::Instant;
 use glam::DVec3;
 use rayon::prelude::*;
 
+pub(crate) use geometry::gamma;
 pub use geometry::{BoundedPoint, Geometry, Hit, Ray, SPAWN_SAFETY};
 pub use trace::{Tracer, fresnel};
 

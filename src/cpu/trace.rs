@@ -129,6 +129,23 @@ impl<'s> Tracer<'s> {
                 let q = local(rotation, p - *center);
                 DVec2::new(turn(q.x, q.y), q.x.hypot(q.y) / radius)
             }
+            // Solids: by the face hit, in their own frame.
+            Shape::Cuboid {
+                center,
+                half,
+                rotation,
+            } => crate::shape::cuboid::cuboid_uv(*half, local(rotation, p - *center), hit.prim),
+            Shape::Cylinder {
+                center,
+                radius,
+                height,
+                rotation,
+            } => crate::shape::cylinder::cylinder_uv(
+                *radius,
+                *height,
+                local(rotation, p - *center),
+                hit.prim,
+            ),
         }
     }
 

@@ -128,6 +128,23 @@ fn object(shape: &Shape, eye: DVec3) -> GpuObject {
                 if mesh.normals.is_some() { 1.0 } else { 0.0 },
             ];
         }
+        Shape::Cuboid {
+            center,
+            half,
+            rotation,
+        } => {
+            frame(&mut g, rotation);
+            crate::shape::cuboid::record(&mut g, center, half, eye);
+        }
+        Shape::Cylinder {
+            center,
+            radius,
+            height,
+            rotation,
+        } => {
+            frame(&mut g, rotation);
+            crate::shape::cylinder::record(&mut g, center, radius, height, eye);
+        }
         Shape::Disk {
             center,
             radius,
@@ -396,6 +413,8 @@ pub fn encode_with(
         first_hyperboloid: first[Kind::Hyperboloid.code() as usize],
         first_disk: first[Kind::Disk.code() as usize],
         first_mesh: first[Kind::Mesh.code() as usize],
+        first_cuboid: first[Kind::Cuboid.code() as usize],
+        first_cylinder: first[Kind::Cylinder.code() as usize],
         num_nodes: nodes.len() as u32,
         num_unbounded: if bvh { num_unbounded } else { 0 },
         // Rounded up, not to nearest: a ray traced when its weight is at

@@ -249,7 +249,12 @@ pub struct GpuParams {
     pub env_offset: u32,
     pub env_rotate: f32,
     pub env_intensity: f32,
+    /// The solids' ranges, after the disks (crate::shape).
+    pub first_cuboid: u32,
+    pub first_cylinder: u32,
     pub _pad0: u32,
+    pub _pad1: u32,
+    pub _pad2: u32,
 }
 
 /// One surface. Its material's shading terms are copied in (`color`,
@@ -267,6 +272,9 @@ pub struct GpuParams {
 /// | `normal` | unit normal     | (1, 1, ±1, 0): the sign vector | —                     |
 /// | `uv_ab`  | uv of a and b   | —                              | —                     |
 /// | `uv_c`   | uv of c         | —                              | —                     |
+///
+/// A solid (box, cylinder) keeps its centre in `origin` and its sizes in
+/// `axis_u`, as its file in crate::shape packs them (`record`).
 ///
 /// `lo`/`hi` bound the object; `lo.w` is 1 when the box is worth testing;
 /// `hi.w` is the object's index in the scene, its rank in a tie of coincident
@@ -468,7 +476,11 @@ pub fn struct_layouts() -> Vec<StructLayout> {
                 env_offset,
                 env_rotate,
                 env_intensity,
-                _pad0
+                first_cuboid,
+                first_cylinder,
+                _pad0,
+                _pad1,
+                _pad2
             }),
         ),
         (
@@ -577,7 +589,7 @@ pub fn struct_layouts() -> Vec<StructLayout> {
 
 /// The WGSL name of a kind's code: `KIND_TRIANGLE`, ...
 pub fn kind_const(k: Kind) -> String {
-    format!("KIND_{}", k.name().to_uppercase())
+    format!("KIND_{}", format!("{k:?}").to_uppercase())
 }
 
 /// The WGSL name of a shadow mode's code: `SHADOW_NONE`, ...

@@ -90,17 +90,16 @@ impl SceneLists {
             return None;
         }
         let p = &encoded.params;
-        let kind = |i: u32| {
-            if i < p.first_ellipsoid {
-                Kind::Triangle
-            } else if i < p.first_hyperboloid {
-                Kind::Ellipsoid
-            } else if i < p.first_disk {
-                Kind::Hyperboloid
-            } else {
-                Kind::Disk
-            }
-        };
+        // The kind of object slot i: the kinds' ranges in the object order.
+        let firsts = [
+            p.first_ellipsoid,
+            p.first_hyperboloid,
+            p.first_disk,
+            p.first_cuboid,
+            p.first_cylinder,
+            p.num_objects,
+        ];
+        let kind = |i: u32| Kind::ALL[firsts.iter().take_while(|&&f| i >= f).count()];
         let attenuation = |m: u32| {
             if m == NONE {
                 0.0
@@ -144,6 +143,10 @@ impl SceneLists {
             &|i, k| match k {
                 Kind::Triangle => format!("    try_triangle(&f, {i}u, o, sh, 0.0, NONE);"),
                 Kind::Disk => format!("    try_disk(&f, {i}u, o, d, 0.0, NONE);"),
+                k if k.is_solid() => format!(
+                    "    try_solid(&f, {i}u, {}, o, d, vec3<f32>(0.0), false, 0.0, NONE);",
+                    kind_const(k)
+                ),
                 _ => format!(
                     "    try_quadric(&f, {i}u, {}, o, d, vec3<f32>(0.0), false, 0.0, NONE);",
                     kind_const(k)
@@ -158,6 +161,12 @@ impl SceneLists {
             &|i, k| match k {
                 Kind::Triangle => format!("    b = b | triangle_blocks({i}u, o, sh, t_max);"),
                 Kind::Disk => format!("    b = b | disk_blocks({i}u, o, d, t_max);"),
+                k if k.is_solid() => {
+                    format!(
+                        "    b = b | solid_blocks({i}u, {}, o, d, t_max);",
+                        kind_const(k)
+                    )
+                }
                 _ => format!("    b = b | quadric_blocks({i}u, o, d, t_max);"),
             },
         );
@@ -167,7 +176,7 @@ impl SceneLists {
         let slots: usize = objects
             .iter()
             .filter(|&&(i, _)| !opaque(i))
-            .map(|&(_, k)| if quadric(k) { 2 } else { 1 })
+            .map(|&(_, k)| if quadric(k) || k.is_solid() { 2 } else { 1 })
             .sum();
         let crossings = slots <= MAX_LIST_CROSSINGS;
         c.line(format!("const SCENE_CROSSINGS: bool = {crossings};"));
@@ -187,6 +196,10 @@ impl SceneLists {
                         Kind::Disk => {
                             format!("    opaque = opaque | disk_blocks({i}u, o, l, dist);")
                         }
+                        k if k.is_solid() => format!(
+                            "    opaque = opaque | solid_blocks({i}u, {}, o, l, dist);",
+                            kind_const(k)
+                        ),
                         _ => format!("    opaque = opaque | quadric_blocks({i}u, o, l, dist);"),
                     });
                     continue;
@@ -221,6 +234,19 @@ impl SceneLists {
                             left(&format!("t{i}"))
                         ));
                         slot += 1;
+                    }
+                    k if k.is_solid() => {
+                        c.line(format!(
+                            "    let r{i} = solid_crossings({i}u, {}, o, l, dist);",
+                            kind_const(k)
+                        ));
+                        for (exit, part) in [(false, "x"), (true, "y")] {
+                            c.line(format!(
+                                "    var c{} = vec2<f32>(r{i}.{part}, solid_left({i}u, {exit}, {inside}, {outside}));",
+                                slot + usize::from(exit)
+                            ));
+                        }
+                        slot += 2;
                     }
                     _ => {
                         c.line(format!(

@@ -65,6 +65,13 @@ fn extent(shape: &Shape) -> (f64, DVec3) {
             inner_radius,
             ..
         } => (radius - inner_radius, center),
+        Shape::Cuboid { center, half, .. } => crate::shape::cuboid::extent(center, half),
+        Shape::Cylinder {
+            center,
+            radius,
+            height,
+            rotation,
+        } => crate::shape::cylinder::extent(center, radius, height, rotation),
         // The whole mesh's box: small triangles of a large mesh are a surface
         // f32 resolves as well as the mesh.
         Shape::Mesh { .. } => {

@@ -4,7 +4,7 @@
 
 use super::layout;
 use super::lists::{self, SceneLists};
-use crate::scene::{Scene, ShadowMode, Shape, Texture};
+use crate::scene::{Kind, Scene, ShadowMode, Shape, Texture};
 
 /// The shader files, in the order they are concatenated.
 pub const SOURCES: &[(&str, &str)] = &[
@@ -15,6 +15,18 @@ pub const SOURCES: &[(&str, &str)] = &[
     (
         "shaders/shared/intersect.wgsl",
         include_str!("../../shaders/shared/intersect.wgsl"),
+    ),
+    (
+        "shaders/shape/solid.wgsl",
+        include_str!("../../shaders/shape/solid.wgsl"),
+    ),
+    (
+        "shaders/shape/cuboid.wgsl",
+        include_str!("../../shaders/shape/cuboid.wgsl"),
+    ),
+    (
+        "shaders/shape/cylinder.wgsl",
+        include_str!("../../shaders/shape/cylinder.wgsl"),
     ),
     (
         "shaders/shared/shadow.wgsl",
@@ -33,11 +45,9 @@ pub const SOURCES: &[(&str, &str)] = &[
 /// What one compiled shader supports.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Variant {
-    pub triangles: bool,
-    pub ellipsoids: bool,
-    pub hyperboloids: bool,
-    pub disks: bool,
-    pub meshes: bool,
+    /// Which kinds the scene has, by [`Kind::code`]: each switches on its
+    /// registration's `HAS_*` flag (crate::shape::KINDS).
+    pub kinds: [bool; Kind::ALL.len()],
     /// A mesh with vertex normals.
     pub smooth: bool,
     /// A textured mesh with per-vertex uv.
@@ -75,11 +85,7 @@ impl Variant {
                 .any(|m| m.texture.as_ref().is_some_and(f))
         };
         Self {
-            triangles: has(|s| matches!(s, Shape::Triangle { .. })),
-            ellipsoids: has(|s| matches!(s, Shape::Ellipsoid { .. })),
-            hyperboloids: has(|s| matches!(s, Shape::Hyperboloid { .. })),
-            disks: has(|s| matches!(s, Shape::Disk { .. })),
-            meshes: has(|s| matches!(s, Shape::Mesh { .. })),
+            kinds: Kind::ALL.map(|k| scene.objects.iter().any(|o| o.shape.kind() == k)),
             smooth: has(|s| matches!(s, Shape::Mesh { mesh } if mesh.normals.is_some())),
             mesh_uvs: has(|s| matches!(s, Shape::Mesh { mesh } if mesh.uvs.is_some())),
             bvh: crate::accel::Accel::Auto.use_bvh(scene, crate::accel::GPU_LIST_MAX),
@@ -96,11 +102,7 @@ impl Variant {
     /// Everything enabled: one shader for any scene (the benchmark's baseline).
     pub fn generic() -> Self {
         Self {
-            triangles: true,
-            ellipsoids: true,
-            hyperboloids: true,
-            disks: true,
-            meshes: true,
+            kinds: [true; Kind::ALL.len()],
             smooth: true,
             mesh_uvs: true,
             bvh: false,
@@ -119,12 +121,8 @@ impl Variant {
             None => layout::SHADOW_RUNTIME,
             Some(mode) => mode.code(),
         };
-        let flags = [
-            ("HAS_TRIANGLES", self.triangles),
-            ("HAS_ELLIPSOIDS", self.ellipsoids),
-            ("HAS_HYPERBOLOIDS", self.hyperboloids),
-            ("HAS_DISKS", self.disks),
-            ("HAS_MESHES", self.meshes),
+        let kinds = Kind::ALL.map(|k| (k.registration().flag, self.kinds[k.code() as usize]));
+        let flags = kinds.into_iter().chain([
             ("HAS_SMOOTH", self.smooth),
             ("HAS_MESH_UVS", self.mesh_uvs),
             ("SCENE_BVH", self.bvh),
@@ -133,7 +131,7 @@ impl Variant {
             ("HAS_ABSORPTION", self.absorption),
             ("HAS_DISPERSION", self.dispersion),
             ("HAS_ENVIRONMENT", self.environment),
-        ];
+        ]);
         let mut s = String::from("// Generated for this scene's variant.\n");
         for (name, on) in flags {
             s += &format!("const {name}: bool = {on};\n");

@@ -16,6 +16,7 @@ use super::{
     Absorption, Camera, Environment, Light, Material, Mesh, Object, RenderSettings, Scene,
     SceneError, ShadowMode, Shape,
 };
+use crate::shape::Reader;
 use glam::DMat3;
 
 /// Largest `max_depth` accepted (docs/model.md §7).
@@ -615,19 +616,6 @@ fn axes(t: &Table) -> Result<DVec3, SceneError> {
     Ok(a)
 }
 
-/// The object types a scene may name: the kinds, and the shorthands
-/// `sphere` (an ellipsoid) and `quad` (two triangles).
-const OBJECT_TYPES: &[&str] = &[
-    "triangle",
-    "ellipsoid",
-    "hyperboloid",
-    "disk",
-    "mesh",
-    "gltf",
-    "sphere",
-    "quad",
-];
-
 /// What reading the objects carries from one to the next.
 struct Reading<'a> {
     base_dir: &'a Path,
@@ -870,99 +858,111 @@ fn read_object(
     }
     let rotation = tf.rotation;
     let mut extra = None;
-    let shape = match type_node.str()? {
-        "triangle" => {
-            let vn = t.require("vertices")?;
-            let items = vn.array()?;
-            if items.len() != 3 {
-                return Err(vn.error(format!("expected 3 vertices, found {}", items.len())));
-            }
-            let v = [vec3(&items[0])?, vec3(&items[1])?, vec3(&items[2])?];
-            let normal = (v[1] - v[0]).cross(v[2] - v[0]);
-            // Overflowing coordinates give an infinite or NaN area: refuse those too.
-            if !normal.length().is_finite() || normal.length() == 0.0 {
-                return Err(vn.error("triangle has zero area"));
-            }
-            let uv = match t.get("uv") {
-                Some(un) => {
-                    let items = un.array()?;
-                    if items.len() != 3 {
-                        return Err(un.error(format!("expected 3 uv pairs, found {}", items.len())));
-                    }
-                    let mut uv = [DVec2::ZERO; 3];
-                    for (o, item) in uv.iter_mut().zip(&items) {
-                        *o = DVec2::from_array(item.f64s::<2>()?);
-                    }
-                    uv
+    // A kind that reads its own keys (crate::shape's registration table).
+    let own = crate::shape::KINDS.iter().find_map(|r| match r.reader {
+        Reader::Own(read) if Some(r.name) == type_node.str().ok() => Some(read),
+        _ => None,
+    });
+    let shape = if let Some(read) = own {
+        read(t, &tf)?
+    } else {
+        match type_node.str()? {
+            "triangle" => {
+                let vn = t.require("vertices")?;
+                let items = vn.array()?;
+                if items.len() != 3 {
+                    return Err(vn.error(format!("expected 3 vertices, found {}", items.len())));
                 }
-                None => [DVec2::ZERO, DVec2::X, DVec2::Y],
-            };
-            Shape::Triangle { vertices: v, uv }
-        }
-        "ellipsoid" | "sphere" => {
-            let center = vec3(&t.require("center")?)?;
-            let axes = if type_node.str()? == "sphere" {
-                DVec3::splat(positive(&t.require("radius")?, "radius")?)
-            } else {
-                axes(t)?
-            };
-            Shape::Ellipsoid {
-                center: tf.point(center),
-                axes: tf.scale * axes,
-                z_range: placed_z_range(z_range(t)?, &tf),
-                rotation,
-            }
-        }
-        "quad" => {
-            let [first, second] = quad(t)?;
-            extra = Some(second);
-            first
-        }
-        "hyperboloid" => {
-            let center = vec3(&t.require("center")?)?;
-            Shape::Hyperboloid {
-                center: tf.point(center),
-                axes: tf.scale * axes(t)?,
-                z_range: placed_z_range(z_range(t)?, &tf),
-                rotation,
-            }
-        }
-        "disk" => {
-            let center = vec3(&t.require("center")?)?;
-            let radius = positive(&t.require("radius")?, "radius")?;
-            let inner_radius = match t.get("inner_radius") {
-                Some(n) => {
-                    let r = n.f64()?;
-                    if !(0.0..radius).contains(&r) {
-                        return Err(
-                            n.error(format!("inner_radius must be in [0, radius), got {r}"))
-                        );
-                    }
-                    r
+                let v = [vec3(&items[0])?, vec3(&items[1])?, vec3(&items[2])?];
+                let normal = (v[1] - v[0]).cross(v[2] - v[0]);
+                // Overflowing coordinates give an infinite or NaN area: refuse those too.
+                if !normal.length().is_finite() || normal.length() == 0.0 {
+                    return Err(vn.error("triangle has zero area"));
                 }
-                None => 0.0,
-            };
-            if tf.scale.x != tf.scale.y {
-                return Err(t
-                    .get("scale")
-                    .expect("a non-uniform scale was given")
-                    .error(
-                        "a disk scales by the same factor in x and y (it would be an ellipse)",
-                    ));
+                let uv = match t.get("uv") {
+                    Some(un) => {
+                        let items = un.array()?;
+                        if items.len() != 3 {
+                            return Err(
+                                un.error(format!("expected 3 uv pairs, found {}", items.len()))
+                            );
+                        }
+                        let mut uv = [DVec2::ZERO; 3];
+                        for (o, item) in uv.iter_mut().zip(&items) {
+                            *o = DVec2::from_array(item.f64s::<2>()?);
+                        }
+                        uv
+                    }
+                    None => [DVec2::ZERO, DVec2::X, DVec2::Y],
+                };
+                Shape::Triangle { vertices: v, uv }
             }
-            Shape::Disk {
-                center: tf.point(center),
-                radius: tf.scale.x * radius,
-                inner_radius: tf.scale.x * inner_radius,
-                rotation,
+            "ellipsoid" | "sphere" => {
+                let center = vec3(&t.require("center")?)?;
+                let axes = if type_node.str()? == "sphere" {
+                    DVec3::splat(positive(&t.require("radius")?, "radius")?)
+                } else {
+                    axes(t)?
+                };
+                Shape::Ellipsoid {
+                    center: tf.point(center),
+                    axes: tf.scale * axes,
+                    z_range: placed_z_range(z_range(t)?, &tf),
+                    rotation,
+                }
             }
-        }
-        "mesh" => mesh(t, &tf, reading)?,
-        other => {
-            let hint = suggest::did_you_mean(other, OBJECT_TYPES.iter().copied());
-            return Err(type_node.error(format!(
-                "unknown object type \"{other}\" (expected triangle, ellipsoid, hyperboloid, disk, mesh, gltf, sphere or quad){hint}"
-            )));
+            "quad" => {
+                let [first, second] = quad(t)?;
+                extra = Some(second);
+                first
+            }
+            "hyperboloid" => {
+                let center = vec3(&t.require("center")?)?;
+                Shape::Hyperboloid {
+                    center: tf.point(center),
+                    axes: tf.scale * axes(t)?,
+                    z_range: placed_z_range(z_range(t)?, &tf),
+                    rotation,
+                }
+            }
+            "disk" => {
+                let center = vec3(&t.require("center")?)?;
+                let radius = positive(&t.require("radius")?, "radius")?;
+                let inner_radius = match t.get("inner_radius") {
+                    Some(n) => {
+                        let r = n.f64()?;
+                        if !(0.0..radius).contains(&r) {
+                            return Err(
+                                n.error(format!("inner_radius must be in [0, radius), got {r}"))
+                            );
+                        }
+                        r
+                    }
+                    None => 0.0,
+                };
+                if tf.scale.x != tf.scale.y {
+                    return Err(t
+                        .get("scale")
+                        .expect("a non-uniform scale was given")
+                        .error(
+                            "a disk scales by the same factor in x and y (it would be an ellipse)",
+                        ));
+                }
+                Shape::Disk {
+                    center: tf.point(center),
+                    radius: tf.scale.x * radius,
+                    inner_radius: tf.scale.x * inner_radius,
+                    rotation,
+                }
+            }
+            "mesh" => mesh(t, &tf, reading)?,
+            other => {
+                let hint = suggest::did_you_mean(other, crate::shape::object_types());
+                return Err(type_node.error(format!(
+                    "unknown object type \"{other}\" (expected {}){hint}",
+                    crate::shape::expected_types()
+                )));
+            }
         }
     };
     // Triangles are placed by moving their vertices.

@@ -418,6 +418,21 @@ pub enum Shape {
         /// The disk lies in the plane through `center` normal to `R e_z`.
         rotation: DMat3,
     },
+    /// A box (docs/model.md §3.12): `|l_a| <= half_a` in its frame
+    /// `l = R^T (p - center)`.
+    Cuboid {
+        center: DVec3,
+        half: DVec3,
+        rotation: DMat3,
+    },
+    /// A capped cylinder: `l_x^2 + l_y^2 <= radius^2`, `0 <= l_z <= height`
+    /// in its frame, `center` the centre of its base.
+    Cylinder {
+        center: DVec3,
+        radius: f64,
+        height: f64,
+        rotation: DMat3,
+    },
     Mesh {
         mesh: Arc<Mesh>,
     },
@@ -446,45 +461,7 @@ impl Mesh {
     }
 }
 
-/// The kinds of surface, one per [`Shape`] variant. Their order is the
-/// GPU's object order (one range of objects per kind) and their index its
-/// `KIND_*` code.
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash)]
-pub enum Kind {
-    Triangle,
-    Ellipsoid,
-    Hyperboloid,
-    Disk,
-    /// A whole mesh: on the GPU its record holds the material, and its
-    /// triangles are primitives of the BVH.
-    Mesh,
-}
-
-impl Kind {
-    pub const ALL: [Kind; 5] = [
-        Kind::Triangle,
-        Kind::Ellipsoid,
-        Kind::Hyperboloid,
-        Kind::Disk,
-        Kind::Mesh,
-    ];
-
-    /// The kind's code on the GPU: its index in [`Kind::ALL`].
-    pub fn code(self) -> u32 {
-        self as u32
-    }
-
-    /// The `type` a scene file gives it.
-    pub fn name(self) -> &'static str {
-        match self {
-            Kind::Triangle => "triangle",
-            Kind::Ellipsoid => "ellipsoid",
-            Kind::Hyperboloid => "hyperboloid",
-            Kind::Disk => "disk",
-            Kind::Mesh => "mesh",
-        }
-    }
-}
+pub use crate::shape::Kind;
 
 impl Shape {
     pub fn kind(&self) -> Kind {
@@ -493,6 +470,8 @@ impl Shape {
             Shape::Ellipsoid { .. } => Kind::Ellipsoid,
             Shape::Hyperboloid { .. } => Kind::Hyperboloid,
             Shape::Disk { .. } => Kind::Disk,
+            Shape::Cuboid { .. } => Kind::Cuboid,
+            Shape::Cylinder { .. } => Kind::Cylinder,
             Shape::Mesh { .. } => Kind::Mesh,
         }
     }
@@ -548,6 +527,17 @@ impl Shape {
                 let r = DVec3::new(radius, radius, 0.0);
                 framed_box(center, rotation, -r, r)
             }
+            Shape::Cuboid {
+                center,
+                half,
+                rotation,
+            } => crate::shape::cuboid::bounds(center, half, rotation),
+            Shape::Cylinder {
+                center,
+                radius,
+                height,
+                rotation,
+            } => crate::shape::cylinder::bounds(center, radius, height, rotation),
             Shape::Mesh { ref mesh } => mesh
                 .positions
                 .iter()
@@ -576,7 +566,7 @@ impl Shape {
 
 /// The world box around the box `[lo, hi]` of a frame centred on `center`
 /// with rotation `r` (the box itself when `r` is the identity).
-fn framed_box(center: DVec3, r: DMat3, lo: DVec3, hi: DVec3) -> (DVec3, DVec3) {
+pub(crate) fn framed_box(center: DVec3, r: DMat3, lo: DVec3, hi: DVec3) -> (DVec3, DVec3) {
     if r == DMat3::IDENTITY {
         return (center + lo, center + hi);
     }

@@ -190,6 +190,26 @@ fn map_lengths(scene: &Scene, point: impl Fn(DVec3) -> DVec3, s: f64) -> Scene {
                 inner_radius: inner_radius * s,
                 rotation: *rotation,
             },
+            Shape::Cuboid {
+                center,
+                half,
+                rotation,
+            } => Shape::Cuboid {
+                center: point(*center),
+                half: *half * s,
+                rotation: *rotation,
+            },
+            Shape::Cylinder {
+                center,
+                radius,
+                height,
+                rotation,
+            } => Shape::Cylinder {
+                center: point(*center),
+                radius: radius * s,
+                height: height * s,
+                rotation: *rotation,
+            },
             Shape::Mesh { .. } => panic!("the scaled-scene helper takes no meshes"),
         };
     }
