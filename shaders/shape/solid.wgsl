@@ -1,7 +1,7 @@
 // Convex solids (a box, a cylinder; docs/model.md §3.12): what a line does
 // inside one, and the searches' steps for them, shared by the kinds' own
-// files (cuboid.wgsl, cylinder.wgsl). The CPU twin is src/shape/mod.rs with
-// the Solid arm of src/cpu/geometry.rs.
+// files (cuboid.wgsl, cylinder.wgsl). The CPU twin is src/shape/mod.rs
+// (Span) with the Solid arm of src/cpu/geometry.rs.
 
 // Where a ray's line is inside a solid: it enters at t.x through face
 // face.x and leaves at t.y through face.y; `hit` false when it misses.

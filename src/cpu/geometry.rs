@@ -4,24 +4,16 @@
 
 use std::sync::Arc;
 
-use glam::{DMat3, DVec2, DVec3, Vec3Swizzles};
+use glam::{DVec2, DVec3};
 
 use crate::accel::{Accel, CPU_LIST_MAX, Node, SceneBvh};
 use crate::scene::{Mesh, Scene, Shape};
-use crate::shape::{Span, cuboid, cylinder};
-
-/// A ray with a unit direction.
-#[derive(Clone, Copy, Debug)]
-pub struct Ray {
-    pub origin: DVec3,
-    pub dir: DVec3,
-}
-
-impl Ray {
-    pub fn at(&self, t: f64) -> DVec3 {
-        self.origin + t * self.dir
-    }
-}
+use crate::shape::disk::{disk_basic, disk_interaction};
+use crate::shape::quadric::{
+    quadric_gradient, quadric_in_segment, quadric_interaction, quadric_roots, quadric_tolerance,
+};
+use crate::shape::triangle::{Sheared, triangle_interaction, triangle_near};
+use crate::shape::{BoundedPoint, Frame, Ray, Span, cuboid, cylinder, gamma};
 
 /// The nearest hit of a ray: which object, where, and its outward normal.
 #[derive(Clone, Copy, Debug)]
@@ -90,16 +82,6 @@ impl Hit {
         };
         (ray, if across { beyond } else { here })
     }
-}
-
-/// Unit roundoff of f64: half an ulp of 1.
-const ROUNDOFF: f64 = f64::EPSILON / 2.0;
-
-/// Higham's bound on the relative error of `n` rounded f64 operations,
-/// `n u / (1 - n u)` (pbrt's `gamma`).
-pub(crate) const fn gamma(n: u32) -> f64 {
-    let nu = n as f64 * ROUNDOFF;
-    nu / (1.0 - nu)
 }
 
 /// Safety factor on the spawn offset. The bounds below are first-order (they
@@ -201,78 +183,6 @@ impl Form {
             Form::Cylinder { radius, height } => {
                 cylinder::cylinder_interaction(radius, height, local, t, face)
             }
-        }
-    }
-}
-
-/// The rotation of a quadric's or a disk's own frame (docs/model.md §3.9):
-/// the surface is intersected in `l = R^T (p - center)` with the ray
-/// transformed (its direction stays unit: t is the same in both frames).
-#[derive(Clone, Copy, Debug)]
-struct Frame {
-    /// R; `None` is the identity, skipped so that an unrotated object's
-    /// arithmetic is what it was before frames existed.
-    rotation: Option<DMat3>,
-}
-
-impl Frame {
-    fn new(r: DMat3) -> Self {
-        Self {
-            rotation: (r != DMat3::IDENTITY).then_some(r),
-        }
-    }
-
-    /// A world vector in the frame.
-    #[inline]
-    fn local(&self, v: DVec3) -> DVec3 {
-        match self.rotation {
-            Some(r) => r.transpose().mul_vec3(v),
-            None => v,
-        }
-    }
-
-    /// A frame vector in the world.
-    #[inline]
-    fn world(&self, v: DVec3) -> DVec3 {
-        match self.rotation {
-            Some(r) => r.mul_vec3(v),
-            None => v,
-        }
-    }
-
-    /// `q.z` of a world point, what `z_range` clips (see `Shape`).
-    #[inline]
-    fn clip_z(&self, p: DVec3) -> f64 {
-        self.local(p).z
-    }
-
-    /// The ray relative to `center`, in the frame.
-    #[inline]
-    fn ray(&self, ray: &Ray, center: DVec3) -> Ray {
-        Ray {
-            origin: self.local(ray.origin - center),
-            dir: self.local(ray.dir),
-        }
-    }
-
-    /// A point of the frame (relative to `center`) in the world, with its
-    /// error bound: `err` carried through R plus R's own rounding (pbrt-v4's
-    /// `Transform` of a `Point3fi`), plus the rounding of adding `center`.
-    fn world_point(&self, center: DVec3, l: DVec3, err: DVec3) -> BoundedPoint {
-        let (q, e) = match self.rotation {
-            Some(r) => {
-                let abs = DMat3::from_cols(r.x_axis.abs(), r.y_axis.abs(), r.z_axis.abs());
-                (
-                    r.mul_vec3(l),
-                    abs.mul_vec3(err) * (1.0 + gamma(3)) + gamma(3) * abs.mul_vec3(l.abs()),
-                )
-            }
-            None => (l, err),
-        };
-        let p = center + q;
-        BoundedPoint {
-            p,
-            err: e + gamma(1) * p.abs(),
         }
     }
 }
@@ -508,241 +418,6 @@ impl Pair {
     }
 }
 
-/// A ray in the coordinates of the watertight triangle test (Woop, Benthin,
-/// Wald, JCGT 2013): axes permuted so that `z` is the direction's largest
-/// component, and the shear that maps the direction onto `+z`.
-#[derive(Clone, Copy, Debug)]
-struct Sheared {
-    /// Which axis became z; x and y follow it cyclically.
-    kz: usize,
-    /// `(-d_x / d_z, -d_y / d_z, 1 / d_z)` in permuted coordinates.
-    s: DVec3,
-}
-
-impl Sheared {
-    fn new(dir: DVec3) -> Self {
-        let kz = dir.abs().max_position();
-        let d = Self::permute(kz, dir);
-        Self {
-            kz,
-            s: DVec3::new(-d.x / d.z, -d.y / d.z, 1.0 / d.z),
-        }
-    }
-
-    /// `v` with axis `kz` last and the others following it cyclically.
-    #[inline]
-    fn permute(kz: usize, v: DVec3) -> DVec3 {
-        match kz {
-            0 => v.yzx(),
-            1 => v.zxy(),
-            _ => v,
-        }
-    }
-
-    /// A vertex relative to the ray origin, permuted and sheared in x, y
-    /// (z is only permuted: it is scaled once the hit is known).
-    #[inline]
-    fn vertex(&self, v: DVec3, origin: DVec3) -> DVec3 {
-        let r = Self::permute(self.kz, v - origin);
-        DVec3::new(r.x + self.s.x * r.z, r.y + self.s.y * r.z, r.z)
-    }
-}
-
-// ---- Triangle: watertight (Woop, Benthin, Wald 2013, as pbrt-v4). The
-// same functions, in the same order, are in shaders/shared/intersect.wgsl.
-
-/// The 2D edge function `a.x b.y - a.y b.x` of two sheared vertices. (The
-/// WGSL's `edge` snaps values within their rounding bound to 0 instead of
-/// falling back to [`edge_exact`]: f32 has no wider type, and a driver may
-/// fuse a product into the subtraction, which would break the exact
-/// antisymmetry this side relies on.)
-#[inline]
-fn edge(a: DVec3, b: DVec3) -> f64 {
-    a.x * b.y - a.y * b.x
-}
-
-/// `edge` with its sign exact: Kahan's difference of products with a fused
-/// multiply-add has a relative error below 2u (Jeannerod, Louvet, Muller
-/// 2013), so it is 0 only when the products are equal and otherwise has
-/// their difference's sign. The paper's fallback evaluates in double what
-/// its main path does in float; here the main path already is double.
-fn edge_exact(a: DVec3, b: DVec3) -> f64 {
-    let w = a.y * b.x;
-    let err = (-a.y).mul_add(b.x, w);
-    a.x.mul_add(b.y, -w) + err
-}
-
-/// The watertight ray/triangle test, inclusive on the edges: `(t, (b0, b1,
-/// b2))` with `0 < t < t_max` and the barycentric weights of the vertices.
-/// Two triangles sharing an edge compute that edge's function from the same
-/// sheared vertices with the arguments swapped, which negates it exactly, so
-/// a ray through the edge is inside one, the other or (at 0) both.
-/// This is the triangle's basic intersection; its crossings along a segment
-/// and its any-hit are this too (one crossing).
-#[cfg(test)]
-fn triangle_basic(p: &[DVec3; 3], ray: &Ray, sh: &Sheared, t_max: f64) -> Option<(f64, DVec3)> {
-    triangle_near(p, ray, sh, t_max, false).map(|(t, b, _)| (t, b))
-}
-
-/// The watertight test with `t`'s error bound: `(t, weights, delta_t)`. With
-/// `slack` a hit is accepted up to `t_max + delta_t` (the nearest search's
-/// tie window, docs/model.md §3.11), else below `t_max`.
-#[inline]
-fn triangle_near(
-    p: &[DVec3; 3],
-    ray: &Ray,
-    sh: &Sheared,
-    t_max: f64,
-    slack: bool,
-) -> Option<(f64, DVec3, f64)> {
-    let q = p.map(|v| sh.vertex(v, ray.origin));
-    let mut e = DVec3::new(edge(q[1], q[2]), edge(q[2], q[0]), edge(q[0], q[1]));
-    if e.cmpeq(DVec3::ZERO).any() {
-        e = DVec3::new(
-            edge_exact(q[1], q[2]),
-            edge_exact(q[2], q[0]),
-            edge_exact(q[0], q[1]),
-        );
-    }
-    if e.cmplt(DVec3::ZERO).any() && e.cmpgt(DVec3::ZERO).any() {
-        return None;
-    }
-    let det = e.element_sum();
-    if det == 0.0 {
-        // The ray lies in the triangle's plane.
-        return None;
-    }
-    let z = DVec3::new(q[0].z, q[1].z, q[2].z) * sh.s.z;
-    let t_scaled = e.dot(z);
-    if (det < 0.0 && t_scaled >= 0.0) || (det > 0.0 && t_scaled <= 0.0) {
-        return None;
-    }
-    let inv_det = 1.0 / det;
-    let t = t_scaled * inv_det;
-    if !slack && t >= t_max {
-        return None;
-    }
-    // Ensure t is conservatively > 0, so that a ray spawned just off this
-    // triangle does not find it again at t ~ 0. pbrt-v4's error terms for
-    // the sheared coordinates (delta_x, delta_y, delta_z) and the edge
-    // functions (delta_e), but a tighter bound on t: t = sum e_i z_i / sum e_i
-    // is a mean of the z_i weighted by e_i (all of one sign here), so errors
-    // in the weights move it by at most delta_e sum |z_i - t| / |det|, the
-    // z_i's spread about t rather than pbrt's 3 max |z_i|; add the z_i's own
-    // error and the rounding of the weighted sum. (With max |z_i| a small
-    // triangle far along the ray had every hit rejected in f32; terms
-    // proportional to |t|, like 1/det's rounding, cannot change its sign.)
-    let max_x = DVec3::new(q[0].x, q[1].x, q[2].x).abs().max_element();
-    let max_y = DVec3::new(q[0].y, q[1].y, q[2].y).abs().max_element();
-    let max_z = z.abs().max_element();
-    let delta_z = gamma(3) * max_z;
-    let delta_x = gamma(5) * (max_x + max_z);
-    let delta_y = gamma(5) * (max_y + max_z);
-    let delta_e = 2.0 * (gamma(2) * max_x * max_y + delta_y * max_x + delta_x * max_y);
-    let spread = (z - DVec3::splat(t)).abs().element_sum();
-    let delta_t = delta_e * spread * inv_det.abs()
-        + (delta_z + gamma(3) * max_z) * e.abs().element_sum() * inv_det.abs();
-    if t <= delta_t || (slack && t >= t_max + delta_t) {
-        return None;
-    }
-    Some((t, e * inv_det, delta_t))
-}
-
-/// Triangle, interaction: the point from the barycentric weights `b`,
-/// within `gamma(7) sum |b_i p_i|` of the plane whatever the ray's length,
-/// where `o + t d` would carry t's error as well (pbrt-v4, 6.8.5). (The
-/// WGSL counts twelve roundings: its `1 / det` is good to 2.5 ulp, not 0.5.)
-fn triangle_interaction(v: &[DVec3; 3], b: DVec3) -> BoundedPoint {
-    let terms = [b.x * v[0], b.y * v[1], b.z * v[2]];
-    BoundedPoint {
-        p: terms[0] + terms[1] + terms[2],
-        err: gamma(7) * (terms[0].abs() + terms[1].abs() + terms[2].abs()),
-    }
-}
-
-// ---- Quadric: an ellipsoid or a one-sheet hyperboloid, z-clipped
-// (docs/model.md §3). The same functions, in the same order, are in
-// shaders/shared/intersect.wgsl.
-
-/// Quadric, basic intersection: the up-to-two roots along the ray, in
-/// increasing order, by the numerically stable formulation relative to the
-/// centre. (The WGSL takes `b^2 - a c` by Lagrange's identity, which f32
-/// needs for rays from far away; f64 has 29 more bits than that
-/// cancellation takes at the scales the model allows.)
-fn quadric_roots(center: DVec3, inv_axes: DVec3, sign: DVec3, ray: &Ray) -> Option<(f64, f64)> {
-    let o = (ray.origin - center) * inv_axes;
-    let d = ray.dir * inv_axes;
-    let a = (sign * d * d).element_sum();
-    let b = (sign * o * d).element_sum(); // half of the usual b
-    let c = (sign * o * o).element_sum() - 1.0;
-    if a == 0.0 {
-        // Parallel to the hyperboloid's asymptotic cone: one linear root.
-        if b == 0.0 {
-            return None;
-        }
-        let t = -c / (2.0 * b);
-        return Some((t, t));
-    }
-    let disc = b * b - a * c;
-    if disc < 0.0 {
-        return None;
-    }
-    let q = -(b + disc.sqrt().copysign(b));
-    if q == 0.0 {
-        return Some((0.0, 0.0));
-    }
-    let (t0, t1) = (q / a, c / q);
-    Some(if t0 <= t1 { (t0, t1) } else { (t1, t0) })
-}
-
-/// Quadric, outward gradient (unnormalised) at `l = p - center`, from the
-/// inverse semi-axes and the signs of the axes (docs/model.md §3).
-#[inline]
-fn quadric_gradient(l: DVec3, inv_axes: DVec3, sign: DVec3) -> DVec3 {
-    l * inv_axes * inv_axes * sign
-}
-
-/// Quadric, crossings along the segment `(0, t_max)`: whether a root `t`
-/// (its point at height `z`) is one, inside the clip range. `Prepared::crossings`
-/// walks the roots with it, nearest first, and stops where its caller says;
-/// the WGSL's `quadric_crossings` returns both at once, -1 for none. (As a
-/// function taking the caller's closure, the walk cost the nearest search 5 %
-/// more instructions: callgrind, glass 200x200, one thread.) Its any-hit is
-/// "a crossing found".
-#[inline]
-fn quadric_in_segment(t: f64, z: f64, z_range: [f64; 2], t_max: f64) -> bool {
-    t > 0.0 && t < t_max && z >= z_range[0] && z <= z_range[1]
-}
-
-/// Quadric, interaction at `t`: the hit moved onto the surface by
-/// [`reproject`], with its error bound, the normal there (`n` where the
-/// gradient vanishes) and the extra distance the next ray's root test
-/// needs. (The WGSL also splits the hit into the roots' midpoint and a step
-/// from it, which f32 needs for a small body seen from far away.)
-#[inline]
-#[expect(clippy::too_many_arguments, reason = "the WGSL twin's argument list")]
-fn quadric_interaction(
-    center: DVec3,
-    inv_axes: DVec3,
-    sign: DVec3,
-    frame: &Frame,
-    flip: f64,
-    ray: &Ray,
-    t: f64,
-    n: DVec3,
-) -> (BoundedPoint, DVec3, f64) {
-    let local = frame.ray(ray, center);
-    let (l, err, extra) = reproject(local.origin + t * local.dir, inv_axes, sign);
-    let grad = frame.world(quadric_gradient(l, inv_axes, sign));
-    let n = match grad.try_normalize() {
-        Some(g) => flip * g,
-        None => n,
-    };
-    // Back to the world through R, and adding the centre back rounds once
-    // more, at |p|'s scale.
-    (frame.world_point(center, l, err), n, extra)
-}
-
 impl Prepared {
     /// The culling box tested before the surface (none for a triangle:
     /// its test is as cheap).
@@ -918,104 +593,6 @@ fn smooth_normal(ns: &[DVec3], tri: [u32; 3], b: DVec3, n: DVec3) -> DVec3 {
         Some(s) => s,
         None => n,
     }
-}
-
-/// A point with its componentwise rounding-error bound, as pbrt-v4's
-/// `Point3fi`: the true point lies within `p ± err`. (`BoundedPoint` in
-/// the WGSL.)
-#[derive(Clone, Copy, Debug)]
-pub struct BoundedPoint {
-    pub p: DVec3,
-    pub err: DVec3,
-}
-
-// ---- Disk: a flat ring in the plane z = center.z (docs/model.md §3). The
-// same functions, in the same order, are in shaders/shared/intersect.wgsl.
-
-/// Disk, basic intersection: the plane crossing `t` in `(0, t_max)` when it
-/// lies in the ring `inner2 <= rho^2 <= r2`. A disk has one crossing, so its
-/// crossings along a segment and its any-hit are this.
-/// Disk, basic intersection: the plane crossing `(t, tol)` in `(0, t_max)`
-/// (up to `t_max + tol` with `slack`) when it lies in the ring. `tol`
-/// bounds the error of `t = (z0 - o.z) / d.z`: the subtraction and the
-/// division round once each, and the ray of a rotated disk was carried into
-/// its frame (three roundings of `|o - centre|` per component, docs/model.md
-/// §3.11).
-fn disk_basic(
-    center: DVec3,
-    r2: f64,
-    inner2: f64,
-    ray: &Ray,
-    t_max: f64,
-    slack: bool,
-) -> Option<(f64, f64)> {
-    if ray.dir.z == 0.0 {
-        return None;
-    }
-    let t = (center.z - ray.origin.z) / ray.dir.z;
-    let tol =
-        gamma(3) * t.abs() + gamma(4) * (ray.origin - center).abs().element_sum() / ray.dir.z.abs();
-    let limit = if slack { t_max + tol } else { t_max };
-    if !(t > 0.0 && t < limit) {
-        return None;
-    }
-    let q = ray.at(t) - center;
-    let rho2 = q.x * q.x + q.y * q.y;
-    (rho2 <= r2 && rho2 >= inner2).then_some((t, tol))
-}
-
-/// Quadric, the tie window of a root `t`: none, so only an exactly equal
-/// distance ties. A quadric meets another surface in a shared point only
-/// where the two touch (the glass scene's bottom on the table), and there
-/// the surfaces are apart on either side of the contact: f64 resolves that
-/// gap, and a window would hand the contact's neighbourhood to the rule
-/// instead (docs/model.md §3.11). Identical quadrics of two objects give
-/// equal roots, which do tie.
-#[inline]
-fn quadric_tolerance(_t: f64) -> f64 {
-    0.0
-}
-
-/// Disk, interaction at `t`: the point put in the plane exactly, so it has
-/// no error along the normal (the only direction a spawn offset uses).
-fn disk_interaction(center: DVec3, ray: &Ray, t: f64) -> BoundedPoint {
-    let mut p = ray.at(t);
-    p.z = center.z;
-    BoundedPoint {
-        p,
-        err: DVec3::ZERO,
-    }
-}
-
-/// Moves a quadric hit `l` (relative to the centre) onto the surface, the
-/// way pbrt-v4 refines a sphere hit: radially in the unit-sphere coordinates
-/// `l * inv_axes` of an ellipsoid, horizontally on a hyperboloid (its xy
-/// radius in those coordinates is `sqrt(1 + z^2)`). The point is then a
-/// surface point up to the rounding of this step, however ill-conditioned the
-/// root was (a grazing ray's t is only good to about sqrt(u)).
-///
-/// Returns the point, its componentwise error bound and `extra`: the distance
-/// along the normal that the next ray's `c = sum s_i u_i^2 - 1` (with
-/// `u = (o - center) * inv_axes`, five roundings) needs to have the right
-/// sign, `gamma(6) (|u|^2 + 1) / |grad F|` — the normal-distance equivalent
-/// of the error bound of the root near t = 0. Without it a ray leaving the
-/// surface could find the surface again there.
-fn reproject(l: DVec3, inv_axes: DVec3, sign: DVec3) -> (DVec3, DVec3, f64) {
-    let u = l * inv_axes;
-    let refined = if sign.z > 0.0 {
-        l / u.length()
-    } else {
-        let s = ((1.0 + u.z * u.z) / (u.x * u.x + u.y * u.y)).sqrt();
-        DVec3::new(l.x * s, l.y * s, l.z)
-    };
-    let l = if refined.is_finite() { refined } else { l };
-    let u = l * inv_axes;
-    let grad = 2.0 * (u * inv_axes).length();
-    // Seven roundings in the refinement (products, sums, sqrt, division, the
-    // final product), and one more for margin.
-    let err = gamma(8) * l.abs();
-    let extra = gamma(6) * (u.length_squared() + 1.0) / grad;
-    (l, err, if extra.is_finite() { extra } else { 0.0 })
 }
 
 /// A crossing the nearest search holds: prim `k` at `t` (within `tol`), its
@@ -1275,6 +852,7 @@ impl Geometry {
 mod tests {
     use super::*;
     use crate::gpu::{GpuOptions, GpuRenderer, ProbeRay};
+    use crate::shape::triangle::triangle_basic;
 
     fn scene(objects: &str) -> Scene {
         let toml = format!(

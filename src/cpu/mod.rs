@@ -10,8 +10,8 @@ use std::time::Instant;
 use glam::DVec3;
 use rayon::prelude::*;
 
-pub(crate) use geometry::gamma;
-pub use geometry::{BoundedPoint, Geometry, Hit, Ray, SPAWN_SAFETY};
+pub use crate::shape::{BoundedPoint, Ray};
+pub use geometry::{Geometry, Hit, SPAWN_SAFETY};
 pub use trace::{Tracer, fresnel};
 
 use crate::Error;

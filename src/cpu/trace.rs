@@ -3,9 +3,10 @@
 
 use glam::{DMat3, DVec2, DVec3};
 
-use super::geometry::{Geometry, Hit, Ray};
+use super::geometry::{Geometry, Hit};
 use crate::render::RayCounts;
 use crate::scene::{Scene, ShadowMode, Shape};
+use crate::shape::Ray;
 
 /// What is left of light after `dist` in a medium whose attenuation
 /// distance is `d` (docs/model.md §5.6). (The WGSL's `medium_fade`.)

@@ -17,6 +17,18 @@ pub const SOURCES: &[(&str, &str)] = &[
         include_str!("../../shaders/shared/intersect.wgsl"),
     ),
     (
+        "shaders/shape/triangle.wgsl",
+        include_str!("../../shaders/shape/triangle.wgsl"),
+    ),
+    (
+        "shaders/shape/quadric.wgsl",
+        include_str!("../../shaders/shape/quadric.wgsl"),
+    ),
+    (
+        "shaders/shape/disk.wgsl",
+        include_str!("../../shaders/shape/disk.wgsl"),
+    ),
+    (
         "shaders/shape/solid.wgsl",
         include_str!("../../shaders/shape/solid.wgsl"),
     ),

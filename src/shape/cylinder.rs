@@ -9,8 +9,7 @@
 
 use glam::{DMat3, DVec2, DVec3};
 
-use super::{Span, face_extra, face_tolerance};
-use crate::cpu::{Ray, gamma};
+use super::{Ray, Span, face_extra, face_tolerance, gamma};
 use crate::gpu::layout::GpuObject;
 use crate::scene::reader::Table;
 use crate::scene::{SceneError, Shape, Transform, framed_box};

@@ -8,6 +8,13 @@
 
 pub mod cuboid;
 pub mod cylinder;
+pub mod disk;
+mod frame;
+pub mod quadric;
+pub mod triangle;
+
+pub use frame::{BoundedPoint, Ray};
+pub(crate) use frame::{Frame, gamma};
 
 use glam::DVec3;
 
@@ -196,7 +203,6 @@ impl Span {
 /// division, and `o` in the change of frame (three roundings of
 /// `|origin - center|` per component, `rel` its 1-norm), as a disk's bound.
 pub(crate) fn face_tolerance(t: f64, h: f64, d: f64, rel: f64) -> f64 {
-    use crate::cpu::gamma;
     gamma(3) * t.abs() + gamma(4) * (rel + h.abs()) / d.abs()
 }
 
@@ -205,7 +211,7 @@ pub(crate) fn face_tolerance(t: f64, h: f64, d: f64, rel: f64) -> f64 {
 /// carried into the frame and compared with the face (`l` the hit in the
 /// frame, `size` the face's distance from the frame's origin).
 pub(crate) fn face_extra(l: DVec3, size: f64) -> f64 {
-    crate::cpu::gamma(6) * (2.0 * l.abs().element_sum() + size)
+    gamma(6) * (2.0 * l.abs().element_sum() + size)
 }
 
 #[cfg(test)]

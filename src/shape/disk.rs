@@ -1,0 +1,50 @@
+//! Disk: a flat ring in the plane z = center.z of its frame (docs/model.md
+//! §3.6). The same functions, in the same order, are in
+//! shaders/shape/disk.wgsl.
+
+use glam::DVec3;
+
+use super::{BoundedPoint, Ray, gamma};
+
+/// Disk, basic intersection: the plane crossing `t` in `(0, t_max)` when it
+/// lies in the ring `inner2 <= rho^2 <= r2`. A disk has one crossing, so its
+/// crossings along a segment and its any-hit are this.
+/// Disk, basic intersection: the plane crossing `(t, tol)` in `(0, t_max)`
+/// (up to `t_max + tol` with `slack`) when it lies in the ring. `tol`
+/// bounds the error of `t = (z0 - o.z) / d.z`: the subtraction and the
+/// division round once each, and the ray of a rotated disk was carried into
+/// its frame (three roundings of `|o - centre|` per component, docs/model.md
+/// §3.11).
+pub(crate) fn disk_basic(
+    center: DVec3,
+    r2: f64,
+    inner2: f64,
+    ray: &Ray,
+    t_max: f64,
+    slack: bool,
+) -> Option<(f64, f64)> {
+    if ray.dir.z == 0.0 {
+        return None;
+    }
+    let t = (center.z - ray.origin.z) / ray.dir.z;
+    let tol =
+        gamma(3) * t.abs() + gamma(4) * (ray.origin - center).abs().element_sum() / ray.dir.z.abs();
+    let limit = if slack { t_max + tol } else { t_max };
+    if !(t > 0.0 && t < limit) {
+        return None;
+    }
+    let q = ray.at(t) - center;
+    let rho2 = q.x * q.x + q.y * q.y;
+    (rho2 <= r2 && rho2 >= inner2).then_some((t, tol))
+}
+
+/// Disk, interaction at `t`: the point put in the plane exactly, so it has
+/// no error along the normal (the only direction a spawn offset uses).
+pub(crate) fn disk_interaction(center: DVec3, ray: &Ray, t: f64) -> BoundedPoint {
+    let mut p = ray.at(t);
+    p.z = center.z;
+    BoundedPoint {
+        p,
+        err: DVec3::ZERO,
+    }
+}

@@ -1,0 +1,134 @@
+//! Quadric: an ellipsoid or a one-sheet hyperboloid, z-clipped
+//! (docs/model.md §3.4–§3.7). The same functions, in the same order, are in
+//! shaders/shape/quadric.wgsl.
+
+use glam::DVec3;
+
+use super::{BoundedPoint, Frame, Ray, gamma};
+
+/// Quadric, basic intersection: the up-to-two roots along the ray, in
+/// increasing order, by the numerically stable formulation relative to the
+/// centre. (The WGSL takes `b^2 - a c` by Lagrange's identity, which f32
+/// needs for rays from far away; f64 has 29 more bits than that
+/// cancellation takes at the scales the model allows.)
+pub(crate) fn quadric_roots(
+    center: DVec3,
+    inv_axes: DVec3,
+    sign: DVec3,
+    ray: &Ray,
+) -> Option<(f64, f64)> {
+    let o = (ray.origin - center) * inv_axes;
+    let d = ray.dir * inv_axes;
+    let a = (sign * d * d).element_sum();
+    let b = (sign * o * d).element_sum(); // half of the usual b
+    let c = (sign * o * o).element_sum() - 1.0;
+    if a == 0.0 {
+        // Parallel to the hyperboloid's asymptotic cone: one linear root.
+        if b == 0.0 {
+            return None;
+        }
+        let t = -c / (2.0 * b);
+        return Some((t, t));
+    }
+    let disc = b * b - a * c;
+    if disc < 0.0 {
+        return None;
+    }
+    let q = -(b + disc.sqrt().copysign(b));
+    if q == 0.0 {
+        return Some((0.0, 0.0));
+    }
+    let (t0, t1) = (q / a, c / q);
+    Some(if t0 <= t1 { (t0, t1) } else { (t1, t0) })
+}
+
+/// Quadric, outward gradient (unnormalised) at `l = p - center`, from the
+/// inverse semi-axes and the signs of the axes (docs/model.md §3).
+#[inline]
+pub(crate) fn quadric_gradient(l: DVec3, inv_axes: DVec3, sign: DVec3) -> DVec3 {
+    l * inv_axes * inv_axes * sign
+}
+
+/// Quadric, crossings along the segment `(0, t_max)`: whether a root `t`
+/// (its point at height `z`) is one, inside the clip range. `Prepared::crossings`
+/// walks the roots with it, nearest first, and stops where its caller says;
+/// the WGSL's `quadric_crossings` returns both at once, -1 for none. (As a
+/// function taking the caller's closure, the walk cost the nearest search 5 %
+/// more instructions: callgrind, glass 200x200, one thread.) Its any-hit is
+/// "a crossing found".
+#[inline]
+pub(crate) fn quadric_in_segment(t: f64, z: f64, z_range: [f64; 2], t_max: f64) -> bool {
+    t > 0.0 && t < t_max && z >= z_range[0] && z <= z_range[1]
+}
+
+/// Quadric, interaction at `t`: the hit moved onto the surface by
+/// [`reproject`], with its error bound, the normal there (`n` where the
+/// gradient vanishes) and the extra distance the next ray's root test
+/// needs. (The WGSL also splits the hit into the roots' midpoint and a step
+/// from it, which f32 needs for a small body seen from far away.)
+#[inline]
+#[expect(clippy::too_many_arguments, reason = "the WGSL twin's argument list")]
+pub(crate) fn quadric_interaction(
+    center: DVec3,
+    inv_axes: DVec3,
+    sign: DVec3,
+    frame: &Frame,
+    flip: f64,
+    ray: &Ray,
+    t: f64,
+    n: DVec3,
+) -> (BoundedPoint, DVec3, f64) {
+    let local = frame.ray(ray, center);
+    let (l, err, extra) = reproject(local.origin + t * local.dir, inv_axes, sign);
+    let grad = frame.world(quadric_gradient(l, inv_axes, sign));
+    let n = match grad.try_normalize() {
+        Some(g) => flip * g,
+        None => n,
+    };
+    // Back to the world through R, and adding the centre back rounds once
+    // more, at |p|'s scale.
+    (frame.world_point(center, l, err), n, extra)
+}
+
+/// Quadric, the tie window of a root `t`: none, so only an exactly equal
+/// distance ties. A quadric meets another surface in a shared point only
+/// where the two touch (the glass scene's bottom on the table), and there
+/// the surfaces are apart on either side of the contact: f64 resolves that
+/// gap, and a window would hand the contact's neighbourhood to the rule
+/// instead (docs/model.md §3.11). Identical quadrics of two objects give
+/// equal roots, which do tie.
+#[inline]
+pub(crate) fn quadric_tolerance(_t: f64) -> f64 {
+    0.0
+}
+
+/// Moves a quadric hit `l` (relative to the centre) onto the surface, the
+/// way pbrt-v4 refines a sphere hit: radially in the unit-sphere coordinates
+/// `l * inv_axes` of an ellipsoid, horizontally on a hyperboloid (its xy
+/// radius in those coordinates is `sqrt(1 + z^2)`). The point is then a
+/// surface point up to the rounding of this step, however ill-conditioned the
+/// root was (a grazing ray's t is only good to about sqrt(u)).
+///
+/// Returns the point, its componentwise error bound and `extra`: the distance
+/// along the normal that the next ray's `c = sum s_i u_i^2 - 1` (with
+/// `u = (o - center) * inv_axes`, five roundings) needs to have the right
+/// sign, `gamma(6) (|u|^2 + 1) / |grad F|` — the normal-distance equivalent
+/// of the error bound of the root near t = 0. Without it a ray leaving the
+/// surface could find the surface again there.
+pub(crate) fn reproject(l: DVec3, inv_axes: DVec3, sign: DVec3) -> (DVec3, DVec3, f64) {
+    let u = l * inv_axes;
+    let refined = if sign.z > 0.0 {
+        l / u.length()
+    } else {
+        let s = ((1.0 + u.z * u.z) / (u.x * u.x + u.y * u.y)).sqrt();
+        DVec3::new(l.x * s, l.y * s, l.z)
+    };
+    let l = if refined.is_finite() { refined } else { l };
+    let u = l * inv_axes;
+    let grad = 2.0 * (u * inv_axes).length();
+    // Seven roundings in the refinement (products, sums, sqrt, division, the
+    // final product), and one more for margin.
+    let err = gamma(8) * l.abs();
+    let extra = gamma(6) * (u.length_squared() + 1.0) / grad;
+    (l, err, if extra.is_finite() { extra } else { 0.0 })
+}

@@ -1,0 +1,161 @@
+//! Triangle, for triangle objects and mesh triangles: watertight (Woop,
+//! Benthin, Wald 2013, as pbrt-v4; docs/model.md §3.3). The same functions,
+//! in the same order, are in shaders/shape/triangle.wgsl.
+
+use glam::{DVec3, Vec3Swizzles};
+
+use super::{BoundedPoint, Ray, gamma};
+
+/// A ray in the coordinates of the watertight triangle test (Woop, Benthin,
+/// Wald, JCGT 2013): axes permuted so that `z` is the direction's largest
+/// component, and the shear that maps the direction onto `+z`.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Sheared {
+    /// Which axis became z; x and y follow it cyclically.
+    kz: usize,
+    /// `(-d_x / d_z, -d_y / d_z, 1 / d_z)` in permuted coordinates.
+    s: DVec3,
+}
+
+impl Sheared {
+    pub(crate) fn new(dir: DVec3) -> Self {
+        let kz = dir.abs().max_position();
+        let d = Self::permute(kz, dir);
+        Self {
+            kz,
+            s: DVec3::new(-d.x / d.z, -d.y / d.z, 1.0 / d.z),
+        }
+    }
+
+    /// `v` with axis `kz` last and the others following it cyclically.
+    #[inline]
+    pub(crate) fn permute(kz: usize, v: DVec3) -> DVec3 {
+        match kz {
+            0 => v.yzx(),
+            1 => v.zxy(),
+            _ => v,
+        }
+    }
+
+    /// A vertex relative to the ray origin, permuted and sheared in x, y
+    /// (z is only permuted: it is scaled once the hit is known).
+    #[inline]
+    pub(crate) fn vertex(&self, v: DVec3, origin: DVec3) -> DVec3 {
+        let r = Self::permute(self.kz, v - origin);
+        DVec3::new(r.x + self.s.x * r.z, r.y + self.s.y * r.z, r.z)
+    }
+}
+
+/// The 2D edge function `a.x b.y - a.y b.x` of two sheared vertices. (The
+/// WGSL's `edge` snaps values within their rounding bound to 0 instead of
+/// falling back to [`edge_exact`]: f32 has no wider type, and a driver may
+/// fuse a product into the subtraction, which would break the exact
+/// antisymmetry this side relies on.)
+#[inline]
+pub(crate) fn edge(a: DVec3, b: DVec3) -> f64 {
+    a.x * b.y - a.y * b.x
+}
+
+/// `edge` with its sign exact: Kahan's difference of products with a fused
+/// multiply-add has a relative error below 2u (Jeannerod, Louvet, Muller
+/// 2013), so it is 0 only when the products are equal and otherwise has
+/// their difference's sign. The paper's fallback evaluates in double what
+/// its main path does in float; here the main path already is double.
+pub(crate) fn edge_exact(a: DVec3, b: DVec3) -> f64 {
+    let w = a.y * b.x;
+    let err = (-a.y).mul_add(b.x, w);
+    a.x.mul_add(b.y, -w) + err
+}
+
+/// The watertight ray/triangle test, inclusive on the edges: `(t, (b0, b1,
+/// b2))` with `0 < t < t_max` and the barycentric weights of the vertices.
+/// Two triangles sharing an edge compute that edge's function from the same
+/// sheared vertices with the arguments swapped, which negates it exactly, so
+/// a ray through the edge is inside one, the other or (at 0) both.
+/// This is the triangle's basic intersection; its crossings along a segment
+/// and its any-hit are this too (one crossing).
+#[cfg(test)]
+pub(crate) fn triangle_basic(
+    p: &[DVec3; 3],
+    ray: &Ray,
+    sh: &Sheared,
+    t_max: f64,
+) -> Option<(f64, DVec3)> {
+    triangle_near(p, ray, sh, t_max, false).map(|(t, b, _)| (t, b))
+}
+
+/// The watertight test with `t`'s error bound: `(t, weights, delta_t)`. With
+/// `slack` a hit is accepted up to `t_max + delta_t` (the nearest search's
+/// tie window, docs/model.md §3.11), else below `t_max`.
+#[inline]
+pub(crate) fn triangle_near(
+    p: &[DVec3; 3],
+    ray: &Ray,
+    sh: &Sheared,
+    t_max: f64,
+    slack: bool,
+) -> Option<(f64, DVec3, f64)> {
+    let q = p.map(|v| sh.vertex(v, ray.origin));
+    let mut e = DVec3::new(edge(q[1], q[2]), edge(q[2], q[0]), edge(q[0], q[1]));
+    if e.cmpeq(DVec3::ZERO).any() {
+        e = DVec3::new(
+            edge_exact(q[1], q[2]),
+            edge_exact(q[2], q[0]),
+            edge_exact(q[0], q[1]),
+        );
+    }
+    if e.cmplt(DVec3::ZERO).any() && e.cmpgt(DVec3::ZERO).any() {
+        return None;
+    }
+    let det = e.element_sum();
+    if det == 0.0 {
+        // The ray lies in the triangle's plane.
+        return None;
+    }
+    let z = DVec3::new(q[0].z, q[1].z, q[2].z) * sh.s.z;
+    let t_scaled = e.dot(z);
+    if (det < 0.0 && t_scaled >= 0.0) || (det > 0.0 && t_scaled <= 0.0) {
+        return None;
+    }
+    let inv_det = 1.0 / det;
+    let t = t_scaled * inv_det;
+    if !slack && t >= t_max {
+        return None;
+    }
+    // Ensure t is conservatively > 0, so that a ray spawned just off this
+    // triangle does not find it again at t ~ 0. pbrt-v4's error terms for
+    // the sheared coordinates (delta_x, delta_y, delta_z) and the edge
+    // functions (delta_e), but a tighter bound on t: t = sum e_i z_i / sum e_i
+    // is a mean of the z_i weighted by e_i (all of one sign here), so errors
+    // in the weights move it by at most delta_e sum |z_i - t| / |det|, the
+    // z_i's spread about t rather than pbrt's 3 max |z_i|; add the z_i's own
+    // error and the rounding of the weighted sum. (With max |z_i| a small
+    // triangle far along the ray had every hit rejected in f32; terms
+    // proportional to |t|, like 1/det's rounding, cannot change its sign.)
+    let max_x = DVec3::new(q[0].x, q[1].x, q[2].x).abs().max_element();
+    let max_y = DVec3::new(q[0].y, q[1].y, q[2].y).abs().max_element();
+    let max_z = z.abs().max_element();
+    let delta_z = gamma(3) * max_z;
+    let delta_x = gamma(5) * (max_x + max_z);
+    let delta_y = gamma(5) * (max_y + max_z);
+    let delta_e = 2.0 * (gamma(2) * max_x * max_y + delta_y * max_x + delta_x * max_y);
+    let spread = (z - DVec3::splat(t)).abs().element_sum();
+    let delta_t = delta_e * spread * inv_det.abs()
+        + (delta_z + gamma(3) * max_z) * e.abs().element_sum() * inv_det.abs();
+    if t <= delta_t || (slack && t >= t_max + delta_t) {
+        return None;
+    }
+    Some((t, e * inv_det, delta_t))
+}
+
+/// Triangle, interaction: the point from the barycentric weights `b`,
+/// within `gamma(7) sum |b_i p_i|` of the plane whatever the ray's length,
+/// where `o + t d` would carry t's error as well (pbrt-v4, 6.8.5). (The
+/// WGSL counts twelve roundings: its `1 / det` is good to 2.5 ulp, not 0.5.)
+pub(crate) fn triangle_interaction(v: &[DVec3; 3], b: DVec3) -> BoundedPoint {
+    let terms = [b.x * v[0], b.y * v[1], b.z * v[2]];
+    BoundedPoint {
+        p: terms[0] + terms[1] + terms[2],
+        err: gamma(7) * (terms[0].abs() + terms[1].abs() + terms[2].abs()),
+    }
+}
