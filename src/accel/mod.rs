@@ -27,8 +27,11 @@ pub enum Accel {
 /// backend (BENCHMARKS.md, "Crossover"): on the CPU the tree already wins
 /// at 4 glass spheres; on the GPU the unrolled lists win up to their limit
 /// of 64 objects and the loops that serve larger scenes lose to the tree.
+/// The GPU's limit is defined here and `gpu::lists` unrolls up to it, so
+/// the choice of structure depends on no backend (gpu reads accel, never
+/// the reverse).
 pub const CPU_LIST_MAX: usize = 3;
-pub const GPU_LIST_MAX: usize = crate::gpu::MAX_LIST_OBJECTS;
+pub const GPU_LIST_MAX: usize = 64;
 
 impl Accel {
     pub const NAMES: [&'static str; 3] = ["auto", "bvh", "list"];

@@ -15,8 +15,9 @@ use super::encode::Encoded;
 use super::layout::{GpuLight, GpuMaterial, GpuObject, GpuTexture, NONE, kind_const};
 use crate::scene::Kind;
 
-/// The most objects a scene may have to be unrolled.
-pub const MAX_LIST_OBJECTS: usize = 64;
+/// The most objects a scene may have to be unrolled: the count up to which
+/// `accel` picks the lists over the BVH.
+pub const MAX_LIST_OBJECTS: usize = crate::accel::GPU_LIST_MAX;
 
 /// The most lights, materials and textures the uniform copies hold.
 pub const MAX_LIST_LIGHTS: usize = 256;
