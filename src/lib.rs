@@ -14,7 +14,6 @@
 //! ```
 
 pub mod accel;
-pub mod anim;
 pub mod cpu;
 mod error;
 // `gen` is a reserved word from edition 2024 on, hence the raw name.

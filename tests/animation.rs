@@ -9,7 +9,7 @@ mod support;
 use support::cli::{TempDir, vitrum};
 use support::gpu::gpu_available;
 use vitrum::Scene;
-use vitrum::anim::{scene_at, turntable};
+use vitrum::scene::anim::{scene_at, turntable};
 
 /// The glass scene's camera and a ball, small, with the orbit given by the
 /// caller.

@@ -46,14 +46,14 @@ fuzz_target!(|data: &[u8]| {
         return;
     };
     let duration = animation.duration();
-    let count = vitrum::anim::frame_count(duration, animation.fps);
+    let count = vitrum::scene::anim::frame_count(duration, animation.fps);
     // The first, a middle and the last frame, and times outside the keys.
     let mut times = vec![0.0, duration / 2.0, duration, -1.0, duration + 1.0];
     if let Some(n) = count {
         times.push(f64::from(n - 1) / animation.fps);
     }
     for t in times {
-        if let Ok(frame) = vitrum::anim::scene_at(&scene, t) {
+        if let Ok(frame) = vitrum::scene::anim::scene_at(&scene, t) {
             assert!(frame.camera.eye.is_finite());
             assert_eq!(frame.lights.len(), scene.lights.len());
         }

@@ -11,7 +11,7 @@ use std::ops::RangeInclusive;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
-use vitrum::anim::{self, DEFAULT_FPS, MAX_FRAMES};
+use vitrum::scene::anim::{self, DEFAULT_FPS, MAX_FRAMES};
 use vitrum::{Error, Image, Region, Scene};
 
 use super::render::{Choice, RenderArgs, Target, render_frame, setting};

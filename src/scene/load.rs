@@ -191,7 +191,7 @@ fn read_scene(root: &Table, base_dir: &Path) -> Result<Scene, SceneError> {
         None => (Vec::new(), Vec::new()),
     };
     let (objects, object_sources) = objects;
-    let animation = crate::anim::read(root, &camera, lights.len())?;
+    let animation = super::anim::read(root, &camera, lights.len())?;
     let environment = opt(root, "environment", |n| {
         read_environment(&n.table()?, base_dir)
     })?;

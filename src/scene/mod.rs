@@ -1,6 +1,7 @@
 //! The validated scene: camera, lights, materials and objects, as both tracers
 //! read them (docs/model.md §1–§4), plus loading from TOML and the built-in scenes.
 
+pub mod anim;
 mod builtin;
 mod coplanar;
 pub mod env_file;
@@ -617,7 +618,7 @@ pub struct Scene {
     /// Warnings from loading (an open mesh, dropped faces), one line each.
     pub warnings: Vec<String>,
     /// `[animation]` and `[[keyframes]]`, if the scene has them.
-    pub animation: Option<crate::anim::Animation>,
+    pub animation: Option<anim::Animation>,
     /// `[environment]`: what escaping rays see instead of `background`
     /// (docs/model.md §5.12).
     pub environment: Option<Environment>,

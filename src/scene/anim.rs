@@ -5,8 +5,8 @@
 
 use glam::DVec3;
 
-use crate::scene::reader::{Node, Table};
-use crate::scene::{Camera, Light, Orbit, Scene, SceneError};
+use super::reader::{Node, Table};
+use super::{Camera, Light, Orbit, Scene, SceneError};
 
 /// How values between keyframes are made.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
