@@ -8,7 +8,7 @@
 
 use std::time::Instant;
 
-use vitrum::r#gen::studio::{DEFAULT_WIDTH, studio};
+use vitrum::r#gen::studio::{DEFAULT_WIDTH, texels};
 
 fn main() {
     let runs: usize = std::env::args()
@@ -16,12 +16,12 @@ fn main() {
         .find(|a| !a.starts_with('-'))
         .map_or(5, |a| a.parse().expect("RUNS is a count"));
     // One small one first, so the first timed run pays no first-use costs.
-    let _ = studio(64, 32);
+    let _ = texels(64, 32);
     let (w, h) = (DEFAULT_WIDTH, DEFAULT_WIDTH / 2);
     let mut ms: Vec<f64> = (0..runs.max(1))
         .map(|_| {
             let start = Instant::now();
-            let image = studio(w, h);
+            let image = texels(w, h);
             let took = start.elapsed().as_secs_f64() * 1e3;
             std::hint::black_box(image);
             took

@@ -10,7 +10,7 @@ use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use glam::DVec3;
-use vitrum::r#gen::studio::{DEFAULT_WIDTH, SOFTBOXES, radiance, studio};
+use vitrum::r#gen::studio::{DEFAULT_WIDTH, SOFTBOXES, radiance};
 use vitrum::scene::env_file::{MAX_TEXELS, read_environment, write_environment};
 use vitrum::scene::{EnvImage, Environment};
 
@@ -52,7 +52,7 @@ fn read_error(path: &Path) -> String {
 #[test]
 fn exr_round_trips_exactly() {
     let dir = TempDir::new("env-exr");
-    let img = studio(64, 32);
+    let img = EnvImage::studio(64, 32);
     for name in ["s.exr", "S.EXR"] {
         let path = dir.path().join(name);
         write_environment(&path, &img).unwrap();
@@ -65,7 +65,7 @@ fn exr_round_trips_exactly() {
 #[test]
 fn hdr_round_trips_within_rgbe_precision() {
     let dir = TempDir::new("env-hdr");
-    let img = studio(DEFAULT_WIDTH, DEFAULT_WIDTH / 2);
+    let img = EnvImage::studio(DEFAULT_WIDTH, DEFAULT_WIDTH / 2);
     let path = dir.path().join("studio.hdr");
     write_environment(&path, &img).unwrap();
     let back = read_environment(&path).unwrap();
@@ -122,7 +122,7 @@ fn bad_files_are_refused_naming_the_file() {
     assert!(e.contains("corrupt.exr") && e.contains("decode"), "{e}");
     // A valid header whose texels are cut off.
     let whole = p("whole.hdr");
-    write_environment(&whole, &studio(64, 32)).unwrap();
+    write_environment(&whole, &EnvImage::studio(64, 32)).unwrap();
     let bytes = std::fs::read(&whole).unwrap();
     dir.write("cut.hdr", &bytes[..bytes.len() / 2]);
     let e = read_error(&p("cut.hdr"));
@@ -161,7 +161,7 @@ fn bad_files_are_refused_naming_the_file() {
 #[test]
 fn writing_refuses_bad_images_and_extensions_and_leaves_no_file() {
     let dir = TempDir::new("env-write-bad");
-    let img = studio(16, 8);
+    let img = EnvImage::studio(16, 8);
     let e = write_environment(&dir.path().join("s.png"), &img).unwrap_err();
     assert!(e.contains("s.png") && e.contains(".hdr"), "{e}");
     let mut nan = img.clone();
@@ -175,7 +175,7 @@ fn writing_refuses_bad_images_and_extensions_and_leaves_no_file() {
 
 #[test]
 fn the_studio_has_its_documented_lights_and_floor() {
-    let img = studio(DEFAULT_WIDTH, DEFAULT_WIDTH / 2);
+    let img = EnvImage::studio(DEFAULT_WIDTH, DEFAULT_WIDTH / 2);
     assert!(
         img.texels
             .iter()
@@ -220,7 +220,7 @@ fn texels_are_the_mean_of_the_function_over_them() {
     // Away from edges a texel's value is close to the function at its
     // centre, which is the inverse of the lookup mapping.
     let (w, h) = (128u32, 64u32);
-    let img = studio(w, h);
+    let img = EnvImage::studio(w, h);
     let env = environment(img.clone());
     for (x, y) in [(5, 5), (64, 60), (100, 20), (3, 40)] {
         let u = (f64::from(x) + 0.5) / f64::from(w);
@@ -247,7 +247,7 @@ fn texels_are_the_mean_of_the_function_over_them() {
 #[test]
 fn scene_files_load_written_environments() {
     let dir = TempDir::new("env-scene");
-    let img = studio(32, 16);
+    let img = EnvImage::studio(32, 16);
     write_environment(&dir.path().join("studio.exr"), &img).unwrap();
     let toml = "[camera]\nlook_at = [0.0, 0.0, 0.0]\nradius = 5.0\nazimuth = -90.0\nelevation = 0.0\nfov = 40.0\n\
         [environment]\nfile = \"studio.exr\"\nrotate = 30.0\n";
@@ -284,7 +284,7 @@ fn gen_environment_writes_a_file_that_loads() {
         ],
     );
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    assert_eq!(read_environment(&out).unwrap(), studio(64, 32));
+    assert_eq!(read_environment(&out).unwrap(), EnvImage::studio(64, 32));
 }
 
 #[test]

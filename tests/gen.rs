@@ -11,7 +11,7 @@ use std::f64::consts::PI;
 
 use glam::{DVec2, DVec3};
 use vitrum::r#gen::{
-    LIQUID_GAP, MAX_TRIANGLES, Mesh, Shape, generate, liquid_level, min_triangles, profile,
+    LIQUID_GAP, MAX_TRIANGLES, Mesh, Model, generate, liquid_level, min_triangles, profile,
     wineglass_cavity_radius, write_obj,
 };
 
@@ -19,11 +19,11 @@ use support::cli::{TempDir, vitrum};
 
 const SIZES: [usize; 3] = [2000, 20_000, 200_000];
 
-const REVOLVED: [Shape; 4] = [
-    Shape::Wineglass,
-    Shape::Tumbler,
-    Shape::Bottle,
-    Shape::Liquid,
+const REVOLVED: [Model; 4] = [
+    Model::Wineglass,
+    Model::Tumbler,
+    Model::Bottle,
+    Model::Liquid,
 ];
 
 /// The problems with `mesh` as a closed, consistently wound 2-manifold of
@@ -128,7 +128,7 @@ fn turned_volume(profile: &[DVec2]) -> f64 {
 
 #[test]
 fn every_mesh_is_closed_consistently_wound_and_outward() {
-    for shape in Shape::ALL {
+    for shape in Model::ALL {
         for n in [min_triangles(shape), SIZES[0], SIZES[1], SIZES[2]] {
             let mesh = generate(shape, n);
             let problems = topology_problems(&mesh);
@@ -143,12 +143,12 @@ fn every_mesh_is_closed_consistently_wound_and_outward() {
 
 #[test]
 fn triangle_counts_are_within_ten_percent_of_the_request() {
-    for shape in Shape::ALL {
+    for shape in Model::ALL {
         for n in SIZES {
             let got = generate(shape, n).triangles.len();
             let miss = got.abs_diff(n) as f64 / n as f64;
             assert!(miss <= 0.1, "{shape}: asked {n}, got {got}");
-            if shape != Shape::Geodesic {
+            if shape != Model::Geodesic {
                 assert!(miss <= 0.02, "{shape}: asked {n}, got {got}");
             }
         }
@@ -157,7 +157,7 @@ fn triangle_counts_are_within_ten_percent_of_the_request() {
 
 #[test]
 fn counts_outside_the_range_are_clamped_by_the_library() {
-    for shape in Shape::ALL {
+    for shape in Model::ALL {
         let least = generate(shape, min_triangles(shape)).triangles.len();
         assert_eq!(generate(shape, 0).triangles.len(), least, "{shape}");
         assert!(least <= min_triangles(shape) * 11 / 10, "{shape}: {least}");
@@ -234,9 +234,9 @@ fn profiles_are_simple_curves_off_the_axis() {
 fn glassware_is_sized_like_the_glass_scene_and_stands_on_the_table() {
     // (shape, largest radius, height): the wineglass's foot is 0.9 wide.
     for (shape, radius, height) in [
-        (Shape::Wineglass, 0.9, 2.6),
-        (Shape::Tumbler, 0.86, 2.0),
-        (Shape::Bottle, 0.7, 2.625),
+        (Model::Wineglass, 0.9, 2.6),
+        (Model::Tumbler, 0.86, 2.0),
+        (Model::Bottle, 0.7, 2.625),
     ] {
         for n in SIZES {
             let mesh = generate(shape, n);
@@ -260,7 +260,7 @@ fn glassware_is_sized_like_the_glass_scene_and_stands_on_the_table() {
         }
     }
     // The wineglass's bowl above the stem: at most 0.85 wide.
-    let mesh = generate(Shape::Wineglass, SIZES[1]);
+    let mesh = generate(Model::Wineglass, SIZES[1]);
     let bowl = mesh
         .positions
         .iter()
@@ -273,7 +273,7 @@ fn glassware_is_sized_like_the_glass_scene_and_stands_on_the_table() {
 #[test]
 fn the_wineglass_cavity_starts_above_the_stem() {
     for n in SIZES {
-        let p = profile(Shape::Wineglass, n).unwrap();
+        let p = profile(Model::Wineglass, n).unwrap();
         let rim = (0..p.len())
             .max_by(|&a, &b| p[a].y.total_cmp(&p[b].y))
             .unwrap();
@@ -298,7 +298,7 @@ fn the_liquid_lies_inside_the_wineglass_cavity() {
     assert_eq!(LIQUID_GAP, 0.002);
     let level = liquid_level();
     for n in SIZES {
-        let liquid = generate(Shape::Liquid, n);
+        let liquid = generate(Model::Liquid, n);
         let (lo, hi) = bounds(&liquid);
         assert!(
             (hi.z - level).abs() < 1e-12,
@@ -327,7 +327,7 @@ fn the_liquid_lies_inside_the_wineglass_cavity() {
 
 /// The lowest height of the cavity.
 fn wineglass_cavity_radius_bottom() -> f64 {
-    let p = profile(Shape::Wineglass, SIZES[0]).unwrap();
+    let p = profile(Model::Wineglass, SIZES[0]).unwrap();
     p[p.len() - 1].y
 }
 
@@ -399,8 +399,8 @@ fn the_liquid_and_wineglass_meshes_do_not_overlap() {
     // The 0.002 gap outlasts the facets' sag (under 0.0015 at N = 20000);
     // at N = 2000 the facets sag more than the gap, so that size is left out.
     for n in [SIZES[1], SIZES[2]] {
-        let glass = generate(Shape::Wineglass, n);
-        let liquid = generate(Shape::Liquid, n);
+        let glass = generate(Model::Wineglass, n);
+        let liquid = generate(Model::Liquid, n);
         let (in_glass, in_liquid) = (Columns::new(&glass), Columns::new(&liquid));
         let (lo, hi) = bounds(&liquid);
         for p in &liquid.positions {
@@ -431,7 +431,7 @@ fn the_liquid_and_wineglass_meshes_do_not_overlap() {
 #[test]
 fn geodesic_vertices_are_on_the_unit_sphere() {
     for n in [20, 80, SIZES[0], SIZES[1], SIZES[2]] {
-        let mesh = generate(Shape::Geodesic, n);
+        let mesh = generate(Model::Geodesic, n);
         let k = ((mesh.triangles.len() / 20) as f64).sqrt().round() as usize;
         assert_eq!(mesh.triangles.len(), 20 * k * k, "at {n}");
         assert_eq!(mesh.positions.len(), 10 * k * k + 2, "at {n}");
@@ -451,7 +451,7 @@ fn geodesic_volume_converges_to_the_ball_monotonically() {
     let mut last = 0.0;
     // Every frequency k from 1 to 48 (20 k^2 triangles).
     for k in 1..=48usize {
-        let v = signed_volume(&generate(Shape::Geodesic, 20 * k * k));
+        let v = signed_volume(&generate(Model::Geodesic, 20 * k * k));
         assert!(v > last && v < ball, "k = {k}: volume {v} after {last}");
         last = v;
     }
@@ -461,7 +461,7 @@ fn geodesic_volume_converges_to_the_ball_monotonically() {
 
 #[test]
 fn obj_output_reads_back_exactly() {
-    for shape in Shape::ALL {
+    for shape in Model::ALL {
         let mesh = generate(shape, SIZES[0]);
         let mut obj = Vec::new();
         write_obj(&mesh, &mut obj).unwrap();
@@ -497,10 +497,10 @@ fn obj_output_reads_back_exactly() {
 
 #[test]
 fn shape_names_parse_back() {
-    for shape in Shape::ALL {
-        assert_eq!(Shape::parse(shape.name()), Some(shape));
+    for shape in Model::ALL {
+        assert_eq!(Model::parse(shape.name()), Some(shape));
     }
-    assert_eq!(Shape::parse("cube"), None);
+    assert_eq!(Model::parse("cube"), None);
 }
 
 /// (v lines, f lines) of an OBJ file, checking each face's indices.
@@ -603,7 +603,7 @@ fn docs_cli_documents_every_gen_flag() {
             "gen section lacks {flag}"
         );
     }
-    for shape in Shape::ALL {
+    for shape in Model::ALL {
         assert!(
             section.contains(&format!("`{}`", shape.name())),
             "gen section lacks {shape}"

@@ -2,7 +2,7 @@
 //! extent is the vertices' own, for every shape (the geodesic sphere once
 //! claimed to stand on z = 0 while spanning z -1..1).
 
-use vitrum::r#gen::{Shape, generate, min_triangles, write_obj};
+use vitrum::r#gen::{Model, generate, min_triangles, write_obj};
 
 /// The header's z extent: the numbers after "z from" and "to", and whether
 /// it says the mesh stands on z = 0.
@@ -40,7 +40,7 @@ fn vertex_extent(obj: &str) -> (f64, f64) {
     (low, high)
 }
 
-fn check(shape: Shape, triangles: usize) {
+fn check(shape: Model, triangles: usize) {
     let mut bytes = Vec::new();
     write_obj(&generate(shape, triangles), &mut bytes).unwrap();
     let obj = String::from_utf8(bytes).unwrap();
@@ -65,7 +65,7 @@ fn check(shape: Shape, triangles: usize) {
 
 #[test]
 fn each_gen_header_states_the_meshes_z_extent() {
-    for shape in Shape::ALL {
+    for shape in Model::ALL {
         check(shape, 20000);
         check(shape, min_triangles(shape));
     }
@@ -73,15 +73,15 @@ fn each_gen_header_states_the_meshes_z_extent() {
 
 #[test]
 fn the_glassware_stands_on_the_table_and_the_rest_does_not_claim_to() {
-    let standing = |shape: Shape| {
+    let standing = |shape: Model| {
         let mut bytes = Vec::new();
         write_obj(&generate(shape, 2000), &mut bytes).unwrap();
         stated_extent(&String::from_utf8(bytes).unwrap()).2
     };
-    for shape in [Shape::Wineglass, Shape::Tumbler, Shape::Bottle] {
+    for shape in [Model::Wineglass, Model::Tumbler, Model::Bottle] {
         assert!(standing(shape), "{shape} should stand on z = 0");
     }
-    for shape in [Shape::Liquid, Shape::Geodesic] {
+    for shape in [Model::Liquid, Model::Geodesic] {
         assert!(!standing(shape), "{shape} does not stand on z = 0");
     }
 }

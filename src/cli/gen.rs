@@ -8,8 +8,9 @@ use clap::Args;
 use clap::builder::{PossibleValuesParser, TypedValueParser};
 
 use vitrum::Error;
-use vitrum::r#gen::studio::{DEFAULT_WIDTH, studio};
-use vitrum::r#gen::{MAX_TRIANGLES, Shape, generate, min_triangles, write_obj};
+use vitrum::r#gen::studio::DEFAULT_WIDTH;
+use vitrum::r#gen::{MAX_TRIANGLES, Model, generate, min_triangles, write_obj};
+use vitrum::scene::EnvImage;
 use vitrum::scene::env_file::encode_environment;
 
 /// The triangle count of a mesh when `--triangles` is not given.
@@ -22,7 +23,7 @@ const WIDTHS: std::ops::RangeInclusive<u32> = 8..=8192;
 /// What `vitrum gen` makes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Target {
-    Mesh(Shape),
+    Mesh(Model),
     /// The studio environment image.
     Environment,
 }
@@ -48,12 +49,12 @@ pub struct GenArgs {
 }
 
 fn target_parser() -> impl TypedValueParser<Value = Target> {
-    let names = Shape::ALL
-        .map(Shape::name)
+    let names = Model::ALL
+        .map(Model::name)
         .into_iter()
         .chain(["environment"]);
-    PossibleValuesParser::new(names).map(|s| match Shape::parse(&s) {
-        Some(shape) => Target::Mesh(shape),
+    PossibleValuesParser::new(names).map(|s| match Model::parse(&s) {
+        Some(model) => Target::Mesh(model),
         None => Target::Environment,
     })
 }
@@ -68,11 +69,11 @@ fn not_for(flag: &str, what: &str) -> Error {
 
 pub fn run(args: &GenArgs) -> Result<(), Error> {
     match args.shape {
-        Target::Mesh(shape) => {
+        Target::Mesh(model) => {
             if args.width.is_some() {
                 return Err(not_for("--width", "meshes (it is for gen environment)"));
             }
-            mesh(shape, args.triangles.unwrap_or(DEFAULT_TRIANGLES), args)
+            mesh(model, args.triangles.unwrap_or(DEFAULT_TRIANGLES), args)
         }
         Target::Environment => {
             if args.triangles.is_some() {
@@ -83,20 +84,20 @@ pub fn run(args: &GenArgs) -> Result<(), Error> {
     }
 }
 
-fn mesh(shape: Shape, triangles: usize, args: &GenArgs) -> Result<(), Error> {
+fn mesh(model: Model, triangles: usize, args: &GenArgs) -> Result<(), Error> {
     let output = args
         .output
         .clone()
-        .unwrap_or_else(|| PathBuf::from(format!("{}.obj", shape.name())));
-    let min = min_triangles(shape);
+        .unwrap_or_else(|| PathBuf::from(format!("{}.obj", model.name())));
+    let min = min_triangles(model);
     if !(min..=MAX_TRIANGLES).contains(&triangles) {
         return Err(Error::Setting {
             key: "--triangles".into(),
-            message: format!("{shape} takes {min}..={MAX_TRIANGLES} triangles, got {triangles}"),
+            message: format!("{model} takes {min}..={MAX_TRIANGLES} triangles, got {triangles}"),
         });
     }
     check_output(&output, &["obj"], "unsupported mesh extension (use .obj)")?;
-    let mesh = generate(shape, triangles);
+    let mesh = generate(model, triangles);
     vitrum::io::write_atomically(&output, |tmp| {
         let mut w = std::io::BufWriter::new(std::fs::File::create(tmp).map_err(|e| e.to_string())?);
         write_obj(&mesh, &mut w)
@@ -131,7 +132,7 @@ fn environment(width: u32, args: &GenArgs) -> Result<(), Error> {
         &["hdr", "exr"],
         "unsupported environment extension (use .hdr or .exr)",
     )?;
-    let image = studio(width, width / 2);
+    let image = EnvImage::studio(width, width / 2);
     vitrum::io::write_atomically(&output, |tmp| encode_environment(tmp, &image))?;
     outln!(
         "{}: studio environment, {}x{} texels",

@@ -443,7 +443,7 @@ pub fn apply_overrides(scene: &mut Scene, a: &Overrides) -> Result<(), Error> {
             let w = vitrum::r#gen::studio::DEFAULT_WIDTH;
             (
                 PathBuf::from("(generated studio)"),
-                vitrum::r#gen::studio::studio(w, w / 2),
+                vitrum::scene::EnvImage::studio(w, w / 2),
             )
         } else {
             let image = vitrum::scene::env_file::read_environment(path)

@@ -17,7 +17,7 @@ pub fn write_obj(mesh: &Mesh, w: &mut impl Write) -> std::io::Result<()> {
     writeln!(
         w,
         "# vitrum gen {}: {} triangles, {} vertices",
-        mesh.shape.name(),
+        mesh.model.name(),
         mesh.triangles.len(),
         mesh.positions.len()
     )?;

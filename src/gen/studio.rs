@@ -1,6 +1,7 @@
 //! A procedural studio environment (docs/model.md §5.12): `vitrum gen
 //! environment` writes it, and `[environment] generate = "studio"` uses it
-//! without a file.
+//! without a file. This makes the texels; `scene::EnvImage::studio` wraps
+//! them as the scene's image type, so this module needs nothing of scene.
 //!
 //! The studio is an analytic function of direction ([`radiance`]): a dark
 //! floor below the horizon, a grey backdrop above it and three softboxes,
@@ -22,8 +23,6 @@
 
 use glam::DVec3;
 use rayon::prelude::*;
-
-use crate::scene::EnvImage;
 
 /// The width of the built-in studio (its height is half).
 pub const DEFAULT_WIDTH: u32 = 512;
@@ -143,13 +142,14 @@ pub fn radiance(d: DVec3) -> DVec3 {
         .fold(DVec3::splat(surroundings(d)), |sum, b| sum + b.radiance(d))
 }
 
-/// The studio at `width x height` texels (2:1 for an undistorted
-/// equirectangular image); the same texels on every machine and thread
-/// count.
+/// The studio's texels at `width x height` (2:1 for an undistorted
+/// equirectangular image), row-major with row 0 the top (+z), as
+/// `scene::EnvImage` holds them; the same texels on every machine and
+/// thread count.
 ///
 /// # Panics
 /// If `width` or `height` is 0.
-pub fn studio(width: u32, height: u32) -> EnvImage {
+pub fn texels(width: u32, height: u32) -> Vec<[f32; 3]> {
     assert!(width > 0 && height > 0, "a studio needs texels");
     let n = SUPERSAMPLE;
     // Sample positions, inverting the lookup of
@@ -176,11 +176,7 @@ pub fn studio(width: u32, height: u32) -> EnvImage {
                 *texel = (sum / f64::from(n * n)).as_vec3().to_array();
             }
         });
-    EnvImage {
-        width,
-        height,
-        texels,
-    }
+    texels
 }
 
 #[cfg(test)]
@@ -202,18 +198,13 @@ mod tests {
 
     #[test]
     fn texels_average_the_function_and_rows_run_top_down() {
-        let img = studio(32, 16);
-        assert_eq!(img.texels.len(), 32 * 16);
+        let img = texels(32, 16);
+        assert_eq!(img.len(), 32 * 16);
         // Row 0 is the top (backdrop), the last row the floor.
-        assert!(img.texels[0][0] > 0.2 && img.texels[0][0] < 0.25);
-        let last = img.texels[32 * 15][0];
+        assert!(img[0][0] > 0.2 && img[0][0] < 0.25);
+        let last = img[32 * 15][0];
         assert!((0.05..0.06).contains(&last), "{last}");
-        assert!(
-            img.texels
-                .iter()
-                .flatten()
-                .all(|c| c.is_finite() && *c >= 0.0)
-        );
-        assert_eq!(img, studio(32, 16));
+        assert!(img.iter().flatten().all(|c| c.is_finite() && *c >= 0.0));
+        assert_eq!(img, texels(32, 16));
     }
 }

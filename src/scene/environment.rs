@@ -18,6 +18,19 @@ pub struct EnvImage {
 }
 
 impl EnvImage {
+    /// The procedural studio (`vitrum gen environment`, `generate =
+    /// "studio"`) at `width x height` texels; see [`crate::r#gen::studio`].
+    ///
+    /// # Panics
+    /// If `width` or `height` is 0.
+    pub fn studio(width: u32, height: u32) -> EnvImage {
+        EnvImage {
+            width,
+            height,
+            texels: crate::r#gen::studio::texels(width, height),
+        }
+    }
+
     /// The texel at column `x`, row `y`.
     #[inline]
     pub fn texel(&self, x: u32, y: u32) -> DVec3 {

@@ -517,10 +517,8 @@ fn read_environment(t: &Table, base_dir: &Path) -> Result<Environment, SceneErro
                     "unknown generated environment \"{name}\" (expected studio){hint}"
                 )));
             }
-            let image = crate::r#gen::studio::studio(
-                crate::r#gen::studio::DEFAULT_WIDTH,
-                crate::r#gen::studio::DEFAULT_WIDTH / 2,
-            );
+            let width = crate::r#gen::studio::DEFAULT_WIDTH;
+            let image = super::EnvImage::studio(width, width / 2);
             (PathBuf::from("(generated studio)"), image)
         }
         (Some(f), Some(_)) => return Err(f.error("give either file or generate, not both")),
@@ -684,8 +682,8 @@ fn placed_z_range(z_range: [f64; 2], tf: &Transform) -> [f64; 2] {
 /// `generate = "SHAPE"` with `triangles = N` (default 20000).
 fn generated(t: &Table, g: &Node) -> Result<(PathBuf, super::MeshData), SceneError> {
     let name = g.str()?;
-    let shape = crate::r#gen::Shape::parse(name).ok_or_else(|| {
-        let names = crate::r#gen::Shape::ALL.map(|s| s.name());
+    let shape = crate::r#gen::Model::parse(name).ok_or_else(|| {
+        let names = crate::r#gen::Model::ALL.map(|s| s.name());
         let hint = suggest::did_you_mean(name, names.iter().copied());
         g.error(format!(
             "unknown generated mesh \"{name}\" (expected {}){hint}",
