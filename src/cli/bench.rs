@@ -6,37 +6,27 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use super::render::{Overrides, apply_overrides, load_scene};
+use super::common::{Overrides, apply_overrides, load_scene};
 use super::sweep::{self, Backend, Sweep, measure, povray};
 use vitrum::{Error, cpu, gpu};
 
+// The overrides are `render`'s, with bench's own defaults for the size and
+// depth (an 800x800 image at depth 8 unless asked otherwise), shown in the
+// help as before.
 #[derive(Args)]
+#[command(
+    mut_arg("width", |a| a.default_value("800")),
+    mut_arg("height", |a| a.default_value("800")),
+    mut_arg("depth", |a| a.default_value("8"))
+)]
 pub struct BenchArgs {
     /// Scene file (TOML, or glTF .gltf/.glb); default the built-in glass scene.
     pub file: Option<PathBuf>,
     /// Built-in scene to time (see `vitrum scenes`).
     #[arg(long, conflicts_with = "file")]
     pub scene: Option<String>,
-    /// Image width in pixels, 1..=16384 (replaces render.width).
-    #[arg(long, value_name = "W", default_value_t = 800)]
-    pub width: u32,
-    /// Image height in pixels, 1..=16384 (replaces render.height).
-    #[arg(long, value_name = "H", default_value_t = 800)]
-    pub height: u32,
-    /// Secondary-ray generations, 0..=16 (replaces render.max_depth).
-    #[arg(long, value_name = "D", default_value_t = 8)]
-    pub depth: u32,
-    /// n for an n x n supersampling grid per pixel, 1..=16 (replaces
-    /// render.samples).
-    #[arg(long, value_name = "N")]
-    pub samples: Option<u32>,
-    /// Shadow mode: none, solid or realistic (replaces render.shadows).
-    #[arg(long, value_name = "MODE")]
-    pub shadows: Option<String>,
-    /// Skip secondary rays whose path weight is below this, a number >= 0
-    /// (replaces render.cutoff).
-    #[arg(long, value_name = "C")]
-    pub cutoff: Option<f64>,
+    #[command(flatten)]
+    pub overrides: Overrides,
     /// Timed runs per backend (after one warm-up run); the median is reported.
     #[arg(short, long, default_value_t = 3)]
     pub runs: usize,
@@ -100,16 +90,7 @@ fn row(name: String, r: &vitrum::Render) -> Row {
 
 pub fn run(a: &BenchArgs) -> Result<(), Error> {
     let (mut scene, name) = load_scene(&a.file, &a.scene)?;
-    let overrides = Overrides {
-        width: Some(a.width),
-        height: Some(a.height),
-        depth: Some(a.depth),
-        samples: a.samples,
-        shadows: a.shadows.clone(),
-        cutoff: a.cutoff,
-        ..Default::default()
-    };
-    apply_overrides(&mut scene, &overrides)?;
+    apply_overrides(&mut scene, &a.overrides)?;
     if let Some(kind) = a.sweep {
         return run_sweep(a, kind, &scene, name);
     }

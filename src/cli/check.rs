@@ -6,7 +6,7 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 
-use super::render::{Overrides, apply_overrides, load_scene, progress_bar, setting};
+use super::common::{Overrides, apply_overrides, check_gpu_tile, limit, load_scene, progress_bar};
 use vitrum::Render;
 use vitrum::cpu;
 use vitrum::image::{
@@ -181,21 +181,10 @@ fn print_errors(a: &CheckArgs, d: &Difference) -> Result<(), Error> {
 pub fn run(a: &CheckArgs) -> Result<(), Error> {
     let (mut scene, name) = load_scene(&a.file, &a.scene)?;
     apply_overrides(&mut scene, &a.overrides)?;
-    if a.gpu_tile == Some(0) {
-        return Err(setting("--gpu-tile", "must be >= 1".into()));
-    }
-    for (flag, v, max) in [
-        ("--max-bad", Some(a.max_bad), 100.0),
-        ("--max-flip", a.max_flip, 1.0),
-        ("--max-flip-p99", a.max_flip_p99, 1.0),
-    ] {
-        if let Some(x) = v.filter(|x| !(0.0..=max).contains(x)) {
-            return Err(Error::Setting {
-                key: flag.into(),
-                message: format!("must be a number in 0..={max}, got {x}"),
-            });
-        }
-    }
+    check_gpu_tile(a.gpu_tile)?;
+    limit("--max-bad", Some(a.max_bad), 100.0)?;
+    limit("--max-flip", a.max_flip, 1.0)?;
+    limit("--max-flip-p99", a.max_flip_p99, 1.0)?;
     if a.out_dir.exists() && !a.out_dir.is_dir() {
         return Err(Error::Output {
             path: a.out_dir.clone(),

@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 
+use super::common::limit;
 use vitrum::Error;
 use vitrum::image::{
     self, AnyImage, Converted, Difference, Formats, Pixels, Thresholds, difference, flip_map,
@@ -57,16 +58,6 @@ pub struct CompareArgs {
     /// Do not fail on NaN or infinite pixels (they are still reported).
     #[arg(long)]
     pub allow_non_finite: bool,
-}
-
-fn limit(flag: &str, v: Option<f64>, max: f64) -> Result<Option<f64>, Error> {
-    match v {
-        Some(x) if !(0.0..=max).contains(&x) => Err(Error::Setting {
-            key: flag.into(),
-            message: format!("must be a number in 0..={max}, got {x}"),
-        }),
-        _ => Ok(v),
-    }
 }
 
 pub fn run(args: &CompareArgs) -> Result<(), Error> {

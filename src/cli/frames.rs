@@ -14,7 +14,8 @@ use std::time::Instant;
 use vitrum::scene::anim::{self, DEFAULT_FPS, MAX_FRAMES};
 use vitrum::{Error, Image, Region, Scene};
 
-use super::render::{Choice, RenderArgs, Target, render_frame, setting};
+use super::common::setting;
+use super::render::{Choice, RenderArgs, Target, render_frame};
 
 /// Where frames go.
 pub enum Output {

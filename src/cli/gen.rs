@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 use clap::builder::{PossibleValuesParser, TypedValueParser};
 
+use super::common::setting;
 use vitrum::Error;
 use vitrum::r#gen::studio::DEFAULT_WIDTH;
 use vitrum::r#gen::{MAX_TRIANGLES, Model, generate, min_triangles, write_obj};
@@ -61,10 +62,7 @@ fn target_parser() -> impl TypedValueParser<Value = Target> {
 
 /// A flag given to the kind of output it does not apply to.
 fn not_for(flag: &str, what: &str) -> Error {
-    Error::Setting {
-        key: flag.into(),
-        message: format!("does not apply to {what}"),
-    }
+    setting(flag, format!("does not apply to {what}"))
 }
 
 pub fn run(args: &GenArgs) -> Result<(), Error> {
@@ -91,10 +89,10 @@ fn mesh(model: Model, triangles: usize, args: &GenArgs) -> Result<(), Error> {
         .unwrap_or_else(|| PathBuf::from(format!("{}.obj", model.name())));
     let min = min_triangles(model);
     if !(min..=MAX_TRIANGLES).contains(&triangles) {
-        return Err(Error::Setting {
-            key: "--triangles".into(),
-            message: format!("{model} takes {min}..={MAX_TRIANGLES} triangles, got {triangles}"),
-        });
+        return Err(setting(
+            "--triangles",
+            format!("{model} takes {min}..={MAX_TRIANGLES} triangles, got {triangles}"),
+        ));
     }
     check_output(&output, &["obj"], "unsupported mesh extension (use .obj)")?;
     let mesh = generate(model, triangles);
@@ -118,14 +116,14 @@ fn environment(width: u32, args: &GenArgs) -> Result<(), Error> {
         .clone()
         .unwrap_or_else(|| PathBuf::from("studio.hdr"));
     if !WIDTHS.contains(&width) {
-        return Err(Error::Setting {
-            key: "--width".into(),
-            message: format!(
+        return Err(setting(
+            "--width",
+            format!(
                 "the environment takes {}..={} texels across, got {width}",
                 WIDTHS.start(),
                 WIDTHS.end()
             ),
-        });
+        ));
     }
     check_output(
         &output,

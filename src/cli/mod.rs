@@ -5,6 +5,7 @@ pub mod out;
 
 mod bench;
 mod check;
+mod common;
 mod compare;
 mod frames;
 mod r#gen;
@@ -67,7 +68,7 @@ struct ShaderArgs {
     #[arg(long, conflicts_with = "file")]
     scene: Option<String>,
     #[command(flatten)]
-    overrides: render::Overrides,
+    overrides: common::Overrides,
     /// The generic shader (every kind, texture and shadow mode) instead of
     /// the scene's own variant.
     #[arg(long)]
@@ -132,8 +133,8 @@ pub fn run() -> Result<(), Error> {
             Ok(())
         }
         Some(Command::Shader(a)) => {
-            let (mut scene, _) = render::load_scene(&a.file, &a.scene)?;
-            render::apply_overrides(&mut scene, &a.overrides)?;
+            let (mut scene, _) = common::load_scene(&a.file, &a.scene)?;
+            common::apply_overrides(&mut scene, &a.overrides)?;
             let options = vitrum::gpu::GpuOptions {
                 variant: a.generic.then(vitrum::gpu::Variant::generic),
                 loops: a.loops,

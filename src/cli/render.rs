@@ -1,14 +1,16 @@
 //! `vitrum render`: load, override, trace, write atomically, report.
 
-use std::io::IsTerminal;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
 use clap::Args;
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::ProgressBar;
 
+use super::common::{
+    Overrides, apply_overrides, check_gpu_tile, load_scene_with, progress_bar, setting,
+};
 use super::legend;
-use vitrum::scene::{MAX_DEPTH, MAX_SAMPLES, MAX_SIZE, ShadowMode, builtin};
+use vitrum::scene::builtin;
 use vitrum::{Error, Scene, cpu, gpu, image};
 
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
@@ -165,48 +167,6 @@ pub enum Heatmap {
     Samples,
 }
 
-/// The scene's render settings a command line may override.
-#[derive(Args, Clone, Default)]
-pub struct Overrides {
-    /// Image width in pixels, 1..=16384 (replaces render.width).
-    #[arg(long, value_name = "W")]
-    pub width: Option<u32>,
-    /// Image height in pixels, 1..=16384 (replaces render.height).
-    #[arg(long, value_name = "H")]
-    pub height: Option<u32>,
-    /// Secondary-ray generations, 0..=16 (replaces render.max_depth).
-    #[arg(long, value_name = "D")]
-    pub depth: Option<u32>,
-    /// n for an n x n supersampling grid per pixel, 1..=16 (replaces
-    /// render.samples).
-    #[arg(long, value_name = "N")]
-    pub samples: Option<u32>,
-    /// Shadow mode: none, solid or realistic (replaces render.shadows).
-    #[arg(long, value_name = "MODE")]
-    pub shadows: Option<String>,
-    /// Skip secondary rays whose path weight is below this, a number >= 0
-    /// (replaces render.cutoff).
-    #[arg(long, value_name = "C")]
-    pub cutoff: Option<f64>,
-    /// Exposure in stops, -20..=20: samples are scaled by 2^E before the
-    /// tone curve (replaces render.exposure).
-    #[arg(long, value_name = "E", allow_negative_numbers = true)]
-    pub exposure: Option<f64>,
-    /// Tone curve: clamp, or filmic (ACES fit) for bright scenes (replaces
-    /// render.tone).
-    #[arg(long, value_name = "CURVE")]
-    pub tone: Option<String>,
-    /// Pixel encoding: linear, or srgb for screens (replaces
-    /// render.encoding).
-    #[arg(long, value_name = "ENC")]
-    pub encoding: Option<String>,
-    /// What escaping rays see: an equirectangular .hdr or .exr file, or
-    /// `studio` for the built-in studio (replaces [environment]; handy for
-    /// a glTF file, which has none).
-    #[arg(long, value_name = "FILE|studio")]
-    pub environment: Option<PathBuf>,
-}
-
 #[derive(Args, Default)]
 pub struct RenderArgs {
     /// Scene file: TOML, or glTF 2.0 (.gltf, .glb). Without it, the
@@ -289,70 +249,6 @@ pub struct RenderArgs {
     pub progress: ProgressArg,
 }
 
-pub fn setting(key: &str, message: String) -> Error {
-    Error::Setting {
-        key: key.into(),
-        message,
-    }
-}
-
-fn in_range(key: &str, v: u32, min: u32, max: u32) -> Result<u32, Error> {
-    if v < min || v > max {
-        return Err(setting(key, format!("must be in {min}..={max}, got {v}")));
-    }
-    Ok(v)
-}
-
-/// Loads the scene the arguments name, with its default output file name.
-pub fn load_scene(file: &Option<PathBuf>, name: &Option<String>) -> Result<(Scene, String), Error> {
-    load_scene_with(file, name, None)
-}
-
-/// [`load_scene`] through a glTF file's camera `camera` (`--camera`).
-pub fn load_scene_with(
-    file: &Option<PathBuf>,
-    name: &Option<String>,
-    camera: Option<&str>,
-) -> Result<(Scene, String), Error> {
-    let (scene, stem) = load_scene_quietly(file, name, camera)?;
-    for w in &scene.warnings {
-        note!("warning: {w}");
-    }
-    Ok((scene, stem))
-}
-
-fn load_scene_quietly(
-    file: &Option<PathBuf>,
-    name: &Option<String>,
-    camera: Option<&str>,
-) -> Result<(Scene, String), Error> {
-    let is_gltf = file.as_deref().is_some_and(vitrum::scene::is_gltf);
-    if camera.is_some() && !is_gltf {
-        return Err(setting(
-            "--camera",
-            "chooses a glTF file's camera: give a .gltf or .glb scene".into(),
-        ));
-    }
-    match file {
-        Some(path) => {
-            let stem = path
-                .file_stem()
-                .map_or("render".into(), |s| s.to_string_lossy().into_owned());
-            let scene = if is_gltf {
-                vitrum::scene::load_gltf(path, camera)?
-            } else {
-                Scene::load(path)?
-            };
-            Ok((scene, stem))
-        }
-        None => {
-            let name = name.as_deref().unwrap_or("glass");
-            let b = builtin(name).ok_or_else(|| Error::UnknownScene(name.into()))?;
-            Ok((b.load()?, name.to_string()))
-        }
-    }
-}
-
 /// Depth a preview keeps at most: enough for light to cross a glass's walls,
 /// its thick base and what is behind (measured in docs/cli.md, "--preview").
 pub const PREVIEW_DEPTH: u32 = 6;
@@ -375,9 +271,7 @@ fn apply_render_args(scene: &mut Scene, a: &RenderArgs) -> Result<(), Error> {
             "cannot be combined with --tile or --region (a preview is a smaller image)".into(),
         ));
     }
-    if a.gpu_tile == Some(0) {
-        return Err(setting("--gpu-tile", "must be >= 1".into()));
-    }
+    check_gpu_tile(a.gpu_tile)?;
     if let Some(t) = a.threads.filter(|t| !(1..=cpu::MAX_THREADS).contains(t)) {
         return Err(setting(
             "--threads",
@@ -385,93 +279,6 @@ fn apply_render_args(scene: &mut Scene, a: &RenderArgs) -> Result<(), Error> {
         ));
     }
     Ok(())
-}
-
-/// Applies the explicit overrides, validated like the scene keys.
-pub fn apply_overrides(scene: &mut Scene, a: &Overrides) -> Result<(), Error> {
-    let r = &mut scene.render;
-    if let Some(w) = a.width {
-        r.width = in_range("--width", w, 1, MAX_SIZE)?;
-    }
-    if let Some(h) = a.height {
-        r.height = in_range("--height", h, 1, MAX_SIZE)?;
-    }
-    if let Some(d) = a.depth {
-        r.max_depth = in_range("--depth", d, 0, MAX_DEPTH)?;
-    }
-    if let Some(s) = a.samples {
-        r.samples = in_range("--samples", s, 1, MAX_SAMPLES)?;
-        // A fixed grid replaces adaptive antialiasing too.
-        r.adaptive = None;
-    }
-    if let Some(e) = a.exposure {
-        if !(-20.0..=20.0).contains(&e) {
-            return Err(setting(
-                "--exposure",
-                format!("must be in -20..=20 stops, got {e}"),
-            ));
-        }
-        r.exposure = e;
-    }
-    if let Some(t) = &a.tone {
-        r.tone = vitrum::scene::Tone::parse(t)
-            .ok_or_else(|| setting("--tone", format!("expected clamp or filmic, got {t:?}")))?;
-    }
-    if let Some(e) = &a.encoding {
-        r.encoding = vitrum::scene::Encoding::parse(e)
-            .ok_or_else(|| setting("--encoding", format!("expected linear or srgb, got {e:?}")))?;
-    }
-    if let Some(s) = &a.shadows {
-        r.shadows = ShadowMode::parse(s).ok_or_else(|| {
-            setting(
-                "--shadows",
-                format!("expected none, solid or realistic, got \"{s}\""),
-            )
-        })?;
-    }
-    if let Some(c) = a.cutoff {
-        if !(c.is_finite() && c >= 0.0) {
-            return Err(setting(
-                "--cutoff",
-                format!("must be a finite number >= 0, got {c}"),
-            ));
-        }
-        r.cutoff = c;
-    }
-    if let Some(path) = &a.environment {
-        let (source, image) = if path.as_os_str() == "studio" {
-            let w = vitrum::r#gen::studio::DEFAULT_WIDTH;
-            (
-                PathBuf::from("(generated studio)"),
-                vitrum::scene::EnvImage::studio(w, w / 2),
-            )
-        } else {
-            let image = vitrum::scene::env_file::read_environment(path)
-                .map_err(|e| setting("--environment", e))?;
-            (path.clone(), image)
-        };
-        scene.environment = Some(vitrum::scene::Environment {
-            source,
-            image: std::sync::Arc::new(image),
-            rotate: 0.0,
-            intensity: 1.0,
-        });
-    }
-    Ok(())
-}
-
-/// A progress bar over `len` steps, or none when it should not show.
-pub fn progress_bar(len: u64, quiet: bool) -> Option<ProgressBar> {
-    if quiet || !std::io::stderr().is_terminal() {
-        return None;
-    }
-    let bar = ProgressBar::new(len);
-    bar.set_style(
-        ProgressStyle::with_template("{spinner} {msg} [{bar:40}] {percent}% {elapsed} (eta {eta})")
-            .expect("a valid template")
-            .progress_chars("=> "),
-    );
-    Some(bar)
 }
 
 /// Checks the output before any work: format, folder, permission, and that

@@ -11,7 +11,7 @@ use vitrum::{Error, Scene, gpu};
 use vitrum::{RayCounts, Render};
 
 use super::{Backend, Report, Row, Setting, Sweep, povray, scene_at, settings};
-use crate::cli::render::progress_bar;
+use crate::cli::common::{progress_bar, setting};
 
 /// POV-Ray's adc_bailout in the peer scene (our default cutoff).
 const POV_CUTOFF: f64 = 0.001;
@@ -91,10 +91,10 @@ pub fn run(plan: &Plan) -> Result<Report, Error> {
     let pov_depths = match &plan.povray {
         Some(_) if plan.sweep == Sweep::Depth => plan.max_depth + 1,
         Some(_) => {
-            return Err(Error::Setting {
-                key: "--povray".into(),
-                message: "POV-Ray rows come with --sweep depth only".into(),
-            });
+            return Err(setting(
+                "--povray",
+                "POV-Ray rows come with --sweep depth only".into(),
+            ));
         }
         None => 0,
     };
