@@ -297,7 +297,7 @@ fn trace_marked(@builtin(global_invocation_id) gid: vec3<u32>) {
 // clamp this is exactly §5.7's clamp (x * 1 is x).
 fn tone(c: vec3<f32>) -> vec3<f32> {
     let x = c * params.exposure;
-    if params.tone == 1u {
+    if params.tone == TONE_FILMIC {
         let y = max(x, vec3<f32>(0.0));
         return clamp(y * (2.51 * y + 0.03) / (y * (2.43 * y + 0.59) + 0.14), vec3<f32>(0.0), vec3<f32>(1.0));
     }
@@ -306,7 +306,7 @@ fn tone(c: vec3<f32>) -> vec3<f32> {
 
 // A pixel's mean encoded: as is, or by the sRGB transfer curve.
 fn encode(v: vec3<f32>) -> vec3<f32> {
-    if params.encoding == 1u {
+    if params.encoding == ENCODING_SRGB {
         return select(1.055 * pow(v, vec3<f32>(1.0 / 2.4)) - 0.055, 12.92 * v, v <= vec3<f32>(0.0031308));
     }
     return v;

@@ -12,7 +12,8 @@ use support::gpu::{compare, gpu_available, gpu_render_with};
 use support::mesh::cube;
 use vitrum::accel::Accel;
 use vitrum::cpu::{self, CpuOptions};
-use vitrum::gpu::GpuOptions;
+use vitrum::cpu::{Geometry, Ray};
+use vitrum::gpu::{GpuOptions, GpuRenderer, ProbeRay};
 use vitrum::image::difference;
 use vitrum::scene::Transform;
 use vitrum::{Image, Scene};
@@ -367,4 +368,181 @@ fn placement_that_changes_nothing_changes_no_pixel() {
          [[objects]]\ntype = \"cylinder\"\ncenter = [1, 0.5, -0.5]\nradius = 0.3\nheight = 1\nrotate = [360, 0, -360]\nmaterial = \"glass\"\n",
     ));
     assert_eq!(plain, keyed);
+}
+
+/// A scene of the objects alone (no floor): its first object is the GPU's
+/// object 0.
+fn alone(objects: &str) -> Scene {
+    let head = head();
+    let (settings, _floor) = head.split_once("[[objects]]").unwrap();
+    support::scene(&format!("{settings}{objects}"))
+}
+
+/// The crossings of each ray with the scene's one object, CPU (f64) and GPU
+/// (f32, `solid_crossings` through the probe), nearest first.
+fn both_crossings(s: &Scene, kind: &str, rays: &[Ray]) -> Option<Vec<(Vec<f64>, Vec<f64>)>> {
+    let geometry = Geometry::new(s);
+    let cpu: Vec<Vec<f64>> = rays
+        .iter()
+        .map(|r| {
+            let mut ts = Vec::new();
+            geometry.all_crossings(r, 1e30, |t, _, _| {
+                ts.push(t);
+                true
+            });
+            ts.sort_by(f64::total_cmp);
+            ts
+        })
+        .collect();
+    if !gpu_available(&format!("solid_rays_{kind}")) {
+        return None;
+    }
+    let g = GpuRenderer::for_probes(s, &GpuOptions::default()).unwrap();
+    let probes: Vec<ProbeRay> = rays
+        .iter()
+        .map(|r| ProbeRay {
+            origin: r.origin,
+            dir: r.dir,
+            t_max: 1e30,
+        })
+        .collect();
+    let expr = format!("vec4<f32>(solid_crossings(0u, {kind}, o, d, t_max), 0.0, 0.0)");
+    let out = g.probe(&expr, &probes).unwrap();
+    Some(
+        cpu.into_iter()
+            .zip(out)
+            .map(|(c, g)| {
+                let gpu = [g[0], g[1]]
+                    .into_iter()
+                    .filter(|&t| t > 0.0)
+                    .map(f64::from)
+                    .collect();
+                (c, gpu)
+            })
+            .collect(),
+    )
+}
+
+fn ray(o: [f64; 3], d: [f64; 3]) -> Ray {
+    Ray {
+        origin: DVec3::from_array(o),
+        dir: DVec3::from_array(d).normalize(),
+    }
+}
+
+#[track_caller]
+fn agree(cases: &[(Ray, usize)], got: Option<Vec<(Vec<f64>, Vec<f64>)>>, s: &Scene, kind: &str) {
+    let geometry = Geometry::new(s);
+    for (r, n) in cases {
+        let mut count = 0;
+        geometry.all_crossings(r, 1e30, |_, _, _| {
+            count += 1;
+            true
+        });
+        assert_eq!(count, *n, "CPU crossings of {r:?}");
+    }
+    let Some(got) = got else { return };
+    for ((r, _), (cpu, gpu)) in cases.iter().zip(got) {
+        assert_eq!(
+            cpu.len(),
+            gpu.len(),
+            "{kind} {r:?}: CPU {cpu:?}, GPU {gpu:?}"
+        );
+        for (c, g) in cpu.iter().zip(&gpu) {
+            // f32 against f64: a few ulps of the distance from the eye
+            // (the probe's eye is the camera's, 5 away) and of t.
+            assert!(
+                (c - g).abs() <= 1e-5 * (1.0 + c.abs()),
+                "{kind} {r:?}: CPU {cpu:?}, GPU {gpu:?}"
+            );
+        }
+    }
+}
+
+#[cfg_attr(
+    vitrum_no_gpu,
+    ignore = "no Vulkan driver: install mesa-vulkan-drivers"
+)]
+#[test]
+fn hard_rays_cross_a_box_alike_on_both_backends() {
+    // A box turned about z and moved off the origin (placement moves its
+    // centre too).
+    let s = alone(
+        "[[objects]]\ntype = \"box\"\ncenter = [0, 0, 0]\nsize = [2, 1, 0.5]\nrotate = [0, 0, 30]\ntranslate = [0.5, -0.25, 1]\nmaterial = \"glass\"\n",
+    );
+    let r30 = Transform::rotation_degrees(DVec3::new(0.0, 0.0, 30.0));
+    let (c, ex, ey) = (DVec3::new(0.5, -0.25, 1.0), r30.x_axis, r30.y_axis);
+    let at = |p: DVec3| p.to_array();
+    let cases = [
+        // Through the middle, along the box's own x: in and out.
+        (
+            Ray {
+                origin: c - 5.0 * ex,
+                dir: ex,
+            },
+            2,
+        ),
+        // From inside: only out.
+        (Ray { origin: c, dir: ey }, 1),
+        // Down through the top face, off the centre.
+        (
+            ray(
+                at(c + 0.3 * ex + 0.2 * ey + DVec3::Z * 3.0),
+                [0.0, 0.0, -1.0],
+            ),
+            2,
+        ),
+        // Grazing: just outside the top face, parallel to it.
+        (
+            Ray {
+                origin: c - 5.0 * ex + DVec3::Z * 0.2501,
+                dir: ex,
+            },
+            0,
+        ),
+        // A clear miss beside it.
+        (
+            Ray {
+                origin: c - 5.0 * ex + 0.6 * ey,
+                dir: ex,
+            },
+            0,
+        ),
+        // From far away along a slanted line through the centre.
+        (ray(at(c - DVec3::new(1e4, 2e3, 1e3)), [1e4, 2e3, 1e3]), 2),
+    ];
+    let rays: Vec<Ray> = cases.iter().map(|c| c.0).collect();
+    let got = both_crossings(&s, "KIND_CUBOID", &rays);
+    agree(&cases, got, &s, "box");
+}
+
+#[cfg_attr(
+    vitrum_no_gpu,
+    ignore = "no Vulkan driver: install mesa-vulkan-drivers"
+)]
+#[test]
+fn hard_rays_cross_a_cylinder_alike_on_both_backends() {
+    // Standing on z = 0.5, radius 0.4, height 1.
+    let s = alone(
+        "[[objects]]\ntype = \"cylinder\"\ncenter = [0.2, 0.1, 0.5]\nradius = 0.4\nheight = 1\nmaterial = \"glass\"\n",
+    );
+    let cases = [
+        // Across the axis: in and out by the wall.
+        (ray([-3.0, 0.1, 1.0], [1.0, 0.0, 0.0]), 2),
+        // Down the axis: in by the top, out by the base.
+        (ray([0.25, 0.1, 4.0], [0.0, 0.0, -1.0]), 2),
+        // Slanted, in by the base and out by the wall.
+        (ray([0.0, 0.1, 0.0], [0.4, 0.0, 1.0]), 2),
+        // Along the wall, just outside it: nothing.
+        (ray([0.6001, 0.1, -1.0], [0.0, 0.0, 1.0]), 0),
+        // From inside: only out.
+        (ray([0.2, 0.1, 1.0], [0.0, 1.0, 0.3]), 1),
+        // From far away at the middle of the wall.
+        (ray([-1e4, 0.1, 1.0], [1.0, 0.0, 0.0]), 2),
+        // Over the top: nothing.
+        (ray([-3.0, 0.1, 1.6], [1.0, 0.0, 0.0]), 0),
+    ];
+    let rays: Vec<Ray> = cases.iter().map(|c| c.0).collect();
+    let got = both_crossings(&s, "KIND_CYLINDER", &rays);
+    agree(&cases, got, &s, "cylinder");
 }

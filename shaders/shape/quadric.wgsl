@@ -81,7 +81,7 @@ struct QuadricInteraction {
     extra: f32,
 }
 
-fn quadric_interaction(g: Geometry, o: vec3<f32>, d: vec3<f32>, t: f32, root: f32, n_fallback: vec3<f32>) -> QuadricInteraction {
+fn quadric_interaction(g: ObjectGeometry, o: vec3<f32>, d: vec3<f32>, t: f32, root: f32, n_fallback: vec3<f32>) -> QuadricInteraction {
     let center = g.origin;
     var n = n_fallback;
     var extra = 0.0;

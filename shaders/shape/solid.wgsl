@@ -138,7 +138,7 @@ fn try_solid(f: ptr<function, Found>, i: u32, kind: u32, o: vec3<f32>, d: vec3<f
 
 // Solid, interaction at t through `face`: the kind's point in its frame,
 // its normal there, and both carried to the world (disk_interaction's way).
-fn solid_interaction(g: Geometry, kind: u32, o: vec3<f32>, d: vec3<f32>, t: f32, face: u32) -> QuadricInteraction {
+fn solid_interaction(g: ObjectGeometry, kind: u32, o: vec3<f32>, d: vec3<f32>, t: f32, face: u32) -> QuadricInteraction {
     let i = g.object;
     let center = g.origin;
     let ol = to_local(i, o - center);

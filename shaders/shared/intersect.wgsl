@@ -104,7 +104,7 @@ fn gamma(n: f32) -> f32 {
 // An object's geometry fields, read once per shaded hit for surface_with and
 // interaction (each field read by a lane-varying index costs a gather on a
 // software GPU, so only these are read, never the whole record).
-struct Geometry {
+struct ObjectGeometry {
     origin: vec3<f32>,
     axis_u: vec3<f32>,
     axis_v: vec3<f32>,
@@ -114,23 +114,23 @@ struct Geometry {
     object: u32,
 }
 
-fn geometry_of(i: u32) -> Geometry {
-    return Geometry(objects[i].origin.xyz, objects[i].axis_u.xyz, objects[i].axis_v.xyz, objects[i].normal.xyz, objects[i].flip, i);
+fn geometry_of(i: u32) -> ObjectGeometry {
+    return ObjectGeometry(objects[i].origin.xyz, objects[i].axis_u.xyz, objects[i].axis_v.xyz, objects[i].normal.xyz, objects[i].flip, i);
 }
 
 // A mesh triangle's geometry, as a triangle object's: its vertices and unit
 // normal (from the f32 vertices), with its mesh's flip.
-fn mesh_geometry(k: u32, owner: u32) -> Geometry {
+fn mesh_geometry(k: u32, owner: u32) -> ObjectGeometry {
     let v0 = vertices[prims[k].a].xyz;
     let v1 = vertices[prims[k].b].xyz;
     let v2 = vertices[prims[k].c].xyz;
-    return Geometry(v0, v1, v2, normalize(cross(v1 - v0, v2 - v0)), objects[owner].flip, owner);
+    return ObjectGeometry(v0, v1, v2, normalize(cross(v1 - v0, v2 - v0)), objects[owner].flip, owner);
 }
 
 // Everything shading needs about object i of `kind` at point p, with its
 // geometry `g`, read once for the nearest crossing (not in the loops: a
 // SIMD lane mask would run it for every crossing any lane accepts).
-fn surface_with(i: u32, g: Geometry, kind: u32, t: f32, p: vec3<f32>, bary: vec2<f32>, shade: bool) -> Hit {
+fn surface_with(i: u32, g: ObjectGeometry, kind: u32, t: f32, p: vec3<f32>, bary: vec2<f32>, shade: bool) -> Hit {
     var n = to_world(i, vec3<f32>(0.0, 0.0, 1.0));
     if kind == KIND_TRIANGLE {
         n = g.normal;
@@ -166,7 +166,7 @@ fn surface_with(i: u32, g: Geometry, kind: u32, t: f32, p: vec3<f32>, bary: vec2
 // where IEEE f64 on the CPU has 0.5.
 // `bary` holds a triangle's three barycentric weights; for a quadric, its x
 // is which root was hit (0 the smaller, 1 the larger).
-fn interaction(hit: ptr<function, Hit>, g: Geometry, kind: u32, o: vec3<f32>, d: vec3<f32>, bary: vec3<f32>) {
+fn interaction(hit: ptr<function, Hit>, g: ObjectGeometry, kind: u32, o: vec3<f32>, d: vec3<f32>, bary: vec3<f32>) {
     let center = g.origin;
     let t = (*hit).t;
     var p = o + t * d;
@@ -317,7 +317,7 @@ fn hit_of(f: Found, o: vec3<f32>, d: vec3<f32>, t_max: f32, shade: bool) -> Hit 
     }
     // A mesh triangle is shaded as a triangle object with its mesh's record.
     var kind = f.kind;
-    var g: Geometry;
+    var g: ObjectGeometry;
     if HAS_MESHES && kind == KIND_MESH {
         g = mesh_geometry(f.prim, f.object);
         kind = KIND_TRIANGLE;
@@ -363,7 +363,10 @@ fn smooth_normal(k: u32, b: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
 
 // ---- The BVH (docs/gpu.md, "BVH"): one walk for the three searches. The
 // mode is a constant at every call, so each caller's copy compiles to its
-// own loop. The CPU's Geometry::walk is the same traversal in f64.
+// own loop. The CPU's Geometry::bvh_walk walks the same tree in f64 but
+// orders a node's children by their boxes' entry distances (it tests both
+// boxes of a pair at once, from one cache line), where this walk takes the
+// child on the ray's side of the split axis first (one box test per node).
 const WALK_NEAREST: u32 = 0u;
 const WALK_BLOCKED: u32 = 1u;
 const WALK_CROSSINGS: u32 = 2u;

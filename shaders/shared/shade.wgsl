@@ -11,7 +11,7 @@ fn turn(x: f32, y: f32) -> f32 {
 }
 
 // Texture coordinates at point p of object i, with geometry g (docs/model.md §8).
-fn surface_uv(i: u32, g: Geometry, kind: u32, p: vec3<f32>, bary: vec2<f32>) -> vec2<f32> {
+fn surface_uv(i: u32, g: ObjectGeometry, kind: u32, p: vec3<f32>, bary: vec2<f32>) -> vec2<f32> {
     if kind == KIND_TRIANGLE {
         let ab = objects[i].uv_ab;
         return (1.0 - bary.x - bary.y) * ab.xy + bary.x * ab.zw + bary.y * objects[i].uv_c.xy;

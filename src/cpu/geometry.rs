@@ -12,7 +12,7 @@ use crate::shape::disk::{disk_basic, disk_interaction};
 use crate::shape::quadric::{
     quadric_gradient, quadric_in_segment, quadric_interaction, quadric_roots, quadric_tolerance,
 };
-use crate::shape::triangle::{Sheared, triangle_interaction, triangle_near};
+use crate::shape::triangle::{Sheared, shear_ray, triangle_interaction, triangle_near};
 use crate::shape::{BoundedPoint, Frame, Ray, Span, cuboid, cylinder, gamma};
 
 /// The nearest hit of a ray: which object, where, and its outward normal.
@@ -397,7 +397,7 @@ impl Pair {
     /// `1 + 2 gamma(3)`, so that rounding in the six slab distances never
     /// culls a ray that meets the box (pbrt-v4's `Bounds3::IntersectP`).
     #[inline]
-    fn enters(&self, c: usize, ray: &Ray, inv: DVec3, t_max: f64) -> Option<f64> {
+    fn hits_node(&self, c: usize, ray: &Ray, inv: DVec3, t_max: f64) -> Option<f64> {
         let lo = DVec3::new(
             self.lo[c][0].into(),
             self.lo[c][1].into(),
@@ -480,7 +480,7 @@ impl Prepared {
                     }
                     let n = match frame.rotation {
                         None => quadric_gradient(p - center, inv_axes, sign),
-                        Some(_) => frame.world(quadric_gradient(local.at(t), inv_axes, sign)),
+                        Some(_) => frame.to_world(quadric_gradient(local.at(t), inv_axes, sign)),
                     };
                     if !f(t, tol, self.flip * n.normalize(), DVec3::ZERO) {
                         return;
@@ -507,7 +507,7 @@ impl Prepared {
                     ),
                 };
                 if let Some((t, tol)) = hit {
-                    f(t, tol, self.flip * frame.world(DVec3::Z), DVec3::ZERO);
+                    f(t, tol, self.flip * frame.to_world(DVec3::Z), DVec3::ZERO);
                 }
             }
             Prim::Solid(s) => {
@@ -524,7 +524,7 @@ impl Prepared {
                     if !(t > 0.0 && t < limit) {
                         continue;
                     }
-                    let n = s.frame.world(s.form.normal(face, local.at(t)));
+                    let n = s.frame.to_world(s.form.normal(face, local.at(t)));
                     if !f(t, tol, self.flip * n, DVec3::new(face as f64, 0.0, 0.0)) {
                         return;
                     }
@@ -555,7 +555,7 @@ impl Prepared {
                 let face = b.x as u32;
                 let local = s.frame.ray(ray, s.center);
                 let (l, err, extra) = s.form.interaction(&local, t, face);
-                let n = self.flip * s.frame.world(s.form.normal(face, l));
+                let n = self.flip * s.frame.to_world(s.form.normal(face, l));
                 (s.frame.world_point(s.center, l, err), n, extra)
             }
         };
@@ -698,7 +698,7 @@ impl Geometry {
     /// nearest child first, then the surfaces always tested. `visit` may
     /// shrink `t_max`, and returns `false` to stop.
     #[inline]
-    fn walk(
+    fn bvh_walk(
         &self,
         ray: &Ray,
         inv: DVec3,
@@ -729,8 +729,8 @@ impl Geometry {
                         }
                     } else {
                         let p = &pairs[offset as usize];
-                        let a = p.enters(0, ray, inv, t_max);
-                        let b = p.enters(1, ray, inv, t_max);
+                        let a = p.hits_node(0, ray, inv, t_max);
+                        let b = p.hits_node(1, ray, inv, t_max);
                         let (near, far) = match (a, b) {
                             (Some(ta), Some(tb)) if tb < ta => ((1, tb), Some((0, ta))),
                             (Some(ta), Some(tb)) => ((0, ta), Some((1, tb))),
@@ -774,9 +774,9 @@ impl Geometry {
     /// `try_*` functions decide the same way.
     pub fn nearest(&self, ray: &Ray) -> Option<Hit> {
         let inv = ray.dir.recip();
-        let sh = Sheared::new(ray.dir);
+        let sh = shear_ray(ray.dir);
         let mut best: Option<Candidate> = None;
-        self.walk(ray, inv, f64::INFINITY, &mut |i, t_max| {
+        self.bvh_walk(ray, inv, f64::INFINITY, &mut |i, t_max| {
             let o = &self.prims[i];
             if let Some((lo, hi)) = o.culling()
                 && !hits_box(lo, hi, ray, inv, *t_max)
@@ -824,8 +824,8 @@ impl Geometry {
         mut f: impl FnMut(f64, usize, DVec3) -> bool,
     ) {
         let inv = ray.dir.recip();
-        let sh = Sheared::new(ray.dir);
-        self.walk(ray, inv, t_max, &mut |i, _| {
+        let sh = shear_ray(ray.dir);
+        self.bvh_walk(ray, inv, t_max, &mut |i, _| {
             let o = &self.prims[i];
             if let Some((lo, hi)) = o.culling()
                 && !hits_box(lo, hi, ray, inv, t_max)
@@ -956,9 +956,8 @@ mod tests {
         let edge = ray([0.5, 0.5, 1.0], down);
         let vertex = ray([0.0, 0.0, 1.0], down);
         let in_plane = ray([-1.0, 0.25, 0.0], [1.0, 0.0, 0.0]);
-        let cpu = |r: &Ray| {
-            tris.map(|p| triangle_basic(&p, r, &Sheared::new(r.dir), FAR).map(|(t, _)| t))
-        };
+        let cpu =
+            |r: &Ray| tris.map(|p| triangle_basic(&p, r, &shear_ray(r.dir), FAR).map(|(t, _)| t));
         // Through the shared edge: at least one of the two, at t = 1.
         let e = cpu(&edge);
         assert!(e.contains(&Some(1.0)), "{e:?}");
@@ -999,9 +998,8 @@ mod tests {
         // plane at t = 1e-3 / sin(1e-3), about 1.
         let a: f64 = 1e-3;
         let grazing = ray([0.5, 1.0, 1e-3], [a.cos(), 0.0, -a.sin()]);
-        let hit = |k: usize, r: &Ray| {
-            triangle_basic(&tris[k], r, &Sheared::new(r.dir), FAR).map(|(t, _)| t)
-        };
+        let hit =
+            |k: usize, r: &Ray| triangle_basic(&tris[k], r, &shear_ray(r.dir), FAR).map(|(t, _)| t);
         let t_far = hit(0, &far).expect("the far triangle is hit");
         assert!((t_far - 1e4).abs() < 1e-9, "{t_far}");
         let t_graze = hit(1, &grazing).expect("the grazing ray hits the big triangle");
@@ -1033,7 +1031,7 @@ mod tests {
     fn crossings(s: &Scene, r: &Ray) -> Vec<f64> {
         let g = Geometry::new(s);
         let mut out = Vec::new();
-        g.prims[0].crossings(r, &Sheared::new(r.dir), FAR, false, &mut |t, _, _, _| {
+        g.prims[0].crossings(r, &shear_ray(r.dir), FAR, false, &mut |t, _, _, _| {
             out.push(t);
             true
         });

@@ -81,12 +81,8 @@ impl<'s> Tracer<'s> {
     }
 
     /// Texture coordinates of a hit (docs/model.md §8).
-    fn uv(&self, hit: &Hit, p: DVec3) -> DVec2 {
-        let turn = |dx: f64, dy: f64| {
-            let u = dy.atan2(dx) / std::f64::consts::TAU;
-            let u = if u < 0.0 { u + 1.0 } else { u };
-            if u >= 1.0 { 0.0 } else { u }
-        };
+    fn surface_uv(&self, hit: &Hit, p: DVec3) -> DVec2 {
+        use crate::shape::turn;
         match &self.scene.objects[hit.object].shape {
             Shape::Triangle { uv, .. } => {
                 let (b, c) = (hit.bary.x, hit.bary.y);
@@ -221,13 +217,13 @@ impl<'s> Tracer<'s> {
         weight: f64,
         counts: &mut RayCounts,
     ) -> DVec3 {
-        self.trace_channel(ray, medium, None, generation, weight, counts)
+        self.trace_ray(ray, medium, None, generation, weight, counts)
     }
 
     /// As [`Tracer::trace`] for a ray of white light (`channel` `None`) or,
     /// after a dispersive refraction, of one channel's wavelength
     /// (docs/model.md §5.11); the caller keeps only that channel.
-    fn trace_channel(
+    fn trace_ray(
         &self,
         ray: Ray,
         medium: Option<usize>,
@@ -273,7 +269,7 @@ impl<'s> Tracer<'s> {
         let above = hit.spawn_point(n);
 
         let c = match &mat.texture {
-            Some(tex) => tex.color_at(self.uv(&hit, p)),
+            Some(tex) => tex.color_at(self.surface_uv(&hit, p)),
             None => mat.color,
         };
         let mut reflected = ray.dir - 2.0 * ray.dir.dot(ns) * ns;
@@ -351,8 +347,7 @@ impl<'s> Tracer<'s> {
             if w_r >= cutoff {
                 counts.secondary += 1;
                 let (child, m) = hit.spawn(n, false, reflected.normalize(), medium, beyond);
-                color +=
-                    share * r * self.trace_channel(child, m, channel, generation + 1, w_r, counts);
+                color += share * r * self.trace_ray(child, m, channel, generation + 1, w_r, counts);
             }
             if split_here {
                 for (k, &(r, t_dir)) in fs.iter().enumerate() {
@@ -362,8 +357,7 @@ impl<'s> Tracer<'s> {
                     {
                         counts.secondary += 1;
                         let (child, m) = hit.spawn(n, true, t_dir, medium, beyond);
-                        let seen =
-                            self.trace_channel(child, m, Some(k), generation + 1, w_t, counts);
+                        let seen = self.trace_ray(child, m, Some(k), generation + 1, w_t, counts);
                         color += share * (1.0 - r) * channel_mask(k) * seen;
                     }
                 }
@@ -377,7 +371,7 @@ impl<'s> Tracer<'s> {
                     let (child, m) = hit.spawn(n, true, t_dir, medium, beyond);
                     color += share
                         * (1.0 - r)
-                        * self.trace_channel(child, m, channel, generation + 1, w_t, counts);
+                        * self.trace_ray(child, m, channel, generation + 1, w_t, counts);
                 }
             }
         }

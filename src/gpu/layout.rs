@@ -4,7 +4,7 @@
 
 use bytemuck::{Pod, Zeroable};
 
-use crate::scene::{Kind, ShadowMode, TextureKind};
+use crate::scene::{Encoding, Kind, ShadowMode, TextureKind, Tone};
 
 /// "No index": air as a medium, no texture, no object.
 pub const NONE: u32 = u32::MAX;
@@ -604,6 +604,21 @@ pub fn wgsl_constants() -> String {
     u.extend(ShadowMode::ALL.map(|m| (shadow_const(m), m.code())));
     u.push(("SHADOW_RUNTIME".into(), SHADOW_RUNTIME));
     u.extend(TextureKind::ALL.map(|k| (format!("TEXTURE_{}", k.name().to_uppercase()), k.code())));
+    u.extend(Tone::ALL.map(|t| {
+        (
+            format!("TONE_{}", Tone::NAMES[t.code() as usize].to_uppercase()),
+            t.code(),
+        )
+    }));
+    u.extend(Encoding::ALL.map(|e| {
+        (
+            format!(
+                "ENCODING_{}",
+                Encoding::NAMES[e.code() as usize].to_uppercase()
+            ),
+            e.code(),
+        )
+    }));
     u.extend(
         [
             ("BLOCK", BLOCK),

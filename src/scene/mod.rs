@@ -151,6 +151,8 @@ pub enum Encoding {
 
 impl Tone {
     pub const NAMES: [&'static str; 2] = ["clamp", "filmic"];
+    /// Every curve, in the order of [`Tone::NAMES`] and of its code.
+    pub const ALL: [Tone; 2] = [Tone::Clamp, Tone::Filmic];
 
     pub fn parse(s: &str) -> Option<Self> {
         match s {
@@ -179,6 +181,8 @@ impl Tone {
 
 impl Encoding {
     pub const NAMES: [&'static str; 2] = ["linear", "srgb"];
+    /// Every encoding, in the order of [`Encoding::NAMES`] and of its code.
+    pub const ALL: [Encoding; 2] = [Encoding::Linear, Encoding::Srgb];
 
     pub fn parse(s: &str) -> Option<Self> {
         match s {

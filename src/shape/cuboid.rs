@@ -113,13 +113,7 @@ pub fn cuboid_uv(half: DVec3, l: DVec3, face: u32) -> DVec2 {
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn ray(o: [f64; 3], d: [f64; 3]) -> Ray {
-        Ray {
-            origin: DVec3::from_array(o),
-            dir: DVec3::from_array(d).normalize(),
-        }
-    }
+    use crate::shape::tests::ray;
 
     const HALF: DVec3 = DVec3::new(1.0, 2.0, 3.0);
 

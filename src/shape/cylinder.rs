@@ -9,7 +9,7 @@
 
 use glam::{DMat3, DVec2, DVec3};
 
-use super::{Ray, Span, face_extra, face_tolerance, gamma};
+use super::{Ray, Span, face_extra, face_tolerance, gamma, turn};
 use crate::gpu::layout::GpuObject;
 use crate::scene::reader::Table;
 use crate::scene::{SceneError, Shape, Transform, framed_box};
@@ -186,23 +186,10 @@ pub fn cylinder_uv(radius: f64, height: f64, l: DVec3, face: u32) -> DVec2 {
     }
 }
 
-/// The fraction of a turn about z from +x, in `[0, 1)`.
-pub(crate) fn turn(x: f64, y: f64) -> f64 {
-    let u = y.atan2(x) / std::f64::consts::TAU;
-    let u = if u < 0.0 { u + 1.0 } else { u };
-    if u >= 1.0 { 0.0 } else { u }
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
-
-    fn ray(o: [f64; 3], d: [f64; 3]) -> Ray {
-        Ray {
-            origin: DVec3::from_array(o),
-            dir: DVec3::from_array(d).normalize(),
-        }
-    }
+    use crate::shape::tests::ray;
 
     #[test]
     fn a_ray_across_the_axis_enters_and_leaves_by_the_wall() {

@@ -55,7 +55,7 @@ impl Frame {
 
     /// A world vector in the frame.
     #[inline]
-    pub(crate) fn local(&self, v: DVec3) -> DVec3 {
+    pub(crate) fn to_local(&self, v: DVec3) -> DVec3 {
         match self.rotation {
             Some(r) => r.transpose().mul_vec3(v),
             None => v,
@@ -64,7 +64,7 @@ impl Frame {
 
     /// A frame vector in the world.
     #[inline]
-    pub(crate) fn world(&self, v: DVec3) -> DVec3 {
+    pub(crate) fn to_world(&self, v: DVec3) -> DVec3 {
         match self.rotation {
             Some(r) => r.mul_vec3(v),
             None => v,
@@ -74,15 +74,15 @@ impl Frame {
     /// `q.z` of a world point, what `z_range` clips (see `Shape`).
     #[inline]
     pub(crate) fn clip_z(&self, p: DVec3) -> f64 {
-        self.local(p).z
+        self.to_local(p).z
     }
 
     /// The ray relative to `center`, in the frame.
     #[inline]
     pub(crate) fn ray(&self, ray: &Ray, center: DVec3) -> Ray {
         Ray {
-            origin: self.local(ray.origin - center),
-            dir: self.local(ray.dir),
+            origin: self.to_local(ray.origin - center),
+            dir: self.to_local(ray.dir),
         }
     }
 

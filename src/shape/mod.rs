@@ -214,9 +214,25 @@ pub(crate) fn face_extra(l: DVec3, size: f64) -> f64 {
     gamma(6) * (2.0 * l.abs().element_sum() + size)
 }
 
+/// The fraction of a turn about z from +x, in `[0, 1)` (a value that
+/// rounds to 1 is 0; docs/model.md §8.6).
+pub(crate) fn turn(x: f64, y: f64) -> f64 {
+    let u = y.atan2(x) / std::f64::consts::TAU;
+    let u = if u < 0.0 { u + 1.0 } else { u };
+    if u >= 1.0 { 0.0 } else { u }
+}
+
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
+
+    /// A ray from `o` along `d` (normalised), for the kinds' tests.
+    pub(crate) fn ray(o: [f64; 3], d: [f64; 3]) -> Ray {
+        Ray {
+            origin: DVec3::from_array(o),
+            dir: DVec3::from_array(d).normalize(),
+        }
+    }
 
     #[test]
     fn the_table_is_in_kind_order_and_names_each_type_once() {

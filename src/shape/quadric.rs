@@ -80,7 +80,7 @@ pub(crate) fn quadric_interaction(
 ) -> (BoundedPoint, DVec3, f64) {
     let local = frame.ray(ray, center);
     let (l, err, extra) = reproject(local.origin + t * local.dir, inv_axes, sign);
-    let grad = frame.world(quadric_gradient(l, inv_axes, sign));
+    let grad = frame.to_world(quadric_gradient(l, inv_axes, sign));
     let n = match grad.try_normalize() {
         Some(g) => flip * g,
         None => n,

@@ -17,33 +17,32 @@ pub(crate) struct Sheared {
     s: DVec3,
 }
 
-impl Sheared {
-    pub(crate) fn new(dir: DVec3) -> Self {
-        let kz = dir.abs().max_position();
-        let d = Self::permute(kz, dir);
-        Self {
-            kz,
-            s: DVec3::new(-d.x / d.z, -d.y / d.z, 1.0 / d.z),
-        }
+/// `v` with axis `kz` last and the others following it cyclically.
+#[inline]
+pub(crate) fn permute(v: DVec3, kz: usize) -> DVec3 {
+    match kz {
+        0 => v.yzx(),
+        1 => v.zxy(),
+        _ => v,
     }
+}
 
-    /// `v` with axis `kz` last and the others following it cyclically.
-    #[inline]
-    pub(crate) fn permute(kz: usize, v: DVec3) -> DVec3 {
-        match kz {
-            0 => v.yzx(),
-            1 => v.zxy(),
-            _ => v,
-        }
+/// The sheared ray of direction `d`.
+pub(crate) fn shear_ray(d: DVec3) -> Sheared {
+    let kz = d.abs().max_position();
+    let p = permute(d, kz);
+    Sheared {
+        kz,
+        s: DVec3::new(-p.x / p.z, -p.y / p.z, 1.0 / p.z),
     }
+}
 
-    /// A vertex relative to the ray origin, permuted and sheared in x, y
-    /// (z is only permuted: it is scaled once the hit is known).
-    #[inline]
-    pub(crate) fn vertex(&self, v: DVec3, origin: DVec3) -> DVec3 {
-        let r = Self::permute(self.kz, v - origin);
-        DVec3::new(r.x + self.s.x * r.z, r.y + self.s.y * r.z, r.z)
-    }
+/// A vertex relative to the ray origin `o`, permuted and sheared in x, y
+/// (z is only permuted: it is scaled once the hit is known).
+#[inline]
+pub(crate) fn sheared_vertex(v: DVec3, o: DVec3, sh: &Sheared) -> DVec3 {
+    let r = permute(v - o, sh.kz);
+    DVec3::new(r.x + sh.s.x * r.z, r.y + sh.s.y * r.z, r.z)
 }
 
 /// The 2D edge function `a.x b.y - a.y b.x` of two sheared vertices. (The
@@ -95,7 +94,7 @@ pub(crate) fn triangle_near(
     t_max: f64,
     slack: bool,
 ) -> Option<(f64, DVec3, f64)> {
-    let q = p.map(|v| sh.vertex(v, ray.origin));
+    let q = p.map(|v| sheared_vertex(v, ray.origin, sh));
     let mut e = DVec3::new(edge(q[1], q[2]), edge(q[2], q[0]), edge(q[0], q[1]));
     if e.cmpeq(DVec3::ZERO).any() {
         e = DVec3::new(
