@@ -131,19 +131,8 @@ fn mesh_geometry(k: u32, owner: u32) -> ObjectGeometry {
 // geometry `g`, read once for the nearest crossing (not in the loops: a
 // SIMD lane mask would run it for every crossing any lane accepts).
 fn surface_with(i: u32, g: ObjectGeometry, kind: u32, t: f32, p: vec3<f32>, bary: vec2<f32>, shade: bool) -> Hit {
-    var n = to_world(i, vec3<f32>(0.0, 0.0, 1.0));
-    if kind == KIND_TRIANGLE {
-        n = g.normal;
-    } else if (HAS_CUBOIDS || HAS_CYLINDERS) && is_solid(kind) {
-        // A solid's face travels in bary.x (see hit_of).
-        n = to_world(i, solid_normal(kind, u32(bary.x), to_local(i, p - g.origin)));
-    } else if kind != KIND_DISK {
-        if rotated(i) {
-            n = normalize(to_world(i, quadric_gradient(to_local(i, p - g.origin), g.axis_u, g.normal)));
-        } else {
-            n = normalize(quadric_gradient(p - g.origin, g.axis_u, g.normal));
-        }
-    }
+    // A solid's face travels in bary.x (see hit_of).
+    let n = normal_at(i, g, kind, p, u32(bary.x));
     var hit = Hit(t, i, n * g.flip, objects[i].material, objects[i].outside, objects[i].surface, vec3<f32>(0.0), p, 0.0, n * g.flip);
     if shade {
         let texture = objects[i].texture;
@@ -154,6 +143,25 @@ fn surface_with(i: u32, g: ObjectGeometry, kind: u32, t: f32, p: vec3<f32>, bary
         }
     }
     return hit;
+}
+
+// The outward unit normal, before flip_normal, of object i of `kind` (with
+// geometry g) at its point p, `face` the face of a solid: the one normal the
+// shading (surface_with) and the shadow rays (left_attenuation) take.
+fn normal_at(i: u32, g: ObjectGeometry, kind: u32, p: vec3<f32>, face: u32) -> vec3<f32> {
+    var n = to_world(i, vec3<f32>(0.0, 0.0, 1.0));
+    if kind == KIND_TRIANGLE {
+        n = g.normal;
+    } else if (HAS_CUBOIDS || HAS_CYLINDERS) && is_solid(kind) {
+        n = to_world(i, solid_normal(kind, face, to_local(i, p - g.origin)));
+    } else if kind != KIND_DISK {
+        if rotated(i) {
+            n = normalize(to_world(i, quadric_gradient(to_local(i, p - g.origin), g.axis_u, g.normal)));
+        } else {
+            n = normalize(quadric_gradient(p - g.origin, g.axis_u, g.normal));
+        }
+    }
+    return n;
 }
 
 // The interaction step of a shaded hit, the CPU's Prepared::interaction: the
@@ -272,39 +280,15 @@ fn kind_of(i: u32) -> u32 {
     return select(KIND_DISK, KIND_HYPERBOLOID, i < params.first_disk);
 }
 
-// The nearest crossing with 0 < t < t_max that comes after (after_t, after_i),
-// by one loop per kind over the object buffer.
+// The nearest crossing with 0 < t < t_max that comes after (after_t, after_i):
+// the BVH's walk or the lists' walk in the nearest mode.
 fn search_after(o: vec3<f32>, d: vec3<f32>, t_max: f32, after_t: f32, after_i: u32, ties: bool) -> Found {
     var f = nothing_found(t_max, ties);
+    var unused: Crossings;
     if SCENE_BVH {
-        var unused: Crossings;
         bvh_walk(WALK_NEAREST, &f, &unused, o, d, t_max, after_t, after_i);
-        return f;
-    }
-    let inv = safe_inverse(d);
-    if HAS_TRIANGLES {
-        let sh = shear_ray(d);
-        for (var i = 0u; i < params.first_ellipsoid; i++) {
-            try_triangle(&f, i, o, sh, after_t, after_i);
-        }
-    }
-    if HAS_ELLIPSOIDS || HAS_HYPERBOLOIDS {
-        let first = select(params.first_hyperboloid, params.first_ellipsoid, HAS_ELLIPSOIDS);
-        let last = select(params.first_hyperboloid, params.first_disk, HAS_HYPERBOLOIDS);
-        for (var i = first; i < last; i++) {
-            let kind = select(KIND_HYPERBOLOID, KIND_ELLIPSOID, i < params.first_hyperboloid);
-            try_quadric(&f, i, kind, o, d, inv, objects[i].lo.w != 0.0, after_t, after_i);
-        }
-    }
-    if HAS_DISKS {
-        for (var i = params.first_disk; i < params.first_cuboid; i++) {
-            try_disk(&f, i, o, d, after_t, after_i);
-        }
-    }
-    if HAS_CUBOIDS || HAS_CYLINDERS {
-        for (var i = params.first_cuboid; i < params.num_objects; i++) {
-            try_solid(&f, i, kind_of(i), o, d, inv, true, after_t, after_i);
-        }
+    } else {
+        list_walk(WALK_NEAREST, &f, &unused, o, d, t_max, after_t, after_i);
     }
     return f;
 }
@@ -383,10 +367,11 @@ fn hits_node(lo: vec3<f32>, hi: vec3<f32>, o: vec3<f32>, inv: vec3<f32>, t_max: 
     return t_near <= min(t_far, t_max);
 }
 
-// One object record met by a walk, by its kind: the nearest candidate, an
-// any-hit (returns true to stop), or its crossings added to the list.
-fn walk_object(mode: u32, f: ptr<function, Found>, c: ptr<function, Crossings>, i: u32, o: vec3<f32>, d: vec3<f32>, sh: Sheared, inv: vec3<f32>, t_max: f32, after_t: f32, after_i: u32) -> bool {
-    let kind = kind_of(i);
+// One object i of `kind` met by a walk, by the walk's mode: the nearest
+// candidate, an any-hit (returns true to stop), or its crossings added to
+// the list. `boxed`: test its bounding box first (the lists' walk does for
+// the objects that have one; the BVH's nodes have tested theirs).
+fn walk_kind(mode: u32, f: ptr<function, Found>, c: ptr<function, Crossings>, i: u32, kind: u32, o: vec3<f32>, d: vec3<f32>, sh: Sheared, inv: vec3<f32>, t_max: f32, boxed: bool, after_t: f32, after_i: u32) -> bool {
     if HAS_TRIANGLES && kind == KIND_TRIANGLE {
         if mode == WALK_NEAREST {
             try_triangle(f, i, o, sh, after_t, after_i);
@@ -413,8 +398,8 @@ fn walk_object(mode: u32, f: ptr<function, Found>, c: ptr<function, Crossings>, 
         }
     } else if (HAS_CUBOIDS || HAS_CYLINDERS) && is_solid(kind) {
         if mode == WALK_NEAREST {
-            try_solid(f, i, kind, o, d, inv, false, after_t, after_i);
-        } else {
+            try_solid(f, i, kind, o, d, inv, boxed, after_t, after_i);
+        } else if !boxed || hits_box(objects[i].lo.xyz, objects[i].hi.xyz, o, inv, t_max) {
             let r = solid_crossings(i, kind, o, d, t_max);
             if mode == WALK_BLOCKED {
                 return r.x > 0.0 || r.y > 0.0;
@@ -428,8 +413,8 @@ fn walk_object(mode: u32, f: ptr<function, Found>, c: ptr<function, Crossings>, 
         }
     } else if HAS_ELLIPSOIDS || HAS_HYPERBOLOIDS {
         if mode == WALK_NEAREST {
-            try_quadric(f, i, kind, o, d, inv, false, after_t, after_i);
-        } else {
+            try_quadric(f, i, kind, o, d, inv, boxed, after_t, after_i);
+        } else if !boxed || hits_box(objects[i].lo.xyz, objects[i].hi.xyz, o, inv, t_max) {
             let r = quadric_crossings(i, o, d, t_max);
             if mode == WALK_BLOCKED {
                 return r.x > 0.0 || r.y > 0.0;
@@ -439,6 +424,52 @@ fn walk_object(mode: u32, f: ptr<function, Found>, c: ptr<function, Crossings>, 
             }
             if r.y > 0.0 {
                 add_crossing(c, r.y, i, left_attenuation_of(i, kind, r.y, o, d));
+            }
+        }
+    }
+    return false;
+}
+
+// One object record met by the BVH walk, by its kind.
+fn walk_object(mode: u32, f: ptr<function, Found>, c: ptr<function, Crossings>, i: u32, o: vec3<f32>, d: vec3<f32>, sh: Sheared, inv: vec3<f32>, t_max: f32, after_t: f32, after_i: u32) -> bool {
+    return walk_kind(mode, f, c, i, kind_of(i), o, d, sh, inv, t_max, false, after_t, after_i);
+}
+
+// The lists' walk: one loop per kind over the object buffer, so that the
+// lanes of a SIMD group test the same kind together, in the mode of the
+// BVH walk (the mode is a constant at every call). Returns true when an
+// any-hit walk found one.
+fn list_walk(mode: u32, f: ptr<function, Found>, c: ptr<function, Crossings>, o: vec3<f32>, d: vec3<f32>, t_max: f32, after_t: f32, after_i: u32) -> bool {
+    let inv = safe_inverse(d);
+    let sh = shear_ray(d);
+    if HAS_TRIANGLES {
+        for (var i = 0u; i < params.first_ellipsoid; i++) {
+            if walk_kind(mode, f, c, i, KIND_TRIANGLE, o, d, sh, inv, t_max, false, after_t, after_i) {
+                return true;
+            }
+        }
+    }
+    if HAS_ELLIPSOIDS || HAS_HYPERBOLOIDS {
+        let first = select(params.first_hyperboloid, params.first_ellipsoid, HAS_ELLIPSOIDS);
+        let last = select(params.first_hyperboloid, params.first_disk, HAS_HYPERBOLOIDS);
+        for (var i = first; i < last; i++) {
+            let kind = select(KIND_HYPERBOLOID, KIND_ELLIPSOID, i < params.first_hyperboloid);
+            if walk_kind(mode, f, c, i, kind, o, d, sh, inv, t_max, objects[i].lo.w != 0.0, after_t, after_i) {
+                return true;
+            }
+        }
+    }
+    if HAS_DISKS {
+        for (var i = params.first_disk; i < params.first_cuboid; i++) {
+            if walk_kind(mode, f, c, i, KIND_DISK, o, d, sh, inv, t_max, false, after_t, after_i) {
+                return true;
+            }
+        }
+    }
+    if HAS_CUBOIDS || HAS_CYLINDERS {
+        for (var i = params.first_cuboid; i < params.num_objects; i++) {
+            if walk_kind(mode, f, c, i, kind_of(i), o, d, sh, inv, t_max, true, after_t, after_i) {
+                return true;
             }
         }
     }

@@ -7,52 +7,19 @@ fn shadow_mode() -> u32 {
     return SHADOW_MODE;
 }
 
-// Whether anything at all lies in (0, t_max) along the ray (solid shadows).
+// Whether anything at all lies in (0, t_max) along the ray (solid shadows):
+// the scene's unrolled list, or the BVH's or the lists' walk in the any-hit
+// mode.
 fn blocked(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> bool {
     if SCENE_LISTS {
         return scene_blocked(o, d, t_max);
     }
+    var f = nothing_found(t_max, false);
+    var unused: Crossings;
     if SCENE_BVH {
-        var f = nothing_found(t_max, false);
-        var unused: Crossings;
         return bvh_walk(WALK_BLOCKED, &f, &unused, o, d, t_max, 0.0, NONE);
     }
-    let inv = safe_inverse(d);
-    if HAS_TRIANGLES {
-        let sh = shear_ray(d);
-        for (var i = 0u; i < params.first_ellipsoid; i++) {
-            if triangle_blocks(i, o, sh, t_max) {
-                return true;
-            }
-        }
-    }
-    if HAS_ELLIPSOIDS || HAS_HYPERBOLOIDS {
-        let first = select(params.first_hyperboloid, params.first_ellipsoid, HAS_ELLIPSOIDS);
-        let last = select(params.first_hyperboloid, params.first_disk, HAS_HYPERBOLOIDS);
-        for (var i = first; i < last; i++) {
-            if objects[i].lo.w != 0.0 && !hits_box(objects[i].lo.xyz, objects[i].hi.xyz, o, inv, t_max) {
-                continue;
-            }
-            if quadric_blocks(i, o, d, t_max) {
-                return true;
-            }
-        }
-    }
-    if HAS_DISKS {
-        for (var i = params.first_disk; i < params.first_cuboid; i++) {
-            if disk_blocks(i, o, d, t_max) {
-                return true;
-            }
-        }
-    }
-    if HAS_CUBOIDS || HAS_CYLINDERS {
-        for (var i = params.first_cuboid; i < params.num_objects; i++) {
-            if hits_box(objects[i].lo.xyz, objects[i].hi.xyz, o, inv, t_max) && solid_blocks(i, kind_of(i), o, d, t_max) {
-                return true;
-            }
-        }
-    }
-    return false;
+    return list_walk(WALK_BLOCKED, &f, &unused, o, d, t_max, 0.0, NONE);
 }
 
 // The attenuation distance of the medium a shadow ray leaves where it
@@ -60,14 +27,8 @@ fn blocked(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> bool {
 // the ray goes out through the outward normal, its outside medium's
 // otherwise.
 fn left_attenuation(i: u32, kind: u32, t: f32, o: vec3<f32>, l: vec3<f32>, inside: f32, outside: f32) -> f32 {
-    var n = to_world(i, vec3<f32>(0.0, 0.0, 1.0));
-    if kind == KIND_TRIANGLE {
-        n = objects[i].normal.xyz;
-    } else if kind != KIND_DISK {
-        let inv = objects[i].axis_u.xyz;
-        let q = o + t * l - objects[i].origin.xyz;
-        n = normalize(to_world(i, quadric_gradient(to_local(i, q), inv, objects[i].normal.xyz)));
-    }
+    // (A solid's crossings know which way they go: solid_left.)
+    let n = normal_at(i, geometry_of(i), kind, o + t * l, 0u);
     let exiting = dot(l, n * objects[i].flip) >= 0.0;
     return select(outside, inside, exiting);
 }
@@ -149,62 +110,15 @@ fn add_crossing(c: ptr<function, Crossings>, t: f32, i: u32, left: f32) {
     (*c).count += 1u;
 }
 
-// Every crossing in (0, t_max), in one pass over the objects.
+// Every crossing in (0, t_max), in one pass: the BVH's or the lists' walk
+// in the crossings mode.
 fn collect_crossings(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> Crossings {
     var c: Crossings;
+    var f = nothing_found(t_max, false);
     if SCENE_BVH {
-        var f = nothing_found(t_max, false);
         bvh_walk(WALK_CROSSINGS, &f, &c, o, d, t_max, 0.0, NONE);
-        return c;
-    }
-    let inv = safe_inverse(d);
-    if HAS_TRIANGLES {
-        let sh = shear_ray(d);
-        for (var i = 0u; i < params.first_ellipsoid; i++) {
-            let t = triangle_basic(i, o, sh, t_max).x;
-            if t > 0.0 && t < t_max {
-                add_crossing(&c, t, i, left_attenuation_of(i, KIND_TRIANGLE, t, o, d));
-            }
-        }
-    }
-    if HAS_ELLIPSOIDS || HAS_HYPERBOLOIDS {
-        let first = select(params.first_hyperboloid, params.first_ellipsoid, HAS_ELLIPSOIDS);
-        let last = select(params.first_hyperboloid, params.first_disk, HAS_HYPERBOLOIDS);
-        for (var i = first; i < last; i++) {
-            if objects[i].lo.w != 0.0 && !hits_box(objects[i].lo.xyz, objects[i].hi.xyz, o, inv, t_max) {
-                continue;
-            }
-            let r = quadric_crossings(i, o, d, t_max);
-            let kind = kind_of(i);
-            if r.x > 0.0 {
-                add_crossing(&c, r.x, i, left_attenuation_of(i, kind, r.x, o, d));
-            }
-            if r.y > 0.0 {
-                add_crossing(&c, r.y, i, left_attenuation_of(i, kind, r.y, o, d));
-            }
-        }
-    }
-    if HAS_DISKS {
-        for (var i = params.first_disk; i < params.first_cuboid; i++) {
-            let t = disk_basic(i, o, d, t_max);
-            if t > 0.0 {
-                add_crossing(&c, t, i, left_attenuation_of(i, KIND_DISK, t, o, d));
-            }
-        }
-    }
-    if HAS_CUBOIDS || HAS_CYLINDERS {
-        for (var i = params.first_cuboid; i < params.num_objects; i++) {
-            if !hits_box(objects[i].lo.xyz, objects[i].hi.xyz, o, inv, t_max) {
-                continue;
-            }
-            let r = solid_crossings(i, kind_of(i), o, d, t_max);
-            if r.x > 0.0 {
-                add_crossing(&c, r.x, i, solid_left_of(i, false));
-            }
-            if r.y > 0.0 {
-                add_crossing(&c, r.y, i, solid_left_of(i, true));
-            }
-        }
+    } else {
+        list_walk(WALK_CROSSINGS, &f, &c, o, d, t_max, 0.0, NONE);
     }
     return c;
 }

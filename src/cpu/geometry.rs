@@ -771,7 +771,8 @@ impl Geometry {
     /// The nearest hit with `t > 0`. Two crossings whose distances lie
     /// within each other's error bounds are a tie, which the opaque surface
     /// wins, then the lower object index (docs/model.md §3.11); the WGSL's
-    /// `try_*` functions decide the same way.
+    /// `try_*` functions decide the same way. The walk's nearest mode (the
+    /// WGSL's `search_after`).
     pub fn nearest(&self, ray: &Ray) -> Option<Hit> {
         let inv = ray.dir.recip();
         let sh = shear_ray(ray.dir);
@@ -815,8 +816,21 @@ impl Geometry {
         })
     }
 
+    /// Whether anything at all lies in `(0, t_max)` along the ray: the
+    /// walk's any-hit mode, for solid shadows (the WGSL's `blocked`).
+    pub fn blocked(&self, ray: &Ray, t_max: f64) -> bool {
+        let mut found = false;
+        self.all_crossings(ray, t_max, |_, _, _| {
+            found = true;
+            false
+        });
+        found
+    }
+
     /// Calls `f(t, object, n_out)` for every crossing in `(0, t_max)`, in no
-    /// particular order; `f` returns `false` to stop the search.
+    /// particular order; `f` returns `false` to stop the search: the walk's
+    /// crossings mode, for realistic shadows (the WGSL's
+    /// `collect_crossings`).
     pub fn all_crossings(
         &self,
         ray: &Ray,

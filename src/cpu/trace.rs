@@ -158,12 +158,11 @@ impl<'s> Tracer<'s> {
         let objects = &self.scene.objects;
         let materials = &self.scene.materials;
         if mode == ShadowMode::Solid {
-            let mut blocked = false;
-            self.geometry.all_crossings(&ray, dist, |_, _, _| {
-                blocked = true;
-                false
-            });
-            return if blocked { DVec3::ZERO } else { DVec3::ONE };
+            return if self.geometry.blocked(&ray, dist) {
+                DVec3::ZERO
+            } else {
+                DVec3::ONE
+            };
         }
         // Realistic: any opaque crossing blocks whatever the order; otherwise
         // walk the crossings in order of distance.

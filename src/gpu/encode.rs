@@ -15,6 +15,9 @@ use crate::scene::{Kind, Scene, Shape, Texture, TextureKind};
 pub struct Encoded {
     pub params: GpuParams,
     pub objects: Vec<GpuObject>,
+    /// The kind of each object record (what the unrolled lists emit a test
+    /// for), in the records' order.
+    pub kinds: Vec<Kind>,
     pub materials: Vec<GpuMaterial>,
     pub lights: Vec<GpuLight>,
     pub textures: Vec<GpuTexture>,
@@ -195,12 +198,14 @@ pub fn encode_with(
     let mut slot_of = vec![0u32; order.len()];
     let mut first = [order.len() as u32; Kind::ALL.len()];
     let mut objects = Vec::with_capacity(order.len());
+    let mut kinds = Vec::with_capacity(order.len());
     let mut num_unbounded = 0;
     for (slot, &i) in order.iter().enumerate() {
         slot_of[i] = slot as u32;
         let o = &scene.objects[i];
         let rank = o.shape.kind().code() as usize;
         first[rank] = first[rank].min(slot as u32);
+        kinds.push(o.shape.kind());
         let mut g = object(&o.shape, eye);
         g.material = o.material as u32;
         g.outside = medium(o.outside);
@@ -444,6 +449,7 @@ pub fn encode_with(
     Encoded {
         params,
         objects,
+        kinds,
         materials,
         lights,
         textures,

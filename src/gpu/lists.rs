@@ -90,17 +90,7 @@ impl SceneLists {
         {
             return None;
         }
-        let p = &encoded.params;
-        // The kind of object slot i: the kinds' ranges in the object order.
-        let firsts = [
-            p.first_ellipsoid,
-            p.first_hyperboloid,
-            p.first_disk,
-            p.first_cuboid,
-            p.first_cylinder,
-            p.num_objects,
-        ];
-        let kind = |i: u32| Kind::ALL[firsts.iter().take_while(|&&f| i >= f).count()];
+        let kind = |i: u32| encoded.kinds[i as usize];
         let attenuation = |m: u32| {
             if m == NONE {
                 0.0
