@@ -81,7 +81,7 @@ impl Scene {
     }
 }
 
-fn vec3(node: &Node) -> Result<DVec3, SceneError> {
+pub(crate) fn vec3(node: &Node) -> Result<DVec3, SceneError> {
     Ok(DVec3::from_array(node.f64s::<3>()?))
 }
 
@@ -444,7 +444,7 @@ fn unit(node: &Node, what: &str) -> Result<f64, SceneError> {
     Ok(v)
 }
 
-fn positive(node: &Node, what: &str) -> Result<f64, SceneError> {
+pub(crate) fn positive(node: &Node, what: &str) -> Result<f64, SceneError> {
     let v = node.f64()?;
     if v <= 0.0 {
         return Err(node.error(format!("{what} must be > 0, got {v}")));
@@ -592,7 +592,7 @@ fn read_texture(t: &Table, base_dir: &Path) -> Result<Texture, SceneError> {
     Ok(texture)
 }
 
-fn z_range(t: &Table) -> Result<[f64; 2], SceneError> {
+pub(crate) fn z_range(t: &Table) -> Result<[f64; 2], SceneError> {
     match t.get("z_range") {
         Some(n) => {
             let r = n.f64s::<2>()?;
@@ -605,7 +605,7 @@ fn z_range(t: &Table) -> Result<[f64; 2], SceneError> {
     }
 }
 
-fn axes(t: &Table) -> Result<DVec3, SceneError> {
+pub(crate) fn axes(t: &Table) -> Result<DVec3, SceneError> {
     let n = t.require("axes")?;
     let a = vec3(&n)?;
     if a.min_element() <= 0.0 {
@@ -658,7 +658,7 @@ fn transform(t: &Table) -> Result<Transform, SceneError> {
 
 /// A clip range in the object's own frame as the shape stores it: a range
 /// of `q.z` with `q = R^T p` (see [`Shape`]).
-fn placed_z_range(z_range: [f64; 2], tf: &Transform) -> [f64; 2] {
+pub(crate) fn placed_z_range(z_range: [f64; 2], tf: &Transform) -> [f64; 2] {
     if tf.is_identity() {
         return z_range;
     }
@@ -854,7 +854,6 @@ fn read_object(
     if type_node.str()? == "gltf" {
         return placed_gltf(t, &tf, lookup, transparent, reading);
     }
-    let rotation = tf.rotation;
     let mut extra = None;
     // A kind that reads its own keys (crate::shape's registration table).
     let own = crate::shape::KINDS.iter().find_map(|r| match r.reader {
@@ -865,94 +864,12 @@ fn read_object(
         read(t, &tf)?
     } else {
         match type_node.str()? {
-            "triangle" => {
-                let vn = t.require("vertices")?;
-                let items = vn.array()?;
-                if items.len() != 3 {
-                    return Err(vn.error(format!("expected 3 vertices, found {}", items.len())));
-                }
-                let v = [vec3(&items[0])?, vec3(&items[1])?, vec3(&items[2])?];
-                let normal = (v[1] - v[0]).cross(v[2] - v[0]);
-                // Overflowing coordinates give an infinite or NaN area: refuse those too.
-                if !normal.length().is_finite() || normal.length() == 0.0 {
-                    return Err(vn.error("triangle has zero area"));
-                }
-                let uv = match t.get("uv") {
-                    Some(un) => {
-                        let items = un.array()?;
-                        if items.len() != 3 {
-                            return Err(
-                                un.error(format!("expected 3 uv pairs, found {}", items.len()))
-                            );
-                        }
-                        let mut uv = [DVec2::ZERO; 3];
-                        for (o, item) in uv.iter_mut().zip(&items) {
-                            *o = DVec2::from_array(item.f64s::<2>()?);
-                        }
-                        uv
-                    }
-                    None => [DVec2::ZERO, DVec2::X, DVec2::Y],
-                };
-                Shape::Triangle { vertices: v, uv }
-            }
-            "ellipsoid" | "sphere" => {
-                let center = vec3(&t.require("center")?)?;
-                let axes = if type_node.str()? == "sphere" {
-                    DVec3::splat(positive(&t.require("radius")?, "radius")?)
-                } else {
-                    axes(t)?
-                };
-                Shape::Ellipsoid {
-                    center: tf.point(center),
-                    axes: tf.scale * axes,
-                    z_range: placed_z_range(z_range(t)?, &tf),
-                    rotation,
-                }
-            }
             "quad" => {
                 let [first, second] = quad(t)?;
                 extra = Some(second);
                 first
             }
-            "hyperboloid" => {
-                let center = vec3(&t.require("center")?)?;
-                Shape::Hyperboloid {
-                    center: tf.point(center),
-                    axes: tf.scale * axes(t)?,
-                    z_range: placed_z_range(z_range(t)?, &tf),
-                    rotation,
-                }
-            }
-            "disk" => {
-                let center = vec3(&t.require("center")?)?;
-                let radius = positive(&t.require("radius")?, "radius")?;
-                let inner_radius = match t.get("inner_radius") {
-                    Some(n) => {
-                        let r = n.f64()?;
-                        if !(0.0..radius).contains(&r) {
-                            return Err(
-                                n.error(format!("inner_radius must be in [0, radius), got {r}"))
-                            );
-                        }
-                        r
-                    }
-                    None => 0.0,
-                };
-                if tf.scale.x != tf.scale.y {
-                    return Err(t
-                        .get("scale")
-                        .expect("a non-uniform scale was given")
-                        .error(
-                            "a disk scales by the same factor in x and y (it would be an ellipse)",
-                        ));
-                }
-                Shape::Disk {
-                    center: tf.point(center),
-                    radius: tf.scale.x * radius,
-                    inner_radius: tf.scale.x * inner_radius,
-                    rotation,
-                }
-            }
+            "sphere" => crate::shape::quadric::read_sphere(t, &tf)?,
             "mesh" => mesh(t, &tf, reading)?,
             other => {
                 let hint = suggest::did_you_mean(other, crate::shape::object_types());

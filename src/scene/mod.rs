@@ -7,7 +7,7 @@ mod coplanar;
 pub mod env_file;
 mod environment;
 mod gltf;
-mod load;
+pub(crate) mod load;
 mod mesh_file;
 pub(crate) mod reader;
 mod suggest;

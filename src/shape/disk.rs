@@ -5,6 +5,38 @@
 use glam::DVec3;
 
 use super::{BoundedPoint, Ray, gamma};
+use crate::scene::load::{positive, vec3};
+use crate::scene::reader::Table;
+use crate::scene::{SceneError, Shape, Transform};
+
+/// Reads a disk: `center`, `radius` (> 0), `inner_radius` (in `[0,
+/// radius)`, default 0); `scale` the same in x and y.
+pub fn read(t: &Table, tf: &Transform) -> Result<Shape, SceneError> {
+    let center = vec3(&t.require("center")?)?;
+    let radius = positive(&t.require("radius")?, "radius")?;
+    let inner_radius = match t.get("inner_radius") {
+        Some(n) => {
+            let r = n.f64()?;
+            if !(0.0..radius).contains(&r) {
+                return Err(n.error(format!("inner_radius must be in [0, radius), got {r}")));
+            }
+            r
+        }
+        None => 0.0,
+    };
+    if tf.scale.x != tf.scale.y {
+        return Err(t
+            .get("scale")
+            .expect("a non-uniform scale was given")
+            .error("a disk scales by the same factor in x and y (it would be an ellipse)"));
+    }
+    Ok(Shape::Disk {
+        center: tf.point(center),
+        radius: tf.scale.x * radius,
+        inner_radius: tf.scale.x * inner_radius,
+        rotation: tf.rotation,
+    })
+}
 
 /// Disk, basic intersection: the plane crossing `t` in `(0, t_max)` when it
 /// lies in the ring `inner2 <= rho^2 <= r2`. A disk has one crossing, so its

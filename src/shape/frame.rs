@@ -55,7 +55,7 @@ impl Frame {
 
     /// A world vector in the frame.
     #[inline]
-    pub(crate) fn to_local(&self, v: DVec3) -> DVec3 {
+    pub(crate) fn to_local(self, v: DVec3) -> DVec3 {
         match self.rotation {
             Some(r) => r.transpose().mul_vec3(v),
             None => v,
@@ -64,7 +64,7 @@ impl Frame {
 
     /// A frame vector in the world.
     #[inline]
-    pub(crate) fn to_world(&self, v: DVec3) -> DVec3 {
+    pub(crate) fn to_world(self, v: DVec3) -> DVec3 {
         match self.rotation {
             Some(r) => r.mul_vec3(v),
             None => v,

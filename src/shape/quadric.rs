@@ -5,6 +5,42 @@
 use glam::DVec3;
 
 use super::{BoundedPoint, Frame, Ray, gamma};
+use crate::scene::load::{axes, placed_z_range, positive, vec3, z_range};
+use crate::scene::reader::Table;
+use crate::scene::{SceneError, Shape, Transform};
+
+/// Reads an ellipsoid: `center`, `axes` (each > 0), `z_range`.
+pub fn read_ellipsoid(t: &Table, tf: &Transform) -> Result<Shape, SceneError> {
+    ellipsoid(t, tf, axes(t)?)
+}
+
+/// Reads the shorthand `sphere`: an ellipsoid of three equal semi-axes
+/// `radius` (> 0).
+pub fn read_sphere(t: &Table, tf: &Transform) -> Result<Shape, SceneError> {
+    let radius = positive(&t.require("radius")?, "radius")?;
+    ellipsoid(t, tf, DVec3::splat(radius))
+}
+
+fn ellipsoid(t: &Table, tf: &Transform, axes: DVec3) -> Result<Shape, SceneError> {
+    let center = vec3(&t.require("center")?)?;
+    Ok(Shape::Ellipsoid {
+        center: tf.point(center),
+        axes: tf.scale * axes,
+        z_range: placed_z_range(z_range(t)?, tf),
+        rotation: tf.rotation,
+    })
+}
+
+/// Reads a hyperboloid: `center`, `axes` (each > 0), `z_range`.
+pub fn read_hyperboloid(t: &Table, tf: &Transform) -> Result<Shape, SceneError> {
+    let center = vec3(&t.require("center")?)?;
+    Ok(Shape::Hyperboloid {
+        center: tf.point(center),
+        axes: tf.scale * axes(t)?,
+        z_range: placed_z_range(z_range(t)?, tf),
+        rotation: tf.rotation,
+    })
+}
 
 /// Quadric, basic intersection: the up-to-two roots along the ray, in
 /// increasing order, by the numerically stable formulation relative to the

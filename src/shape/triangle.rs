@@ -2,9 +2,44 @@
 //! Benthin, Wald 2013, as pbrt-v4; docs/model.md §3.3). The same functions,
 //! in the same order, are in shaders/shape/triangle.wgsl.
 
-use glam::{DVec3, Vec3Swizzles};
+use glam::{DVec2, DVec3, Vec3Swizzles};
 
 use super::{BoundedPoint, Ray, gamma};
+use crate::scene::load::vec3;
+use crate::scene::reader::Table;
+use crate::scene::{SceneError, Shape, Transform};
+
+/// Reads a triangle: `vertices` (three, spanning an area) and `uv` (three
+/// pairs, default `[[0, 0], [1, 0], [0, 1]]`). Its placement moves its
+/// vertices, after reading (the loader's `place`).
+pub fn read(t: &Table, _tf: &Transform) -> Result<Shape, SceneError> {
+    let vn = t.require("vertices")?;
+    let items = vn.array()?;
+    if items.len() != 3 {
+        return Err(vn.error(format!("expected 3 vertices, found {}", items.len())));
+    }
+    let v = [vec3(&items[0])?, vec3(&items[1])?, vec3(&items[2])?];
+    let normal = (v[1] - v[0]).cross(v[2] - v[0]);
+    // Overflowing coordinates give an infinite or NaN area: refuse those too.
+    if !normal.length().is_finite() || normal.length() == 0.0 {
+        return Err(vn.error("triangle has zero area"));
+    }
+    let uv = match t.get("uv") {
+        Some(un) => {
+            let items = un.array()?;
+            if items.len() != 3 {
+                return Err(un.error(format!("expected 3 uv pairs, found {}", items.len())));
+            }
+            let mut uv = [DVec2::ZERO; 3];
+            for (o, item) in uv.iter_mut().zip(&items) {
+                *o = DVec2::from_array(item.f64s::<2>()?);
+            }
+            uv
+        }
+        None => [DVec2::ZERO, DVec2::X, DVec2::Y],
+    };
+    Ok(Shape::Triangle { vertices: v, uv })
+}
 
 /// A ray in the coordinates of the watertight triangle test (Woop, Benthin,
 /// Wald, JCGT 2013): axes permuted so that `z` is the direction's largest
