@@ -1,5 +1,7 @@
-//! Rust and WGSL cannot drift: naga parses the composed shader and every GPU
-//! struct's member offsets and size, and every binding, must match Rust's.
+//! Rust and WGSL cannot drift: the WGSL structs are generated from Rust's
+//! (`layout::wgsl_structs`), and naga must lay each out as `#[repr(C)]` does
+//! (every member's offset, the struct's size); every binding must
+//! match Rust's.
 
 use naga::{AddressSpace, TypeInner};
 use vitrum::gpu::lists::SceneLists;
@@ -28,7 +30,8 @@ fn struct_members_and_sizes_match_rust() {
         l.update(module.to_ctx()).unwrap();
         l
     };
-    for (name, size, members) in layout::struct_layouts() {
+    for rust in layout::struct_layouts() {
+        let name = rust.name;
         let (handle, ty) = module
             .types
             .iter()
@@ -41,16 +44,20 @@ fn struct_members_and_sizes_match_rust() {
         else {
             panic!("{name} is not a struct in WGSL");
         };
-        assert_eq!(*span as usize, size, "size of {name}");
+        assert_eq!(*span as usize, rust.size, "size of {name}");
         assert_eq!(
-            layouter[handle].size as usize, size,
+            layouter[handle].size as usize, rust.size,
             "layouter size of {name}"
         );
         let wgsl: Vec<(String, usize)> = wgsl
             .iter()
             .map(|m| (m.name.clone().unwrap_or_default(), m.offset as usize))
             .collect();
-        let rust: Vec<(String, usize)> = members.iter().map(|(n, o)| (n.to_string(), *o)).collect();
+        let rust: Vec<(String, usize)> = rust
+            .members
+            .iter()
+            .map(|m| (m.name.to_string(), m.offset))
+            .collect();
         assert_eq!(wgsl, rust, "members of {name} (name, offset)");
     }
 }

@@ -1,6 +1,7 @@
-//! Every GPU-visible struct and constant, in one place. The WGSL in
-//! `shaders/shared/types.wgsl` mirrors these structs member for member; a test
-//! parses the composed shader with naga and checks each offset and size.
+//! Every GPU-visible struct and constant, in one place. The shader's struct
+//! declarations and constants are generated from here; a test parses the
+//! composed shader with naga and checks that WGSL lays each struct out as
+//! `#[repr(C)]` does, member offset for offset.
 
 use bytemuck::{Pod, Zeroable};
 
@@ -195,396 +196,312 @@ pub fn wgsl_bindings(counts: Option<[usize; 4]>) -> String {
     s
 }
 
-/// Camera, settings and the current tile: the uniform of both entry points.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
-pub struct GpuParams {
-    /// Unit camera frame; positions everywhere are relative to the eye.
-    pub forward: [f32; 4],
-    pub right: [f32; 4],
-    pub up: [f32; 4],
-    pub ambient: [f32; 4],
-    pub background: [f32; 4],
-    pub width: u32,
-    pub height: u32,
-    pub samples: u32,
-    pub max_depth: u32,
-    pub tile_x: u32,
-    pub tile_y: u32,
-    pub tile_w: u32,
-    pub tile_h: u32,
-    pub camera_medium: u32,
-    pub num_lights: u32,
-    pub shadows: u32,
-    /// Objects the loops test: all but the meshes' records.
-    pub num_objects: u32,
-    /// Objects are sorted by kind: triangles first, then these ranges.
-    pub first_ellipsoid: u32,
-    pub first_hyperboloid: u32,
-    pub first_disk: u32,
-    pub cutoff: f32,
-    /// `tan(fov / 2)`.
-    pub half_height: f32,
-    /// `width / height`.
-    pub aspect: f32,
-    pub num_materials: u32,
-    pub num_textures: u32,
-    /// Mesh records follow the disks (they are not tested in the loops).
-    pub first_mesh: u32,
-    /// BVH nodes; 0 without a tree.
-    pub num_nodes: u32,
-    /// With a tree: the unbounded hyperboloids, tested on every ray, are
-    /// the first `num_unbounded` of the hyperboloids.
-    pub num_unbounded: u32,
-    /// `2^exposure`, the factor samples are scaled by (docs/model.md §5.9).
-    pub exposure: f32,
-    /// `Tone::code` and `Encoding::code`.
-    pub tone: u32,
-    pub encoding: u32,
-    /// The environment (docs/model.md §5.12): its size in texels (0 for
-    /// none), its first texel in `texels` (three f32 bit patterns per
-    /// texel), its rotation in radians and its intensity.
-    pub env_width: u32,
-    pub env_height: u32,
-    pub env_offset: u32,
-    pub env_rotate: f32,
-    pub env_intensity: f32,
-    /// The solids' ranges, after the disks (crate::shape).
-    pub first_cuboid: u32,
-    pub first_cylinder: u32,
-    pub _pad0: u32,
-    pub _pad1: u32,
-    pub _pad2: u32,
+/// Defines the GPU structs, each `#[repr(C)]`, `Pod` and `Zeroable`, and
+/// records every member's name, offset and WGSL type, so that the shader's
+/// declarations ([`wgsl_structs`]) and the layout test ([`struct_layouts`])
+/// come from the one definition instead of a hand-kept mirror.
+macro_rules! gpu_structs {
+    ($(
+        $(#[$m:meta])*
+        pub struct $name:ident {
+            $($(#[$fm:meta])* pub $f:ident: $t:ty,)*
+        }
+    )*) => {
+        $(
+            $(#[$m])*
+            #[repr(C)]
+            #[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
+            pub struct $name {
+                $($(#[$fm])* pub $f: $t,)*
+            }
+        )*
+
+        /// Name, size and members of each GPU struct, as Rust lays them out,
+        /// in the order of their definitions.
+        pub fn struct_layouts() -> Vec<StructLayout> {
+            vec![$(StructLayout {
+                name: stringify!($name),
+                size: size_of::<$name>(),
+                members: vec![$(Member {
+                    name: stringify!($f),
+                    offset: std::mem::offset_of!($name, $f),
+                    size: size_of::<$t>(),
+                    wgsl: <$t as WgslType>::WGSL,
+                }),*],
+            }),*]
+        }
+    };
 }
 
-/// One surface. Its material's shading terms are copied in (`color`,
-/// `surface`, `texture`): the shader reads objects at a loop index that is
-/// the same for every lane, which a software GPU loads once, while a
-/// lookup by a per-lane material index costs a gather per member.
-///
-/// The vector fields mean different things per kind:
-///
-/// | field    | triangle        | ellipsoid / hyperboloid        | disk                  |
-/// |----------|-----------------|--------------------------------|-----------------------|
-/// | `origin` | vertex a        | centre                         | centre                |
-/// | `axis_u` | vertex b        | 1 / semi-axes                  | (R², r², R, 0)        |
-/// | `axis_v` | vertex c        | (zmin, zmax, C, 0)             | —                     |
-/// | `normal` | unit normal     | (1, 1, ±1, 0): the sign vector | —                     |
-/// | `uv_ab`  | uv of a and b   | —                              | —                     |
-/// | `uv_c`   | uv of c         | —                              | —                     |
-///
-/// A solid (box, cylinder) keeps its centre in `origin` and its sizes in
-/// `axis_u`, as its file in crate::shape packs them (`record`).
-///
-/// `lo`/`hi` bound the object; `lo.w` is 1 when the box is worth testing;
-/// `hi.w` is the object's index in the scene, its rank in a tie of coincident
-/// surfaces (docs/model.md §3.11).
-/// `frame_x/y/z` are the columns of a quadric's or disk's rotation R:
-/// `(dot(frame_x, v), dot(frame_y, v), dot(frame_z, v))` is `R^T v`, the
-/// object's own frame (docs/model.md §3.9); `frame_z.w` is 1 when R is not
-/// the identity (else the shader skips it). A mesh's record holds its
-/// material and `flip`; `normal.w` is 1 when it is smooth.
-/// Triangles keep their vertices, not edges: the watertight test needs a
-/// vertex shared by two triangles to be the same f32 in both.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
-pub struct GpuObject {
-    pub material: u32,
-    /// The medium in front of the outward normal; `NONE` is air.
-    pub outside: u32,
-    /// +1, or -1 with `flip_normal`.
-    pub flip: f32,
-    /// The material's texture, or `NONE`.
-    pub texture: u32,
-    /// The material's colour.
-    pub color: [f32; 4],
-    /// The material's (kd, ks, p, ior); ior 0 is opaque.
-    pub surface: [f32; 4],
-    pub origin: [f32; 4],
-    pub axis_u: [f32; 4],
-    pub axis_v: [f32; 4],
-    pub normal: [f32; 4],
-    pub uv_ab: [f32; 4],
-    pub uv_c: [f32; 4],
-    pub lo: [f32; 4],
-    pub hi: [f32; 4],
-    pub frame_x: [f32; 4],
-    pub frame_y: [f32; 4],
-    pub frame_z: [f32; 4],
-}
+gpu_structs! {
+    /// Camera, settings and the current tile: the uniform of both entry points.
+    pub struct GpuParams {
+        /// Unit camera frame; positions everywhere are relative to the eye.
+        pub forward: [f32; 4],
+        pub right: [f32; 4],
+        pub up: [f32; 4],
+        pub ambient: [f32; 4],
+        pub background: [f32; 4],
+        pub width: u32,
+        pub height: u32,
+        pub samples: u32,
+        pub max_depth: u32,
+        pub tile_x: u32,
+        pub tile_y: u32,
+        pub tile_w: u32,
+        pub tile_h: u32,
+        pub camera_medium: u32,
+        pub num_lights: u32,
+        pub shadows: u32,
+        /// Objects the loops test: all but the meshes' records.
+        pub num_objects: u32,
+        /// Objects are sorted by kind: triangles first, then these ranges.
+        pub first_ellipsoid: u32,
+        pub first_hyperboloid: u32,
+        pub first_disk: u32,
+        pub cutoff: f32,
+        /// `tan(fov / 2)`.
+        pub half_height: f32,
+        /// `width / height`.
+        pub aspect: f32,
+        pub num_materials: u32,
+        pub num_textures: u32,
+        /// Mesh records follow the disks (they are not tested in the loops).
+        pub first_mesh: u32,
+        /// BVH nodes; 0 without a tree.
+        pub num_nodes: u32,
+        /// With a tree: the unbounded hyperboloids, tested on every ray, are
+        /// the first `num_unbounded` of the hyperboloids.
+        pub num_unbounded: u32,
+        /// `2^exposure`, the factor samples are scaled by (docs/model.md §5.9).
+        pub exposure: f32,
+        /// `Tone::code` and `Encoding::code`.
+        pub tone: u32,
+        pub encoding: u32,
+        /// The environment (docs/model.md §5.12): its size in texels (0 for
+        /// none), its first texel in `texels` (three f32 bit patterns per
+        /// texel), its rotation in radians and its intensity.
+        pub env_width: u32,
+        pub env_height: u32,
+        pub env_offset: u32,
+        pub env_rotate: f32,
+        pub env_intensity: f32,
+        /// The solids' ranges, after the disks (crate::shape).
+        pub first_cuboid: u32,
+        pub first_cylinder: u32,
+        pub _pad0: u32,
+        pub _pad1: u32,
+        pub _pad2: u32,
+    }
 
-/// One BVH node (32 bytes): its box relative to the eye, rounded outward to
-/// f32; `info` is the leaf's primitive count (0 for an interior node) in
-/// its low 30 bits and the split axis in the top two. `offset` is an
-/// interior node's second child (the first follows it) or a leaf's first
-/// primitive.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
-pub struct GpuNode {
-    pub lo: [f32; 3],
-    pub offset: u32,
-    pub hi: [f32; 3],
-    pub info: u32,
+    /// One surface. Its material's shading terms are copied in (`color`,
+    /// `surface`, `texture`): the shader reads objects at a loop index that is
+    /// the same for every lane, which a software GPU loads once, while a
+    /// lookup by a per-lane material index costs a gather per member.
+    ///
+    /// The vector fields mean different things per kind:
+    ///
+    /// | field    | triangle        | ellipsoid / hyperboloid        | disk                  |
+    /// |----------|-----------------|--------------------------------|-----------------------|
+    /// | `origin` | vertex a        | centre                         | centre                |
+    /// | `axis_u` | vertex b        | 1 / semi-axes                  | (R², r², R, 0)        |
+    /// | `axis_v` | vertex c        | (zmin, zmax, C, 0)             | —                     |
+    /// | `normal` | unit normal     | (1, 1, ±1, 0): the sign vector | —                     |
+    /// | `uv_ab`  | uv of a and b   | —                              | —                     |
+    /// | `uv_c`   | uv of c         | —                              | —                     |
+    ///
+    /// A solid (box, cylinder) keeps its centre in `origin` and its sizes in
+    /// `axis_u`, as its file in crate::shape packs them (`record`).
+    ///
+    /// `lo`/`hi` bound the object; `lo.w` is 1 when the box is worth testing;
+    /// `hi.w` is the object's index in the scene, its rank in a tie of coincident
+    /// surfaces (docs/model.md §3.11).
+    /// `frame_x/y/z` are the columns of a quadric's or disk's rotation R:
+    /// `(dot(frame_x, v), dot(frame_y, v), dot(frame_z, v))` is `R^T v`, the
+    /// object's own frame (docs/model.md §3.9); `frame_z.w` is 1 when R is not
+    /// the identity (else the shader skips it). A mesh's record holds its
+    /// material and `flip`; `normal.w` is 1 when it is smooth.
+    /// Triangles keep their vertices, not edges: the watertight test needs a
+    /// vertex shared by two triangles to be the same f32 in both.
+    pub struct GpuObject {
+        pub material: u32,
+        /// The medium in front of the outward normal; `NONE` is air.
+        pub outside: u32,
+        /// +1, or -1 with `flip_normal`.
+        pub flip: f32,
+        /// The material's texture, or `NONE`.
+        pub texture: u32,
+        /// The material's colour.
+        pub color: [f32; 4],
+        /// The material's (kd, ks, p, ior); ior 0 is opaque.
+        pub surface: [f32; 4],
+        pub origin: [f32; 4],
+        pub axis_u: [f32; 4],
+        pub axis_v: [f32; 4],
+        pub normal: [f32; 4],
+        pub uv_ab: [f32; 4],
+        pub uv_c: [f32; 4],
+        pub lo: [f32; 4],
+        pub hi: [f32; 4],
+        pub frame_x: [f32; 4],
+        pub frame_y: [f32; 4],
+        pub frame_z: [f32; 4],
+    }
+
+    /// One BVH node (32 bytes): its box relative to the eye, rounded outward to
+    /// f32; `info` is the leaf's primitive count (0 for an interior node) in
+    /// its low 30 bits and the split axis in the top two. `offset` is an
+    /// interior node's second child (the first follows it) or a leaf's first
+    /// primitive.
+    pub struct GpuNode {
+        pub lo: [f32; 3],
+        pub offset: u32,
+        pub hi: [f32; 3],
+        pub info: u32,
+    }
+
+    /// One BVH primitive (16 bytes): a mesh triangle's three vertex indices and
+    /// its mesh's record, or `a = NONE` and an object record.
+    pub struct GpuPrim {
+        pub a: u32,
+        pub b: u32,
+        pub c: u32,
+        pub object: u32,
+    }
+
+    pub struct GpuMaterial {
+        pub color: [f32; 4],
+        /// Beer–Lambert coefficients `-ln(c) / D` per channel; `w` is 1 when
+        /// the material has `absorption` (docs/model.md §5.10).
+        pub absorb: [f32; 4],
+        /// The red, green and blue channels' refractive indices; `w` is 1 when
+        /// the material disperses (docs/model.md §5.11).
+        pub ior_rgb: [f32; 4],
+        pub kd: f32,
+        pub ks: f32,
+        pub p: f32,
+        /// 0 for an opaque body.
+        pub ior: f32,
+        /// 0 for a clear material.
+        pub attenuation: f32,
+        /// Index into the textures, or `NONE`.
+        pub texture: u32,
+        pub _pad0: u32,
+        pub _pad1: u32,
+    }
+
+    pub struct GpuTexture {
+        pub kind: u32,
+        pub width: u32,
+        pub height: u32,
+        /// First texel in the texel buffer.
+        pub offset: u32,
+        pub repeat: [f32; 2],
+        pub _pad0: [f32; 2],
+        pub color0: [f32; 4],
+        pub color1: [f32; 4],
+    }
+
+    pub struct GpuLight {
+        pub position: [f32; 4],
+        pub intensity: [f32; 4],
+    }
+
+    /// One pixel sample of a tile, written by `trace_samples`.
+    pub struct GpuSample {
+        /// The unclamped intensity (non-finite values already replaced by 0).
+        pub color: [f32; 3],
+        /// Rays traced for the sample, all kinds (saturating).
+        pub rays: u32,
+        /// Of them, shadow rays (the rest past the primary are secondary).
+        pub shadow: u32,
+        /// The deepest generation reached.
+        pub deepest: u32,
+        pub _pad0: u32,
+        pub _pad1: u32,
+    }
+
+    /// One pixel of a tile, written by `resolve`.
+    pub struct GpuPixel {
+        /// Mean of the unclamped samples.
+        pub hdr: [f32; 3],
+        /// The 8-bit colour: mean of the clamped samples, quantised, as RGBA8.
+        pub rgba: u32,
+        /// Rays traced for the pixel (saturating).
+        pub rays: u32,
+        /// The deepest generation any of its samples reached.
+        pub deepest: u32,
+        /// Of its rays, shadow rays (saturating). The ray counts are summed
+        /// here, per pixel, and by the host over the image, rather than with
+        /// atomics in every invocation (BENCHMARKS.md, "The overheads").
+        pub shadow: u32,
+        pub _pad0: u32,
+    }
 }
 
 /// The low bits of `GpuNode::info`: a leaf's primitive count.
 pub const NODE_COUNT_MASK: u32 = (1 << 30) - 1;
 
-/// One BVH primitive (16 bytes): a mesh triangle's three vertex indices and
-/// its mesh's record, or `a = NONE` and an object record.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
-pub struct GpuPrim {
-    pub a: u32,
-    pub b: u32,
-    pub c: u32,
-    pub object: u32,
-}
-
 /// Entries of the BVH traversal stack: the tree's depth limit.
 pub const BVH_STACK: u32 = crate::accel::MAX_DEPTH as u32;
 
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
-pub struct GpuMaterial {
-    pub color: [f32; 4],
-    /// Beer–Lambert coefficients `-ln(c) / D` per channel; `w` is 1 when
-    /// the material has `absorption` (docs/model.md §5.10).
-    pub absorb: [f32; 4],
-    /// The red, green and blue channels' refractive indices; `w` is 1 when
-    /// the material disperses (docs/model.md §5.11).
-    pub ior_rgb: [f32; 4],
-    pub kd: f32,
-    pub ks: f32,
-    pub p: f32,
-    /// 0 for an opaque body.
-    pub ior: f32,
-    /// 0 for a clear material.
-    pub attenuation: f32,
-    /// Index into the textures, or `NONE`.
-    pub texture: u32,
-    pub _pad0: u32,
-    pub _pad1: u32,
+/// One member of a GPU struct.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Member {
+    pub name: &'static str,
+    /// Bytes from the start of the struct (`offset_of!`).
+    pub offset: usize,
+    /// `size_of` the member's Rust type.
+    pub size: usize,
+    /// The member's type as WGSL spells it.
+    pub wgsl: &'static str,
 }
 
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
-pub struct GpuTexture {
-    pub kind: u32,
-    pub width: u32,
-    pub height: u32,
-    /// First texel in the texel buffer.
-    pub offset: u32,
-    pub repeat: [f32; 2],
-    pub _pad0: [f32; 2],
-    pub color0: [f32; 4],
-    pub color1: [f32; 4],
+/// A GPU struct as Rust lays it out.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct StructLayout {
+    pub name: &'static str,
+    /// `size_of` the struct.
+    pub size: usize,
+    pub members: Vec<Member>,
 }
 
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
-pub struct GpuLight {
-    pub position: [f32; 4],
-    pub intensity: [f32; 4],
+/// The WGSL spelling of a member type; a member of any other type does not
+/// compile, so a struct cannot gain a member the shader could not declare.
+trait WgslType {
+    const WGSL: &'static str;
 }
 
-/// One pixel sample of a tile, written by `trace_samples`.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
-pub struct GpuSample {
-    /// The unclamped intensity (non-finite values already replaced by 0).
-    pub color: [f32; 3],
-    /// Rays traced for the sample, all kinds (saturating).
-    pub rays: u32,
-    /// Of them, shadow rays (the rest past the primary are secondary).
-    pub shadow: u32,
-    /// The deepest generation reached.
-    pub deepest: u32,
-    pub _pad0: u32,
-    pub _pad1: u32,
-}
-
-/// One pixel of a tile, written by `resolve`.
-#[repr(C)]
-#[derive(Clone, Copy, Debug, Default, Pod, Zeroable)]
-pub struct GpuPixel {
-    /// Mean of the unclamped samples.
-    pub hdr: [f32; 3],
-    /// The 8-bit colour: mean of the clamped samples, quantised, as RGBA8.
-    pub rgba: u32,
-    /// Rays traced for the pixel (saturating).
-    pub rays: u32,
-    /// The deepest generation any of its samples reached.
-    pub deepest: u32,
-    /// Of its rays, shadow rays (saturating). The ray counts are summed
-    /// here, per pixel, and by the host over the image, rather than with
-    /// atomics in every invocation (BENCHMARKS.md, "The overheads").
-    pub shadow: u32,
-    pub _pad0: u32,
-}
-
-/// `(member, offset)` pairs of a struct, for the layout test.
-macro_rules! members {
-    ($t:ty { $($f:ident),* $(,)? }) => {
-        vec![$((stringify!($f), std::mem::offset_of!($t, $f))),*]
+macro_rules! wgsl_types {
+    ($($t:ty => $w:literal,)*) => {
+        $(impl WgslType for $t {
+            const WGSL: &'static str = $w;
+        })*
     };
 }
 
-/// A struct's name, size and `(member, offset)` pairs.
-pub type StructLayout = (&'static str, usize, Vec<(&'static str, usize)>);
+wgsl_types! {
+    u32 => "u32",
+    f32 => "f32",
+    [f32; 2] => "vec2<f32>",
+    [f32; 3] => "vec3<f32>",
+    [f32; 4] => "vec4<f32>",
+    [u32; 2] => "vec2<u32>",
+    [u32; 3] => "vec3<u32>",
+    [u32; 4] => "vec4<u32>",
+}
 
-/// Name, size and member offsets of each GPU struct, as Rust lays them out.
-pub fn struct_layouts() -> Vec<StructLayout> {
-    vec![
-        (
-            "GpuParams",
-            size_of::<GpuParams>(),
-            members!(GpuParams {
-                forward,
-                right,
-                up,
-                ambient,
-                background,
-                width,
-                height,
-                samples,
-                max_depth,
-                tile_x,
-                tile_y,
-                tile_w,
-                tile_h,
-                camera_medium,
-                num_lights,
-                shadows,
-                num_objects,
-                first_ellipsoid,
-                first_hyperboloid,
-                first_disk,
-                cutoff,
-                half_height,
-                aspect,
-                num_materials,
-                num_textures,
-                first_mesh,
-                num_nodes,
-                num_unbounded,
-                exposure,
-                tone,
-                encoding,
-                env_width,
-                env_height,
-                env_offset,
-                env_rotate,
-                env_intensity,
-                first_cuboid,
-                first_cylinder,
-                _pad0,
-                _pad1,
-                _pad2
-            }),
-        ),
-        (
-            "GpuObject",
-            size_of::<GpuObject>(),
-            members!(GpuObject {
-                material,
-                outside,
-                flip,
-                texture,
-                color,
-                surface,
-                origin,
-                axis_u,
-                axis_v,
-                normal,
-                uv_ab,
-                uv_c,
-                lo,
-                hi,
-                frame_x,
-                frame_y,
-                frame_z
-            }),
-        ),
-        (
-            "GpuNode",
-            size_of::<GpuNode>(),
-            members!(GpuNode {
-                lo,
-                offset,
-                hi,
-                info
-            }),
-        ),
-        (
-            "GpuPrim",
-            size_of::<GpuPrim>(),
-            members!(GpuPrim { a, b, c, object }),
-        ),
-        (
-            "GpuMaterial",
-            size_of::<GpuMaterial>(),
-            members!(GpuMaterial {
-                color,
-                absorb,
-                ior_rgb,
-                kd,
-                ks,
-                p,
-                ior,
-                attenuation,
-                texture,
-                _pad0,
-                _pad1
-            }),
-        ),
-        (
-            "GpuTexture",
-            size_of::<GpuTexture>(),
-            members!(GpuTexture {
-                kind,
-                width,
-                height,
-                offset,
-                repeat,
-                _pad0,
-                color0,
-                color1
-            }),
-        ),
-        (
-            "GpuLight",
-            size_of::<GpuLight>(),
-            members!(GpuLight {
-                position,
-                intensity
-            }),
-        ),
-        (
-            "GpuSample",
-            size_of::<GpuSample>(),
-            members!(GpuSample {
-                color,
-                rays,
-                shadow,
-                deepest,
-                _pad0,
-                _pad1
-            }),
-        ),
-        (
-            "GpuPixel",
-            size_of::<GpuPixel>(),
-            members!(GpuPixel {
-                hdr,
-                rgba,
-                rays,
-                deepest,
-                shadow,
-                _pad0
-            }),
-        ),
-    ]
+/// The GPU structs as WGSL declarations, prepended to every variant.
+pub fn wgsl_structs() -> String {
+    let mut s = String::from("// Generated from src/gpu/layout.rs: the GPU-visible structs.\n");
+    for st in struct_layouts() {
+        s += &format!("struct {} {{\n", st.name);
+        for m in st.members {
+            s += &format!("    {}: {},\n", m.name, m.wgsl);
+        }
+        s += "}\n\n";
+    }
+    s
 }
 
 /// The WGSL name of a kind's code: `KIND_TRIANGLE`, ...

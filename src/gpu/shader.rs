@@ -1,6 +1,6 @@
-//! Composes the WGSL for one scene: generated constants (from `layout`) and
-//! feature switches, then the shared files and the entry points. Kinds,
-//! textures and shadow modes a scene lacks compile away.
+//! Composes the WGSL for one scene: generated constants and structs (from
+//! `layout`) and feature switches, then the shared files and the entry
+//! points. Kinds, textures and shadow modes a scene lacks compile away.
 
 use super::layout;
 use super::lists::{self, SceneLists};
@@ -163,6 +163,7 @@ impl Variant {
     /// records), or, for `None`, as [`Variant::source`].
     pub fn source_with(&self, lists: Option<&SceneLists>) -> String {
         let mut s = layout::wgsl_constants();
+        s += &layout::wgsl_structs();
         s += &self.constants();
         s += &layout::wgsl_bindings(lists.map(|l| l.counts));
         for (path, text) in SOURCES {
