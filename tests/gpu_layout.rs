@@ -1,6 +1,6 @@
 //! Rust and WGSL cannot drift: the WGSL structs are generated from Rust's
 //! (`layout::wgsl_structs`), and naga must lay each out as `#[repr(C)]` does
-//! (every member's offset, the struct's size); every binding must
+//! (every member's offset and size, the struct's size); every binding must
 //! match Rust's.
 
 use naga::{AddressSpace, TypeInner};
@@ -49,16 +49,21 @@ fn struct_members_and_sizes_match_rust() {
             layouter[handle].size as usize, rust.size,
             "layouter size of {name}"
         );
-        let wgsl: Vec<(String, usize)> = wgsl
+        // The sizes too: an offset cannot show a last member that is too
+        // short for its Rust type, where the struct's padding hides it.
+        let wgsl: Vec<(String, usize, usize)> = wgsl
             .iter()
-            .map(|m| (m.name.clone().unwrap_or_default(), m.offset as usize))
+            .map(|m| {
+                let name = m.name.clone().unwrap_or_default();
+                (name, m.offset as usize, layouter[m.ty].size as usize)
+            })
             .collect();
-        let rust: Vec<(String, usize)> = rust
+        let rust: Vec<(String, usize, usize)> = rust
             .members
             .iter()
-            .map(|m| (m.name.to_string(), m.offset))
+            .map(|m| (m.name.to_string(), m.offset, m.size))
             .collect();
-        assert_eq!(wgsl, rust, "members of {name} (name, offset)");
+        assert_eq!(wgsl, rust, "members of {name} (name, offset, size)");
     }
 }
 
