@@ -5,7 +5,7 @@ use glam::{DMat3, DVec2, DVec3};
 
 use super::geometry::{Geometry, Hit};
 use crate::render::RayCounts;
-use crate::scene::{Scene, ShadowMode, Shape};
+use crate::scene::{Material, Object, Scene, ShadowMode, Shape};
 use crate::shape::Ray;
 
 /// What is left of light after `dist` in a medium whose attenuation
@@ -43,6 +43,19 @@ fn local(r: &DMat3, v: DVec3) -> DVec3 {
     }
 }
 
+/// Fresnel reflectance and the refracted direction, if any (`fresnel`).
+type Fresnel = (f64, Option<DVec3>);
+
+/// Where a ray is in its path, for its children: the WGSL's `Entry`
+/// without the ray itself and its multiplier, which recursion keeps.
+#[derive(Clone, Copy)]
+struct Path {
+    medium: Option<usize>,
+    channel: Option<usize>,
+    generation: u32,
+    weight: f64,
+}
+
 /// A scene with its intersection structure, ready to trace.
 pub struct Tracer<'s> {
     pub scene: &'s Scene,
@@ -53,7 +66,7 @@ pub struct Tracer<'s> {
 /// incoming ray and `m = n2 / n1`; `None` for the direction under total
 /// internal reflection.
 #[inline]
-pub fn fresnel(d: DVec3, n: DVec3, m: f64) -> (f64, Option<DVec3>) {
+pub fn fresnel(d: DVec3, n: DVec3, m: f64) -> Fresnel {
     let cos_a = (-d.dot(n)).clamp(0.0, 1.0);
     let k = 1.0 - (1.0 - cos_a * cos_a) / (m * m);
     if k < 0.0 {
@@ -219,59 +232,55 @@ impl<'s> Tracer<'s> {
         self.trace_ray(ray, medium, None, generation, weight, counts)
     }
 
-    /// As [`Tracer::trace`] for a ray of white light (`channel` `None`) or,
-    /// after a dispersive refraction, of one channel's wavelength
-    /// (docs/model.md §5.11); the caller keeps only that channel.
-    fn trace_ray(
+    // The steps of `trace_ray`, in its order and with the WGSL's names
+    // (shaders/trace.wgsl), as pbrt-v4 splits `PathIntegrator::Li`.
+
+    /// What a ray that hits nothing returns (docs/model.md §5.6, §5.10,
+    /// §5.12): it has travelled an infinite distance, which leaves nothing
+    /// (of each channel that absorbs) inside an absorbing medium.
+    fn miss_radiance(&self, dir: DVec3, absorb: Option<f64>, sigma: Option<DVec3>) -> DVec3 {
+        if absorb.is_some() {
+            return DVec3::ZERO;
+        }
+        let seen = self.escaped(dir);
+        match sigma {
+            Some(s) => DVec3::select(s.cmpeq(DVec3::ZERO), seen, DVec3::ZERO),
+            None => seen,
+        }
+    }
+
+    /// The fade of the stretch a ray has travelled to its hit at `t` in a
+    /// medium with these attenuations (docs/model.md §5.6, §5.10); exactly
+    /// one in a clear medium.
+    fn segment_transmittance(t: f64, absorb: Option<f64>, sigma: Option<DVec3>) -> DVec3 {
+        if absorb.is_some() || sigma.is_some() {
+            transmittance(t, absorb, sigma)
+        } else {
+            DVec3::ONE
+        }
+    }
+
+    /// The ambient term and every light's diffuse and specular terms, each
+    /// dimmed by its visibility (docs/model.md §5.2, §6), at `p` with
+    /// geometric normal `n` and shading normal `ns`, both facing the ray;
+    /// `reflected` is the ray mirrored about `ns`.
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "the WGSL twin's parameters one by one, so the two read alike"
+    )]
+    fn direct_light(
         &self,
-        ray: Ray,
-        medium: Option<usize>,
-        channel: Option<usize>,
-        generation: u32,
-        weight: f64,
+        p: DVec3,
+        n: DVec3,
+        ns: DVec3,
+        smooth: bool,
+        above: DVec3,
+        reflected: DVec3,
+        mat: &Material,
+        c: DVec3,
         counts: &mut RayCounts,
     ) -> DVec3 {
         let scene = self.scene;
-        counts.deepest = counts.deepest.max(generation);
-        let absorb = scene.attenuation_of(medium);
-        let sigma = scene.sigma_of(medium);
-        let Some(hit) = self.geometry.nearest(&ray) else {
-            // Infinite distance inside an absorbing medium leaves nothing
-            // (of each channel that absorbs).
-            if absorb.is_some() {
-                return DVec3::ZERO;
-            }
-            let seen = self.escaped(ray.dir);
-            return match sigma {
-                Some(s) => DVec3::select(s.cmpeq(DVec3::ZERO), seen, DVec3::ZERO),
-                None => seen,
-            };
-        };
-        let fade = if absorb.is_some() || sigma.is_some() {
-            transmittance(hit.t, absorb, sigma)
-        } else {
-            DVec3::ONE
-        };
-        if fade == DVec3::ZERO {
-            return DVec3::ZERO;
-        }
-        let object = &scene.objects[hit.object];
-        let mat = &scene.materials[object.material];
-        let p = hit.point.p;
-        let entering = ray.dir.dot(hit.n_out) < 0.0;
-        let n = if entering { hit.n_out } else { -hit.n_out };
-        // The shading normal, on the arriving side like n (docs/model.md §3.10).
-        let smooth = hit.n_shade != hit.n_out;
-        let ns = if entering { hit.n_shade } else { -hit.n_shade };
-        // Shadow rays leave on the incoming side, off the surface by the
-        // hit's error bound, as reflected rays do (`Hit::spawn`).
-        let above = hit.spawn_point(n);
-
-        let c = match &mat.texture {
-            Some(tex) => tex.color_at(self.surface_uv(&hit, p)),
-            None => mat.color,
-        };
-        let mut reflected = ray.dir - 2.0 * ray.dir.dot(ns) * ns;
         let mut color = scene.ambient * mat.kd * c;
         for light in &scene.lights {
             let to_light = light.position - p;
@@ -292,87 +301,188 @@ impl<'s> Tracer<'s> {
             let cos_b = reflected.dot(l).max(0.0);
             color += vis * light.intensity * (mat.kd * c * cos_a + mat.ks * cos_b.powf(mat.p));
         }
+        color
+    }
 
-        if mat.kd < 1.0 && generation < scene.render.max_depth {
-            let share = 1.0 - mat.kd;
-            // A white ray meeting a dispersive interface splits into the
-            // three channels' wavelengths (docs/model.md §5.11).
-            let split_here = channel.is_none()
-                && mat.ior.is_some()
-                && (mat.abbe.is_some() || scene.disperses(object.outside));
-            let split = |ns: DVec3, k: Option<usize>| match mat.ior {
-                None => (1.0, None),
-                Some(_) => {
-                    let ior = scene.ior_in(Some(object.material), k);
-                    let outside = scene.ior_in(object.outside, k);
-                    let m = if entering {
-                        ior / outside
-                    } else {
-                        outside / ior
-                    };
-                    fresnel(ray.dir, ns, m)
-                }
-            };
-            // Fresnel per channel: all three the same unless split here.
-            let fresnels = |ns: DVec3| -> [(f64, Option<DVec3>); 3] {
-                if split_here {
-                    [0, 1, 2].map(|k| split(ns, Some(k)))
-                } else {
-                    let f = split(ns, channel);
-                    [f; 3]
-                }
-            };
-            let mut fs = fresnels(ns);
-            // Smooth shading must not send a ray through the surface it
-            // reflects from, nor keep a refracted one on the arriving side:
-            // where either would, this hit reflects and refracts about the
-            // geometric normal instead (docs/model.md §3.10).
-            if smooth
-                && (reflected.dot(n) <= 0.0
-                    || fs.iter().any(|f| f.1.is_some_and(|t| t.dot(n) >= 0.0)))
-            {
-                reflected = ray.dir - 2.0 * ray.dir.dot(n) * n;
-                fs = fresnels(n);
-            }
-            let cutoff = scene.render.cutoff;
-            // The medium across the surface: the body when entering it.
-            let beyond = if entering {
-                Some(object.material)
+    /// `m = n2 / n1` per channel at a hit on `object` (docs/model.md §5.4,
+    /// §8.2): at each channel's wavelength where the hit splits white light
+    /// (§5.11), else at `channel`'s in all three; `None` for an opaque
+    /// material.
+    fn relative_ior(
+        &self,
+        object: &Object,
+        entering: bool,
+        channel: Option<usize>,
+        split: bool,
+    ) -> Option<DVec3> {
+        let scene = self.scene;
+        scene.materials[object.material].ior?;
+        let m = |k: Option<usize>| {
+            let ior = scene.ior_in(Some(object.material), k);
+            let outside = scene.ior_in(object.outside, k);
+            if entering {
+                ior / outside
             } else {
-                object.outside
-            };
-            let r = DVec3::new(fs[0].0, fs[1].0, fs[2].0);
-            let w_r = weight * share * r.max_element();
-            if w_r >= cutoff {
-                counts.secondary += 1;
-                let (child, m) = hit.spawn(n, false, reflected.normalize(), medium, beyond);
-                color += share * r * self.trace_ray(child, m, channel, generation + 1, w_r, counts);
+                outside / ior
             }
-            if split_here {
-                for (k, &(r, t_dir)) in fs.iter().enumerate() {
-                    let w_t = weight * share * (1.0 - r);
-                    if let Some(t_dir) = t_dir
-                        && w_t >= cutoff
-                    {
-                        counts.secondary += 1;
-                        let (child, m) = hit.spawn(n, true, t_dir, medium, beyond);
-                        let seen = self.trace_ray(child, m, Some(k), generation + 1, w_t, counts);
-                        color += share * (1.0 - r) * channel_mask(k) * seen;
-                    }
-                }
-            } else {
-                let (r, t_dir) = fs[0];
+        };
+        Some(if split {
+            DVec3::new(m(Some(0)), m(Some(1)), m(Some(2)))
+        } else {
+            DVec3::splat(m(channel))
+        })
+    }
+
+    /// Fresnel reflectance and refracted direction per channel about the
+    /// normal `n` (docs/model.md §5.4, §5.11): all three the same unless the
+    /// hit splits white light; `r = 1` and no direction when opaque (§4.3).
+    fn fresnel_split(d: DVec3, n: DVec3, m: Option<DVec3>, split: bool) -> [Fresnel; 3] {
+        match m {
+            None => [(1.0, None); 3],
+            Some(m) if split => [0, 1, 2].map(|k| fresnel(d, n, m[k])),
+            Some(m) => [fresnel(d, n, m.x); 3],
+        }
+    }
+
+    /// Whether smooth shading must fall back to the geometric normal `n`
+    /// (docs/model.md §3.10): the ray `reflected` about the shading normal
+    /// would go through the surface, or a channel's refracted ray would stay
+    /// on the arriving side.
+    fn smooth_fallback(n: DVec3, reflected: DVec3, fs: &[Fresnel; 3]) -> bool {
+        reflected.dot(n) <= 0.0 || fs.iter().any(|f| f.1.is_some_and(|t| t.dot(n) >= 0.0))
+    }
+
+    /// Traces the reflected and the refracted rays of a hit (docs/model.md
+    /// §5.3, §5.11) and adds what each returns to `color`. (The WGSL's
+    /// pushes them on its stack instead: it has no recursion.)
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "the WGSL twin's parameters one by one, so the two read alike"
+    )]
+    fn spawn_children(
+        &self,
+        hit: &Hit,
+        n: DVec3,
+        reflected: DVec3,
+        fs: &[Fresnel; 3],
+        split: bool,
+        share: f64,
+        path: Path,
+        beyond: Option<usize>,
+        color: &mut DVec3,
+        counts: &mut RayCounts,
+    ) {
+        let Path {
+            medium,
+            channel,
+            generation,
+            weight,
+        } = path;
+        let cutoff = self.scene.render.cutoff;
+        let r = DVec3::new(fs[0].0, fs[1].0, fs[2].0);
+        let w_r = weight * share * r.max_element();
+        if w_r >= cutoff {
+            counts.secondary += 1;
+            let (child, m) = hit.spawn(n, false, reflected.normalize(), medium, beyond);
+            *color += share * r * self.trace_ray(child, m, channel, generation + 1, w_r, counts);
+        }
+        if split {
+            for (k, &(r, t_dir)) in fs.iter().enumerate() {
                 let w_t = weight * share * (1.0 - r);
                 if let Some(t_dir) = t_dir
                     && w_t >= cutoff
                 {
                     counts.secondary += 1;
                     let (child, m) = hit.spawn(n, true, t_dir, medium, beyond);
-                    color += share
-                        * (1.0 - r)
-                        * self.trace_ray(child, m, channel, generation + 1, w_t, counts);
+                    let seen = self.trace_ray(child, m, Some(k), generation + 1, w_t, counts);
+                    *color += share * (1.0 - r) * channel_mask(k) * seen;
                 }
             }
+        } else {
+            let (r, t_dir) = fs[0];
+            let w_t = weight * share * (1.0 - r);
+            if let Some(t_dir) = t_dir
+                && w_t >= cutoff
+            {
+                counts.secondary += 1;
+                let (child, m) = hit.spawn(n, true, t_dir, medium, beyond);
+                *color += share
+                    * (1.0 - r)
+                    * self.trace_ray(child, m, channel, generation + 1, w_t, counts);
+            }
+        }
+    }
+
+    /// As [`Tracer::trace`] for a ray of white light (`channel` `None`) or,
+    /// after a dispersive refraction, of one channel's wavelength
+    /// (docs/model.md §5.11); the caller keeps only that channel.
+    fn trace_ray(
+        &self,
+        ray: Ray,
+        medium: Option<usize>,
+        channel: Option<usize>,
+        generation: u32,
+        weight: f64,
+        counts: &mut RayCounts,
+    ) -> DVec3 {
+        let scene = self.scene;
+        counts.deepest = counts.deepest.max(generation);
+        let absorb = scene.attenuation_of(medium);
+        let sigma = scene.sigma_of(medium);
+        let Some(hit) = self.geometry.nearest(&ray) else {
+            return self.miss_radiance(ray.dir, absorb, sigma);
+        };
+        let fade = Self::segment_transmittance(hit.t, absorb, sigma);
+        if fade == DVec3::ZERO {
+            return DVec3::ZERO;
+        }
+        let object = &scene.objects[hit.object];
+        let mat = &scene.materials[object.material];
+        let p = hit.point.p;
+        let entering = ray.dir.dot(hit.n_out) < 0.0;
+        let n = if entering { hit.n_out } else { -hit.n_out };
+        // The shading normal, on the arriving side like n (docs/model.md §3.10).
+        let smooth = hit.n_shade != hit.n_out;
+        let ns = if entering { hit.n_shade } else { -hit.n_shade };
+        // Shadow rays leave on the incoming side, off the surface by the
+        // hit's error bound, as reflected rays do (`Hit::spawn`).
+        let above = hit.spawn_point(n);
+
+        let c = match &mat.texture {
+            Some(tex) => tex.color_at(self.surface_uv(&hit, p)),
+            None => mat.color,
+        };
+        let mut reflected = ray.dir - 2.0 * ray.dir.dot(ns) * ns;
+        let mut color = self.direct_light(p, n, ns, smooth, above, reflected, mat, c, counts);
+
+        if mat.kd < 1.0 && generation < scene.render.max_depth {
+            let share = 1.0 - mat.kd;
+            // A white ray meeting a dispersive interface splits into the
+            // three channels' wavelengths (docs/model.md §5.11).
+            let split = channel.is_none()
+                && mat.ior.is_some()
+                && (mat.abbe.is_some() || scene.disperses(object.outside));
+            let m = self.relative_ior(object, entering, channel, split);
+            let mut fs = Self::fresnel_split(ray.dir, ns, m, split);
+            if smooth && Self::smooth_fallback(n, reflected, &fs) {
+                reflected = ray.dir - 2.0 * ray.dir.dot(n) * n;
+                fs = Self::fresnel_split(ray.dir, n, m, split);
+            }
+            // The medium across the surface: the body when entering it.
+            let beyond = if entering {
+                Some(object.material)
+            } else {
+                object.outside
+            };
+            let path = Path {
+                medium,
+                channel,
+                generation,
+                weight,
+            };
+            self.spawn_children(
+                &hit, n, reflected, &fs, split, share, path, beyond, &mut color, counts,
+            );
         }
         color * fade
     }
