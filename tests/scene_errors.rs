@@ -172,7 +172,8 @@ refusals! {
         => "objects[0].centre", "unknown key; did you mean `center`?", Some("centre");
     elipsoid_suggests_ellipsoid: with_object(&BALL.replace("\"ellipsoid\"", "\"elipsoid\""))
         => "objects[0].type",
-           "unknown object type \"elipsoid\" (expected triangle, ellipsoid, hyperboloid, disk, mesh, gltf, sphere or quad); did you mean `ellipsoid`?",
+           // The types listed are the registration table's (crate::shape).
+           &format!("unknown object type \"elipsoid\" (expected {}); did you mean `ellipsoid`?", vitrum::shape::expected_types()),
            Some("elipsoid");
     misspelt_material_name_suggests_the_material: with_object(&BALL.replace("\"glass\"", "\"glas\""))
         => "objects[0].material", "unknown material \"glas\"; did you mean `glass`?", Some("\"glas\"");
