@@ -12,10 +12,6 @@ use crate::gpu::layout::GpuObject;
 use crate::scene::reader::Table;
 use crate::scene::{SceneError, Shape, Transform, framed_box};
 
-/// The keys a box takes besides `type`, `material`, `outside`,
-/// `flip_normal` and the placement keys.
-pub const KEYS: [&str; 2] = ["center", "size"];
-
 /// Reads a box: `center`, `size` (its edge lengths along its own x, y, z,
 /// each > 0), placed by `scale`, `rotate`, `translate` (scale first, along
 /// the box's own axes).

@@ -18,10 +18,6 @@ pub const WALL: u32 = 0;
 pub const BASE: u32 = 1;
 pub const TOP: u32 = 2;
 
-/// The keys a cylinder takes besides `type`, `material`, `outside`,
-/// `flip_normal` and the placement keys.
-pub const KEYS: [&str; 3] = ["center", "radius", "height"];
-
 /// Reads a cylinder: `center` (of its base), `radius` and `height` (> 0),
 /// its axis along its own z; placed by `scale` (the same in x and y),
 /// `rotate`, `translate`.
