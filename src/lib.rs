@@ -21,6 +21,7 @@ pub mod r#gen;
 pub mod gpu;
 pub mod image;
 pub mod io;
+pub mod photon;
 pub mod render;
 pub mod scene;
 pub mod shape;

@@ -209,6 +209,7 @@ fn the_cauchy_fit_keeps_ior_and_the_abbe_number() {
         absorption: None,
         abbe: Some(36.4),
         texture: None,
+        caustics: false,
     };
     let n = |nm| m.ior_at(nm).unwrap();
     assert!((n(587.6) - 1.62).abs() < 1e-12, "n_d is the ior");

@@ -27,7 +27,8 @@ pub struct Overrides {
     /// render.samples).
     #[arg(long, value_name = "N")]
     pub samples: Option<u32>,
-    /// Shadow mode: none, solid or realistic (replaces render.shadows).
+    /// Shadow mode: none, solid, realistic or caustics (replaces
+    /// render.shadows).
     #[arg(long, value_name = "MODE")]
     pub shadows: Option<String>,
     /// Skip secondary rays whose path weight is below this, a number >= 0
@@ -51,6 +52,10 @@ pub struct Overrides {
     /// a glTF file, which has none).
     #[arg(long, value_name = "FILE|studio")]
     pub environment: Option<PathBuf>,
+    /// Photons per pass for shadows = "caustics", 1..=10^8 (replaces
+    /// caustics.photons).
+    #[arg(long, value_name = "N")]
+    pub photons: Option<u64>,
 }
 
 /// An error in the value of flag `key`.
@@ -175,7 +180,7 @@ pub fn apply_overrides(scene: &mut Scene, a: &Overrides) -> Result<(), Error> {
         r.shadows = ShadowMode::parse(s).ok_or_else(|| {
             setting(
                 "--shadows",
-                format!("expected none, solid or realistic, got \"{s}\""),
+                format!("expected none, solid, realistic or caustics, got \"{s}\""),
             )
         })?;
     }
@@ -187,6 +192,16 @@ pub fn apply_overrides(scene: &mut Scene, a: &Overrides) -> Result<(), Error> {
             ));
         }
         r.cutoff = c;
+    }
+    if let Some(n) = a.photons {
+        if !(1..=vitrum::scene::MAX_PHOTONS).contains(&n) {
+            return Err(setting(
+                "--photons",
+                format!("must be in 1..={}, got {n}", vitrum::scene::MAX_PHOTONS),
+            ));
+        }
+        r.caustics.photons = n as u32;
+        vitrum::scene::caustics::check_total(&r.caustics).map_err(|m| setting("--photons", m))?;
     }
     if let Some(path) = &a.environment {
         let (source, image) = if path.as_os_str() == "studio" {

@@ -83,6 +83,59 @@ impl BuildBar {
     }
 }
 
+/// The photon pass's own line (`shadows = "caustics"`): a bar on a
+/// terminal, and with `--progress json` one `photons` event per run of
+/// photons shot.
+pub struct PhotonBar {
+    total: u64,
+    json: bool,
+    done: std::sync::atomic::AtomicU64,
+    start: Instant,
+    bar: Option<ProgressBar>,
+}
+
+impl PhotonBar {
+    pub fn new(scene: &Scene, quiet: bool, json: bool) -> Self {
+        let total = if scene.render.shadows == vitrum::scene::ShadowMode::Caustics {
+            vitrum::photon::plan(scene).map_or(0, |p| p.per_pass * u64::from(p.passes()))
+        } else {
+            0
+        };
+        let bar = (total > 0).then(|| progress_bar(total, quiet || json)).flatten();
+        if let Some(b) = &bar {
+            b.set_message(format!("photons {total}"));
+        }
+        Self {
+            total,
+            json,
+            done: std::sync::atomic::AtomicU64::new(0),
+            start: Instant::now(),
+            bar,
+        }
+    }
+
+    pub fn tick(&self, n: u64) {
+        let done = self.done.fetch_add(n, std::sync::atomic::Ordering::Relaxed) + n;
+        if let Some(b) = &self.bar {
+            b.inc(n);
+        }
+        if self.json {
+            json_line(&serde_json::json!({
+                "event": "photons",
+                "photons_done": done,
+                "photons": self.total,
+                "elapsed_s": round3(self.start.elapsed().as_secs_f64()),
+            }));
+        }
+    }
+
+    pub fn finish(&self) {
+        if let Some(b) = &self.bar {
+            b.finish_and_clear();
+        }
+    }
+}
+
 /// `--progress`: how a render reports its progress.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, clap::ValueEnum)]
 pub enum ProgressArg {
@@ -576,16 +629,20 @@ pub fn render_frame(
         start_bar();
         let build = BuildBar::new(a.quiet);
         let build_tick = |p, t| build.tick(p, t);
+        let photons = PhotonBar::new(scene, a.quiet, json.is_some());
+        let photon_tick = |n| photons.tick(n);
         let options = cpu::CpuOptions {
             threads: a.threads,
             progress: Some(&tick),
             pixel_data,
             accel: a.accel.accel(),
             build_progress: Some(&build_tick),
+            photon_progress: Some(&photon_tick),
             region,
         };
         let mut render = cpu::render(scene, &options)?;
         build.finish();
+        photons.finish();
         render.setup_seconds += probe;
         render
     };

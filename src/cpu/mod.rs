@@ -3,6 +3,7 @@
 //! deterministic whatever the thread count.
 
 mod geometry;
+mod photon;
 mod trace;
 
 use std::time::Instant;
@@ -12,6 +13,7 @@ use rayon::prelude::*;
 
 pub use crate::shape::{BoundedPoint, Ray};
 pub use geometry::{Geometry, Hit, SPAWN_SAFETY};
+pub use photon::{Photon, PhotonMap};
 pub use trace::{Tracer, fresnel};
 
 use crate::Error;
@@ -40,6 +42,9 @@ pub struct CpuOptions<'a> {
     pub accel: Accel,
     /// Called during the BVH build with (primitives placed, total).
     pub build_progress: Option<&'a (dyn Fn(usize, usize) + Sync)>,
+    /// Called during the photon pass with the photons shot since the last
+    /// call (the total is `crate::photon::Plan::per_pass` times its passes).
+    pub photon_progress: Option<&'a (dyn Fn(u64) + Sync)>,
     /// Trace only this part of the image (the render's image is the
     /// region's size); `None` is the whole image.
     pub region: Option<crate::render::Region>,
@@ -156,7 +161,10 @@ pub fn render(scene: &Scene, options: &CpuOptions) -> Result<Render, Error> {
         .transpose()?;
     let build = || {
         let progress = options.build_progress.unwrap_or(&|_, _| {});
-        Tracer::with_geometry(scene, Geometry::build(scene, options.accel, progress))
+        let mut tracer =
+            Tracer::with_geometry(scene, Geometry::build(scene, options.accel, progress));
+        tracer.shoot_photons(options.photon_progress.unwrap_or(&|_| {}));
+        tracer
     };
     let tracer = match &pool {
         Some(pool) => pool.install(build),

@@ -4,6 +4,7 @@
 use glam::{DMat3, DVec2, DVec3};
 
 use super::geometry::{Geometry, Hit};
+use super::photon::PhotonMap;
 use crate::render::RayCounts;
 use crate::scene::{Material, Object, Scene, ShadowMode, Shape};
 use crate::shape::Ray;
@@ -28,7 +29,7 @@ pub fn transmittance(dist: f64, linear: Option<f64>, sigma: Option<DVec3>) -> DV
 }
 
 /// The unit vector of channel `k`.
-fn channel_mask(k: usize) -> DVec3 {
+pub(super) fn channel_mask(k: usize) -> DVec3 {
     let mut m = DVec3::ZERO;
     m[k] = 1.0;
     m
@@ -49,17 +50,20 @@ type Fresnel = (f64, Option<DVec3>);
 /// Where a ray is in its path, for its children: the WGSL's `Entry`
 /// without the ray itself and its multiplier, which recursion keeps.
 #[derive(Clone, Copy)]
-struct Path {
-    medium: Option<usize>,
-    channel: Option<usize>,
-    generation: u32,
-    weight: f64,
+pub(super) struct Path {
+    pub medium: Option<usize>,
+    pub channel: Option<usize>,
+    pub generation: u32,
+    pub weight: f64,
 }
 
 /// A scene with its intersection structure, ready to trace.
 pub struct Tracer<'s> {
     pub scene: &'s Scene,
     pub geometry: Geometry,
+    /// The photon map of `shadows = "caustics"` (docs/model.md §6.5), once
+    /// [`Tracer::shoot_photons`] has shot it.
+    pub photons: Option<PhotonMap>,
 }
 
 /// Fresnel reflectance and refracted direction (docs/model.md §5), with `n` facing the
@@ -85,12 +89,32 @@ pub fn fresnel(d: DVec3, n: DVec3, m: f64) -> Fresnel {
 }
 
 impl<'s> Tracer<'s> {
+    /// A tracer with its photons shot, when the scene's shadows need them.
     pub fn new(scene: &'s Scene) -> Self {
-        Self::with_geometry(scene, Geometry::new(scene))
+        let mut t = Self::with_geometry(scene, Geometry::new(scene));
+        t.shoot_photons(&|_| {});
+        t
     }
 
+    /// A tracer without photons.
     pub fn with_geometry(scene: &'s Scene, geometry: Geometry) -> Self {
-        Self { scene, geometry }
+        Self {
+            scene,
+            geometry,
+            photons: None,
+        }
+    }
+
+    /// Shoots the photon map when the scene's shadows are `caustics` and it
+    /// has something to aim at (docs/model.md §6.5); `progress` is told of
+    /// the photons shot as they finish.
+    pub fn shoot_photons(&mut self, progress: &(dyn Fn(u64) + Sync)) {
+        if self.scene.render.shadows != ShadowMode::Caustics {
+            return;
+        }
+        if let Some(plan) = crate::photon::plan(self.scene) {
+            self.photons = Some(self.shoot(&plan, progress));
+        }
     }
 
     /// Texture coordinates of a hit (docs/model.md §8).
@@ -170,7 +194,7 @@ impl<'s> Tracer<'s> {
         let ray = Ray { origin, dir: l };
         let objects = &self.scene.objects;
         let materials = &self.scene.materials;
-        if mode == ShadowMode::Solid {
+        if mode == ShadowMode::Solid || mode == ShadowMode::Caustics {
             return if self.geometry.blocked(&ray, dist) {
                 DVec3::ZERO
             } else {
@@ -252,7 +276,7 @@ impl<'s> Tracer<'s> {
     /// The fade of the stretch a ray has travelled to its hit at `t` in a
     /// medium with these attenuations (docs/model.md §5.6, §5.10); exactly
     /// one in a clear medium.
-    fn segment_transmittance(t: f64, absorb: Option<f64>, sigma: Option<DVec3>) -> DVec3 {
+    pub(super) fn segment_transmittance(t: f64, absorb: Option<f64>, sigma: Option<DVec3>) -> DVec3 {
         if absorb.is_some() || sigma.is_some() {
             transmittance(t, absorb, sigma)
         } else {
@@ -282,6 +306,12 @@ impl<'s> Tracer<'s> {
     ) -> DVec3 {
         let scene = self.scene;
         let mut color = scene.ambient * mat.kd * c;
+        // The light glass and mirrors send here, from the photon map.
+        if let Some(map) = &self.photons
+            && mat.kd > 0.0
+        {
+            color += mat.kd * c * map.irradiance(p, n);
+        }
         for light in &scene.lights {
             let to_light = light.position - p;
             let dist = to_light.length();
@@ -308,7 +338,7 @@ impl<'s> Tracer<'s> {
     /// §8.2): at each channel's wavelength where the hit splits white light
     /// (§5.11), else at `channel`'s in all three; `None` for an opaque
     /// material.
-    fn relative_ior(
+    pub(super) fn relative_ior(
         &self,
         object: &Object,
         entering: bool,
@@ -336,7 +366,7 @@ impl<'s> Tracer<'s> {
     /// Fresnel reflectance and refracted direction per channel about the
     /// normal `n` (docs/model.md §5.4, §5.11): all three the same unless the
     /// hit splits white light; `r = 1` and no direction when opaque (§4.3).
-    fn fresnel_split(d: DVec3, n: DVec3, m: Option<DVec3>, split: bool) -> [Fresnel; 3] {
+    pub(super) fn fresnel_split(d: DVec3, n: DVec3, m: Option<DVec3>, split: bool) -> [Fresnel; 3] {
         match m {
             None => [(1.0, None); 3],
             Some(m) if split => [0, 1, 2].map(|k| fresnel(d, n, m[k])),
@@ -348,7 +378,7 @@ impl<'s> Tracer<'s> {
     /// (docs/model.md §3.10): the ray `reflected` about the shading normal
     /// would go through the surface, or a channel's refracted ray would stay
     /// on the arriving side.
-    fn smooth_fallback(n: DVec3, reflected: DVec3, fs: &[Fresnel; 3]) -> bool {
+    pub(super) fn smooth_fallback(n: DVec3, reflected: DVec3, fs: &[Fresnel; 3]) -> bool {
         reflected.dot(n) <= 0.0 || fs.iter().any(|f| f.1.is_some_and(|t| t.dot(n) >= 0.0))
     }
 

@@ -113,16 +113,20 @@ const TOP_LEVEL_KEYS: &[&str] = &[
     "animation",
     "keyframes",
     "environment",
+    "caustics",
 ];
 
 fn read_scene(root: &Table, base_dir: &Path) -> Result<Scene, SceneError> {
     root.refuse_unknown(TOP_LEVEL_KEYS)?;
     let ambient = opt(root, "ambient", color)?.unwrap_or(DVec3::ZERO);
     let background = opt(root, "background", color)?.unwrap_or(ambient);
-    let render = match root.get("render") {
+    let mut render = match root.get("render") {
         Some(n) => read_render(&n.table()?)?,
         None => RenderSettings::default(),
     };
+    if let Some(n) = root.get("caustics") {
+        render.caustics = super::caustics::read(&n.table()?)?;
+    }
 
     let (materials, names) = match root.get("materials") {
         Some(n) => read_materials(&n.table()?, base_dir)?,
@@ -263,9 +267,9 @@ fn read_render(t: &Table) -> Result<RenderSettings, SceneError> {
         shadows: opt(t, "shadows", |n| {
             let s = n.str()?;
             ShadowMode::parse(s).ok_or_else(|| {
-                let hint = suggest::did_you_mean(s, ["none", "solid", "realistic"]);
+                let hint = suggest::did_you_mean(s, ShadowMode::ALL.map(ShadowMode::name));
                 n.error(format!(
-                    "unknown shadow mode \"{s}\" (expected \"none\", \"solid\" or \"realistic\"){hint}"
+                    "unknown shadow mode \"{s}\" (expected \"none\", \"solid\", \"realistic\" or \"caustics\"){hint}"
                 ))
             })
         })?
@@ -301,6 +305,7 @@ fn read_render(t: &Table) -> Result<RenderSettings, SceneError> {
             })
         })?
         .unwrap_or(d.encoding),
+        caustics: d.caustics,
     };
     let adaptive = t.get("samples").is_some_and(|n| n.str().is_ok());
     let mut settings = settings;
@@ -471,6 +476,7 @@ fn read_material(name: &str, t: &Table, base_dir: &Path) -> Result<Material, Sce
         absorption: opt(t, "absorption", |n| read_absorption(&n.table()?))?,
         abbe: opt(t, "abbe", |n| positive(n, "abbe"))?,
         texture: opt(t, "texture", |n| read_texture(&n.table()?, base_dir))?,
+        caustics: opt(t, "caustics", |n| n.bool())?.unwrap_or(false),
     };
     if m.ior.is_none() {
         for key in ["absorption", "abbe"] {

@@ -3,6 +3,7 @@
 
 pub mod anim;
 mod builtin;
+pub mod caustics;
 mod coplanar;
 pub mod env_file;
 mod environment;
@@ -80,11 +81,19 @@ pub enum ShadowMode {
     Solid,
     /// Opaque bodies block; glass dims by the distance travelled inside it.
     Realistic,
+    /// Direct light as in `Solid`; the light glass and mirrors send on
+    /// comes from a photon map (docs/model.md §6.5).
+    Caustics,
 }
 
 impl ShadowMode {
     /// Every mode, in the order of their GPU codes (`SHADOW_*`).
-    pub const ALL: [ShadowMode; 3] = [ShadowMode::None, ShadowMode::Solid, ShadowMode::Realistic];
+    pub const ALL: [ShadowMode; 4] = [
+        ShadowMode::None,
+        ShadowMode::Solid,
+        ShadowMode::Realistic,
+        ShadowMode::Caustics,
+    ];
 
     /// The mode's code on the GPU: its index in [`ShadowMode::ALL`].
     pub fn code(self) -> u32 {
@@ -96,6 +105,7 @@ impl ShadowMode {
             ShadowMode::None => "none",
             ShadowMode::Solid => "solid",
             ShadowMode::Realistic => "realistic",
+            ShadowMode::Caustics => "caustics",
         }
     }
 
@@ -125,6 +135,41 @@ pub struct RenderSettings {
     pub exposure: f64,
     pub tone: Tone,
     pub encoding: Encoding,
+    /// `[caustics]`: the photon map of `shadows = "caustics"`.
+    pub caustics: Caustics,
+}
+
+/// Most photons a render may shoot, over all its passes: each one the CPU
+/// keeps takes about 52 bytes (docs/model.md §6.5).
+pub const MAX_PHOTONS: u64 = 100_000_000;
+
+/// Most photon passes.
+pub const MAX_PASSES: u32 = 1000;
+
+/// `[caustics]` (docs/model.md §6.5).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Caustics {
+    /// Photons shot per pass, shared among the lights.
+    pub photons: u32,
+    /// The gather radius of the first pass; `None` chooses it from the
+    /// photon density (docs/model.md §6.5).
+    pub radius: Option<f64>,
+    /// Photon passes, the radius shrinking between them.
+    pub passes: u32,
+}
+
+impl Caustics {
+    pub const DEFAULT_PHOTONS: u32 = 1_000_000;
+}
+
+impl Default for Caustics {
+    fn default() -> Self {
+        Self {
+            photons: Self::DEFAULT_PHOTONS,
+            radius: None,
+            passes: 1,
+        }
+    }
 }
 
 /// What a sample's intensity passes through before the average
@@ -234,6 +279,7 @@ impl Default for RenderSettings {
             exposure: 0.0,
             tone: Tone::Clamp,
             encoding: Encoding::Linear,
+            caustics: Caustics::default(),
         }
     }
 }
@@ -335,6 +381,9 @@ pub struct Material {
     /// three wavelengths (docs/model.md §5.11). Needs `ior`.
     pub abbe: Option<f64>,
     pub texture: Option<Texture>,
+    /// `caustics = true`: photons are aimed at the objects of this material
+    /// too (a mirror's caustics; transparent bodies are always aimed at).
+    pub caustics: bool,
 }
 
 /// Beer–Lambert absorption (docs/model.md §5.10): white light that travels

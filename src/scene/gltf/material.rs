@@ -234,6 +234,7 @@ impl Materials {
             absorption: None,
             abbe: None,
             texture: None,
+            caustics: false,
         };
         if glass > 0.0 && ior_value != 0.0 {
             material.kd = 1.0 - glass;
