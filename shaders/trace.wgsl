@@ -100,6 +100,10 @@ fn trace_ray(dir0: vec3<f32>) -> vec3<f32> {
 
         var reflected = e.dir - 2.0 * dot(e.dir, ns) * ns;
         var local = params.ambient.xyz * kd * c;
+        // The light glass and mirrors send here, from the photon map.
+        if HAS_CAUSTICS && kd > 0.0 {
+            local += kd * c * photon_irradiance(p, n);
+        }
         for (var li = 0u; li < params.num_lights; li++) {
             let to_light = lights[li].position.xyz - p;
             let dist = length(to_light);

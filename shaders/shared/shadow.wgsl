@@ -129,7 +129,9 @@ fn visibility(origin: vec3<f32>, l: vec3<f32>, dist: f32) -> f32 {
     if mode == SHADOW_NONE {
         return 1.0;
     }
-    if mode == SHADOW_SOLID {
+    // Caustics: direct light as in solid; what glass sends on comes from
+    // the photon map instead.
+    if mode == SHADOW_SOLID || mode == SHADOW_CAUSTICS {
         return select(1.0, 0.0, blocked(origin, l, dist));
     }
     // Realistic: the medium left at each crossing dims the light by the

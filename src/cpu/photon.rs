@@ -101,9 +101,20 @@ impl PhotonMap {
         (z * self.dims[1] + y) * self.dims[0] + x
     }
 
-    /// The photons kept.
+    /// The photons kept, cell by cell.
     pub fn photons(&self) -> &[Photon] {
         &self.photons
+    }
+
+    /// The grid: its corner, its cell side, its cells along each axis and
+    /// where each cell's photons start (one more entry than cells).
+    pub fn grid(&self) -> (DVec3, f64, [usize; 3], &[u32]) {
+        (self.lo, self.cell, self.dims, &self.start)
+    }
+
+    /// Each pass's radius, largest first.
+    pub fn radii(&self) -> &[f64] {
+        &self.radii
     }
 
     /// `E_c` at `p` on the side of the unit normal `n` (docs/model.md

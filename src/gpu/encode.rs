@@ -30,6 +30,10 @@ pub struct Encoded {
     pub normals: Vec<[f32; 4]>,
     /// Whether the scene is traced with the BVH.
     pub bvh: bool,
+    /// The photon map (`shadows = "caustics"`), cell by cell, and where
+    /// each cell starts; empty until the photon pass has run.
+    pub photons: Vec<super::layout::GpuPhoton>,
+    pub cells: Vec<u32>,
 }
 
 fn v4(v: DVec3, w: f32) -> [f32; 4] {
@@ -459,5 +463,7 @@ pub fn encode_with(
         vertices,
         normals,
         bvh,
+        photons: Vec::new(),
+        cells: Vec::new(),
     }
 }

@@ -66,6 +66,10 @@ pub enum Slot {
     Normals,
     /// Adaptive antialiasing's marked pixels, `x | y << 16`.
     Marked,
+    /// The photon map's photons, cell by cell (`shadows = "caustics"`).
+    Photons,
+    /// Where each cell's photons start in `photons`, one more than cells.
+    Cells,
 }
 
 /// How a binding is declared.
@@ -79,7 +83,7 @@ pub enum Access {
 }
 
 impl Slot {
-    pub const ALL: [Slot; 13] = [
+    pub const ALL: [Slot; 15] = [
         Slot::Params,
         Slot::Objects,
         Slot::Materials,
@@ -93,6 +97,8 @@ impl Slot {
         Slot::Vertices,
         Slot::Normals,
         Slot::Marked,
+        Slot::Photons,
+        Slot::Cells,
     ];
 
     /// The scene's record arrays, in the order of `SceneLists::counts`.
@@ -118,6 +124,8 @@ impl Slot {
             Slot::Vertices => "vertices",
             Slot::Normals => "normals",
             Slot::Marked => "marked",
+            Slot::Photons => "photons",
+            Slot::Cells => "cells",
         }
     }
 
@@ -135,7 +143,8 @@ impl Slot {
             Slot::Nodes => "array<GpuNode>",
             Slot::Prims => "array<GpuPrim>",
             Slot::Vertices | Slot::Normals => "array<vec4<f32>>",
-            Slot::Marked => "array<u32>",
+            Slot::Marked | Slot::Cells => "array<u32>",
+            Slot::Photons => "array<GpuPhoton>",
         }
     }
 
@@ -147,7 +156,9 @@ impl Slot {
             | Slot::Prims
             | Slot::Vertices
             | Slot::Normals
-            | Slot::Marked => Access::Read,
+            | Slot::Marked
+            | Slot::Photons
+            | Slot::Cells => Access::Read,
             Slot::Objects | Slot::Materials | Slot::Lights | Slot::Textures => Access::Record,
             Slot::Samples | Slot::Pixels => Access::ReadWrite,
         }
@@ -292,6 +303,46 @@ gpu_structs! {
         pub _pad0: u32,
         pub _pad1: u32,
         pub _pad2: u32,
+        /// The photon map's grid (docs/model.md §6.5): its corner relative
+        /// to the eye and its cell side (w).
+        pub photon_grid: [f32; 4],
+        /// Its cells along x, y and z, and the largest gather radius (w, as
+        /// f32 bits).
+        pub photon_dims: [u32; 4],
+    }
+
+    /// A photon of the map: where it landed (relative to the eye) and its
+    /// pass's radius squared (w), the direction it arrived along and
+    /// `1 / (pi r^2 K)` for `K` passes (w), and what it carries.
+    pub struct GpuPhoton {
+        pub p: [f32; 4],
+        pub dir: [f32; 4],
+        pub power: [f32; 4],
+    }
+
+    /// A photon as the photon pass writes it: point and pass (w, bits),
+    /// direction and photon index (w, bits), power and its order among the
+    /// photons that index kept (w, bits).
+    pub struct GpuPhotonOut {
+        pub p: [f32; 4],
+        pub dir: [f32; 4],
+        pub power: [f32; 4],
+    }
+
+    /// One cone of the photon plan (crate::photon::Cone), relative to the
+    /// eye: origin and `cos_max` (w), its frame, the power each photon
+    /// leaves with, and count, first cone of its light, first index in a
+    /// pass.
+    pub struct GpuCone {
+        pub origin: [f32; 4],
+        pub axis: [f32; 4],
+        pub u: [f32; 4],
+        pub v: [f32; 4],
+        pub power: [f32; 4],
+        pub count: u32,
+        pub first: u32,
+        pub base: u32,
+        pub _pad: u32,
     }
 
     /// One surface. Its material's shading terms are copied in (`color`,

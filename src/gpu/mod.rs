@@ -7,6 +7,7 @@ mod error;
 pub mod layout;
 pub mod lists;
 mod precision;
+mod photon;
 mod probe;
 pub use probe::ProbeRay;
 mod render;

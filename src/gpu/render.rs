@@ -62,6 +62,9 @@ pub struct GpuOptions<'a> {
     pub accel: crate::accel::Accel,
     /// Called during the BVH build with (primitives placed, total).
     pub build_progress: Option<&'a (dyn Fn(usize, usize) + Sync)>,
+    /// Called during the photon pass with the photons shot since the last
+    /// call.
+    pub photon_progress: Option<&'a (dyn Fn(u64) + Sync)>,
     /// Trace only this part of the image (the render's image is the
     /// region's size); `None` is the whole image.
     pub region: Option<crate::render::Region>,
@@ -70,7 +73,7 @@ pub struct GpuOptions<'a> {
 /// A scene uploaded with its pipelines, ready to render (and re-render).
 pub struct GpuRenderer {
     pub(super) gpu: std::sync::Arc<Gpu>,
-    encoded: Encoded,
+    pub(super) encoded: Encoded,
     pub(super) pipelines: std::sync::Arc<Pipelines>,
     pub(super) buffers: Buffers,
     /// The camera's eye: the GPU's positions are relative to it.
@@ -113,9 +116,22 @@ impl GpuRenderer {
         let adapter = select_adapter(options.adapter)?;
         let mut plan = Plan::new(scene, &encoded, options, adapter.get_info().device_type);
         plan.needs.storage_buffers += extra_bindings;
-        let gpu = Gpu::shared(adapter, &plan.needs)?;
         let mut variant = options.variant.unwrap_or_else(|| Variant::for_scene(scene));
         variant.bvh = encoded.bvh;
+        let photon_plan = crate::photon::plan(scene).filter(|_| {
+            variant.caustics && scene.render.shadows == crate::scene::ShadowMode::Caustics
+        });
+        if let Some(p) = &photon_plan {
+            plan.needs.storage_buffers += super::photon::PHOTON_BINDINGS;
+            // Refused up front: a map of one photon kept per photon shot
+            // must fit one storage binding.
+            let bytes = p.per_pass * u64::from(p.passes()) * size_of::<layout::GpuPhoton>() as u64;
+            if bytes > plan.needs.largest_buffer {
+                plan.needs.largest_buffer = bytes;
+                plan.needs.largest_name = "the photon map (caustics.photons x caustics.passes)";
+            }
+        }
+        let gpu = Gpu::shared(adapter, &plan.needs)?;
         let pipelines = Pipelines::compile(
             &gpu,
             &variant,
@@ -124,6 +140,7 @@ impl GpuRenderer {
         )?;
         let buffers = Buffers::upload(&gpu, &encoded, &plan, &pipelines.bind_group_layout);
         gpu.take_error()?;
+        let photon_plan = photon_plan;
         let mut renderer = Self {
             gpu,
             encoded,
@@ -135,6 +152,34 @@ impl GpuRenderer {
             accel: options.accel,
             setup_seconds: 0.0,
         };
+        if let Some(p) = &photon_plan {
+            let map = renderer.shoot_photons(p, options.photon_progress.unwrap_or(&|_| {}))?;
+            let (photons, cells, grid, dims) = super::photon::map_records(&map, renderer.eye);
+            let bytes = (photons.len() * size_of::<layout::GpuPhoton>()) as u64;
+            let offered = renderer.gpu.device.limits().max_storage_buffer_binding_size;
+            if bytes > offered {
+                return Err(GpuError::Limit {
+                    adapter: renderer.adapter_name(),
+                    limit: "max_storage_buffer_binding_size",
+                    needed: bytes,
+                    offered,
+                    what: "the photon map",
+                    advice: "use fewer caustics.photons or passes",
+                }
+                .into());
+            }
+            renderer.encoded.photons = photons;
+            renderer.encoded.cells = cells;
+            renderer.encoded.params.photon_grid = grid;
+            renderer.encoded.params.photon_dims = dims;
+            renderer.buffers = Buffers::upload(
+                &renderer.gpu,
+                &renderer.encoded,
+                &plan,
+                &renderer.pipelines.bind_group_layout,
+            );
+            renderer.gpu.take_error()?;
+        }
         // Drivers such as lavapipe compile the pipeline on its first
         // dispatch: one pixel traced here makes that part of the set-up,
         // not of the first render's time.

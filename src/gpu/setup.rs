@@ -312,6 +312,8 @@ impl Buffers {
             U::STORAGE | U::COPY_DST,
         );
         let normals = filled(device, "normals", &encoded.normals, U::STORAGE);
+        let photons = filled(device, "photons", &encoded.photons, U::STORAGE);
+        let cells = filled(device, "photon cells", &encoded.cells, U::STORAGE);
         let pixel_bytes = u64::from(plan.tile * plan.tile) * size_of::<GpuPixel>() as u64;
         let slots = (0..IN_FLIGHT)
             .map(|_| {
@@ -331,7 +333,7 @@ impl Buffers {
                 // In `Slot::ALL` order.
                 let bound = [
                     &params, &objects, &materials, &lights, &textures, &texels, &samples, &pixels,
-                    &nodes, &prims, &vertices, &normals, &marked,
+                    &nodes, &prims, &vertices, &normals, &marked, &photons, &cells,
                 ];
                 let entries: Vec<wgpu::BindGroupEntry> = Slot::ALL
                     .iter()

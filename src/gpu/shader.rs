@@ -13,6 +13,10 @@ pub const SOURCES: &[(&str, &str)] = &[
         include_str!("../../shaders/shared/types.wgsl"),
     ),
     (
+        "shaders/shared/photon_map.wgsl",
+        include_str!("../../shaders/shared/photon_map.wgsl"),
+    ),
+    (
         "shaders/shared/intersect.wgsl",
         include_str!("../../shaders/shared/intersect.wgsl"),
     ),
@@ -73,6 +77,9 @@ pub struct Variant {
     pub absorption: bool,
     pub dispersion: bool,
     pub environment: bool,
+    /// `shadows = "caustics"` with something to aim photons at: the gather
+    /// at diffuse hits (docs/model.md §6.5).
+    pub caustics: bool,
     /// `None` reads the shadow mode from the uniform at run time.
     pub shadows: Option<ShadowMode>,
     /// Ray-stack entries: `max_depth + 1` suffices for a depth-first walk.
@@ -106,6 +113,8 @@ impl Variant {
             absorption: scene.uses_absorption(),
             dispersion: scene.uses_dispersion(),
             environment: scene.environment.is_some(),
+            caustics: scene.render.shadows == ShadowMode::Caustics
+                && crate::photon::plan(scene).is_some(),
             shadows: Some(scene.render.shadows),
             stack_size: stack_size(scene.render.max_depth, scene.uses_dispersion()),
         }
@@ -123,6 +132,7 @@ impl Variant {
             absorption: true,
             dispersion: true,
             environment: true,
+            caustics: true,
             shadows: None,
             stack_size: stack_size(crate::scene::MAX_DEPTH, true),
         }
@@ -143,6 +153,7 @@ impl Variant {
             ("HAS_ABSORPTION", self.absorption),
             ("HAS_DISPERSION", self.dispersion),
             ("HAS_ENVIRONMENT", self.environment),
+            ("HAS_CAUSTICS", self.caustics),
         ]);
         let mut s = String::from("// Generated for this scene's variant.\n");
         for (name, on) in flags {
