@@ -13,6 +13,9 @@ use crate::scene::{Caustics, Scene};
 /// radius, docs/model.md §6.5).
 pub const PHOTONS_PER_DISC: f64 = 50.0;
 
+/// The warning for `shadows = "caustics"` with nothing to aim photons at.
+pub const NO_TARGETS: &str = "shadows = \"caustics\" but no light and no transparent object (or material with caustics = true) to aim photons at: rendering as solid";
+
 /// How each pass's radius shrinks (Knaus and Zwicker's alpha).
 pub const ALPHA: f64 = 2.0 / 3.0;
 
@@ -42,15 +45,28 @@ pub struct Cone {
 #[derive(Clone, Debug, PartialEq)]
 pub struct Plan {
     pub cones: Vec<Cone>,
-    /// The gather radius of each pass, largest first.
-    pub radii: Vec<f64>,
+    /// The gather radius of each pass, largest first, when `[caustics]`
+    /// gives `radius`; else chosen from the photons kept
+    /// ([`Plan::radii_for`]).
+    pub radii: Option<Vec<f64>>,
+    pub passes: u32,
+    /// The side of the cells [`auto_radius`] counts the photons' area in.
+    pub area_cell: f64,
     /// The photons of one pass over all cones (their counts' sum).
     pub per_pass: u64,
 }
 
 impl Plan {
     pub fn passes(&self) -> u32 {
-        self.radii.len() as u32
+        self.passes
+    }
+
+    /// Each pass's radius for these kept photons' points.
+    pub fn radii_for(&self, points: impl Iterator<Item = DVec3>) -> Vec<f64> {
+        match &self.radii {
+            Some(r) => r.clone(),
+            None => radii(auto_radius(points, self.passes, self.area_cell), self.passes),
+        }
     }
 }
 
@@ -130,20 +146,54 @@ pub fn plan(scene: &Scene) -> Option<Plan> {
             cone.power /= f64::from(cone.count);
         }
     }
-    let r1 = settings.radius.unwrap_or_else(|| auto_radius(&targets, settings.photons));
+    let area: f64 = targets.iter().map(|t| t.1.unwrap_or(1.0).powi(2)).sum();
     Some(Plan {
         cones,
-        radii: radii(r1, settings.passes),
+        radii: settings.radius.map(|r| radii(r, settings.passes)),
+        passes: settings.passes,
+        area_cell: area.sqrt() / AREA_CELLS,
         per_pass: given,
     })
 }
 
+/// The area cells' side: the root of the targets' summed squared radii over
+/// this.
+pub const AREA_CELLS: f64 = 32.0;
+
 /// The automatic first radius (docs/model.md §6.5): the radius of a disc
-/// holding [`PHOTONS_PER_DISC`] photons if one pass's photons spread evenly
-/// over the targets' cross-sections, `sqrt(M * sum(R^2) / N)`.
-pub fn auto_radius(targets: &[(DVec3, Option<f64>)], photons: u32) -> f64 {
-    let area: f64 = targets.iter().map(|t| t.1.unwrap_or(1.0).powi(2)).sum();
-    (PHOTONS_PER_DISC * area / f64::from(photons)).sqrt()
+/// that holds [`PHOTONS_PER_DISC`] of one pass's photons at the typical
+/// density of the kept photons, `sqrt(M / (pi rho))`. `rho` is the density
+/// of the median photon's cell: the photons are counted in cells of side
+/// `h`, a cell holding `c` of them has `c / (h^2 K)` per pass for `K`
+/// passes, and half the photons lie in cells at least that dense. (The
+/// cells are shifted off the origin by fractions of a cell.)
+pub fn auto_radius(points: impl Iterator<Item = DVec3>, passes: u32, h: f64) -> f64 {
+    let mut cells = std::collections::HashMap::<(i64, i64, i64), u64>::new();
+    let mut kept = 0u64;
+    // Offset by a fraction no scene coordinate is likely to sit on, so that
+    // photons on a plane such as z = 0 do not straddle two layers of cells.
+    let shift = DVec3::new(0.318_309_886, 0.271_828_183, 0.141_421_356);
+    for p in points {
+        let q = (p / h + shift).floor();
+        *cells.entry((q.x as i64, q.y as i64, q.z as i64)).or_default() += 1;
+        kept += 1;
+    }
+    if kept == 0 {
+        return h;
+    }
+    let mut counts: Vec<u64> = cells.into_values().collect();
+    counts.sort_unstable_by(|a, b| b.cmp(a));
+    let mut seen = 0;
+    let mut median = counts[0];
+    for c in counts {
+        seen += c;
+        median = c;
+        if 2 * seen >= kept {
+            break;
+        }
+    }
+    let rho = median as f64 / (h * h * f64::from(passes));
+    (PHOTONS_PER_DISC / (std::f64::consts::PI * rho)).sqrt()
 }
 
 /// Each pass's radius: `r_(k+1)^2 = r_k^2 (k + alpha) / (k + 1)` from `r_1`

@@ -222,6 +222,13 @@ pub fn apply_overrides(scene: &mut Scene, a: &Overrides) -> Result<(), Error> {
             intensity: 1.0,
         });
     }
+    // A scene file's own caustics warned as it loaded.
+    if a.shadows.is_some()
+        && scene.render.shadows == ShadowMode::Caustics
+        && vitrum::photon::plan(scene).is_none()
+    {
+        note!("warning: {}", vitrum::photon::NO_TARGETS);
+    }
     Ok(())
 }
 

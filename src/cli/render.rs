@@ -590,11 +590,13 @@ pub fn render_frame(
     };
     let render = if use_gpu {
         let build = BuildBar::new(a.quiet);
+        let photons = PhotonBar::new(scene, a.quiet, json.is_some());
         let options = gpu::GpuOptions {
             adapter: a.adapter.as_deref(),
             tile: a.gpu_tile.unwrap_or(0),
             accel: a.accel.accel(),
             build_progress: Some(&|p, t| build.tick(p, t)),
+            photon_progress: Some(&|n| photons.tick(n)),
             ..Default::default()
         };
         let mut fresh = None;
@@ -607,6 +609,7 @@ pub fn render_frame(
             None => {
                 let renderer = gpu::GpuRenderer::new(scene, &options)?;
                 build.finish();
+                photons.finish();
                 let triangles = scene.mesh_triangles();
                 if triangles > 0 {
                     let bytes = renderer.bvh_bytes();

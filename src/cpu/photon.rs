@@ -26,19 +26,29 @@ pub struct Photon {
 /// Photons shot in one job of the pool: a run of one cone's indices.
 const CHUNK: u32 = 4096;
 
-/// Most cells the grid may have per kept photon, so that a spread-out map
-/// does not cost more memory than its photons.
-const CELLS_PER_PHOTON: usize = 4;
+/// The hashed grid's cell side over the largest radius: a gather reads at
+/// most 2 x 2 x 2 cells.
+const CELL_OVER_RADIUS: f64 = 2.0;
 
-/// The kept photons sorted into a uniform grid whose cell is at least the
-/// largest radius, so a gather reads at most 3 x 3 x 3 cells.
+/// The bucket of cell `c` in a table of `mask + 1` buckets (Teschner et
+/// al.'s spatial hash; the WGSL's `photon_bucket`, in wrapping u32).
+pub fn bucket(c: [i32; 3], mask: u32) -> u32 {
+    let h = (c[0] as u32).wrapping_mul(73_856_093)
+        ^ (c[1] as u32).wrapping_mul(19_349_663)
+        ^ (c[2] as u32).wrapping_mul(83_492_791);
+    h & mask
+}
+
+/// The kept photons sorted into a hashed uniform grid whose cell is twice
+/// the largest radius, so that a gather reads at most eight cells.
 pub struct PhotonMap {
     photons: Vec<Photon>,
-    /// `start[c]..start[c + 1]` are cell `c`'s photons.
+    /// `start[b]..start[b + 1]` are bucket `b`'s photons.
     start: Vec<u32>,
     lo: DVec3,
     cell: f64,
-    dims: [usize; 3],
+    /// Buckets minus one (a power of two minus one).
+    mask: u32,
     radii: Vec<f64>,
     /// Photons shot, over every pass.
     pub shot: u64,
@@ -46,34 +56,28 @@ pub struct PhotonMap {
 
 impl PhotonMap {
     /// Sorts `photons` into the grid (a stable counting sort: the order of
-    /// each cell is the order photons were shot in).
-    pub fn build(photons: Vec<Photon>, radii: Vec<f64>, shot: u64) -> Self {
-        let r1 = radii[0];
-        let (lo, hi) = photons.iter().fold(
-            (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY)),
-            |(lo, hi), ph| (lo.min(ph.p), hi.max(ph.p)),
-        );
+    /// each bucket is the order photons were shot in).
+    pub fn build(photons: Vec<Photon>, plan: &Plan) -> Self {
+        let radii = plan.radii_for(photons.iter().map(|ph| ph.p));
+        let shot = plan.per_pass * u64::from(plan.passes());
+        let lo = photons
+            .iter()
+            .fold(DVec3::splat(f64::INFINITY), |lo, ph| lo.min(ph.p));
         let lo = if photons.is_empty() { DVec3::ZERO } else { lo };
-        let extent = if photons.is_empty() { DVec3::ZERO } else { hi - lo };
-        let max_cells = (photons.len() * CELLS_PER_PHOTON).max(1);
-        let mut cell = r1;
-        let dims = loop {
-            let d = (extent / cell).floor() + 1.0;
-            if d.x * d.y * d.z <= max_cells as f64 {
-                break [d.x as usize, d.y as usize, d.z as usize];
-            }
-            cell *= 1.25;
-        };
+        let buckets = (2 * photons.len()).max(1).next_power_of_two();
         let mut map = Self {
             photons: Vec::new(),
-            start: vec![0; dims[0] * dims[1] * dims[2] + 1],
+            start: vec![0; buckets + 1],
             lo,
-            cell,
-            dims,
+            cell: CELL_OVER_RADIUS * radii[0],
+            mask: (buckets - 1) as u32,
             radii,
             shot,
         };
-        let keys: Vec<usize> = photons.iter().map(|ph| map.cell_of(ph.p)).collect();
+        let keys: Vec<usize> = photons
+            .iter()
+            .map(|ph| bucket(map.coords(ph.p), map.mask) as usize)
+            .collect();
         for &k in &keys {
             map.start[k + 1] += 1;
         }
@@ -90,26 +94,21 @@ impl PhotonMap {
         map
     }
 
-    /// The cell coordinate along each axis of `p`, clamped to the grid.
-    fn coords(&self, p: DVec3) -> [usize; 3] {
+    /// The cell of `p`.
+    fn coords(&self, p: DVec3) -> [i32; 3] {
         let q = ((p - self.lo) / self.cell).floor();
-        [0, 1, 2].map(|a| q[a].clamp(0.0, (self.dims[a] - 1) as f64) as usize)
+        [q.x as i32, q.y as i32, q.z as i32]
     }
 
-    fn cell_of(&self, p: DVec3) -> usize {
-        let [x, y, z] = self.coords(p);
-        (z * self.dims[1] + y) * self.dims[0] + x
-    }
-
-    /// The photons kept, cell by cell.
+    /// The photons kept, bucket by bucket.
     pub fn photons(&self) -> &[Photon] {
         &self.photons
     }
 
-    /// The grid: its corner, its cell side, its cells along each axis and
-    /// where each cell's photons start (one more entry than cells).
-    pub fn grid(&self) -> (DVec3, f64, [usize; 3], &[u32]) {
-        (self.lo, self.cell, self.dims, &self.start)
+    /// The grid: its corner, its cell side, its buckets minus one and where
+    /// each bucket's photons start (one more entry than buckets).
+    pub fn grid(&self) -> (DVec3, f64, u32, &[u32]) {
+        (self.lo, self.cell, self.mask, &self.start)
     }
 
     /// Each pass's radius, largest first.
@@ -128,15 +127,25 @@ impl PhotonMap {
         let r1 = self.radii[0];
         let a = self.coords(p - DVec3::splat(r1));
         let b = self.coords(p + DVec3::splat(r1));
+        let mut seen = [u32::MAX; 8];
+        let mut k = 0;
         let mut sum = DVec3::ZERO;
         for z in a[2]..=b[2] {
             for y in a[1]..=b[1] {
-                let row = (z * self.dims[1] + y) * self.dims[0];
-                let (s, e) = (self.start[row + a[0]], self.start[row + b[0] + 1]);
-                for ph in &self.photons[s as usize..e as usize] {
-                    let r = self.radii[ph.pass as usize];
-                    if ph.p.distance_squared(p) < r * r && ph.dir.as_dvec3().dot(n) < 0.0 {
-                        sum += ph.power.as_dvec3() / (std::f64::consts::PI * r * r);
+                for x in a[0]..=b[0] {
+                    let key = bucket([x, y, z], self.mask);
+                    // Two cells in one bucket: read it once.
+                    if seen[..k].contains(&key) {
+                        continue;
+                    }
+                    seen[k] = key;
+                    k += 1;
+                    let (s, e) = (self.start[key as usize], self.start[key as usize + 1]);
+                    for ph in &self.photons[s as usize..e as usize] {
+                        let r = self.radii[ph.pass as usize];
+                        if ph.p.distance_squared(p) < r * r && ph.dir.as_dvec3().dot(n) < 0.0 {
+                            sum += ph.power.as_dvec3() / (std::f64::consts::PI * r * r);
+                        }
                     }
                 }
             }
@@ -181,8 +190,7 @@ impl Tracer<'_> {
                 out
             })
             .collect();
-        let shot = plan.per_pass * u64::from(plan.passes());
-        PhotonMap::build(kept.concat(), plan.radii.clone(), shot)
+        PhotonMap::build(kept.concat(), plan)
     }
 
     /// Follows one photon (docs/model.md §6.5): fades it along each stretch

@@ -306,8 +306,8 @@ gpu_structs! {
         /// The photon map's grid (docs/model.md §6.5): its corner relative
         /// to the eye and its cell side (w).
         pub photon_grid: [f32; 4],
-        /// Its cells along x, y and z, and the largest gather radius (w, as
-        /// f32 bits).
+        /// Its buckets minus one, 1 when there is a map, and the largest
+        /// gather radius (w, as f32 bits).
         pub photon_dims: [u32; 4],
     }
 

@@ -206,7 +206,7 @@ impl GpuRenderer {
         }
         kept_all.sort_by_key(|&(index, seq, _)| (index, seq));
         let photons = kept_all.into_iter().map(|(_, _, p)| p).collect();
-        Ok(PhotonMap::build(photons, plan.radii.clone(), total))
+        Ok(PhotonMap::build(photons, plan))
     }
 }
 
@@ -229,7 +229,7 @@ pub(super) fn map_records(map: &PhotonMap, eye: DVec3) -> (Vec<GpuPhoton>, Vec<u
             }
         })
         .collect();
-    let (lo, cell, dims, start) = map.grid();
+    let (lo, cell, mask, start) = map.grid();
     let l = (lo - eye).as_vec3();
     let grid = [l.x, l.y, l.z, cell as f32];
     // The gather's reach a hair wider than the largest radius, so that f32
@@ -239,7 +239,7 @@ pub(super) fn map_records(map: &PhotonMap, eye: DVec3) -> (Vec<GpuPhoton>, Vec<u
     let dims = if map.photons().is_empty() {
         [0; 4]
     } else {
-        [dims[0] as u32, dims[1] as u32, dims[2] as u32, (reach as f32).to_bits()]
+        [mask, 1, 0, (reach as f32).to_bits()]
     };
     (photons, start.to_vec(), grid, dims)
 }

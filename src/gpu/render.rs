@@ -85,6 +85,11 @@ pub struct GpuRenderer {
     accel: crate::accel::Accel,
     /// Seconds spent choosing the adapter, compiling and uploading.
     pub setup_seconds: f64,
+    /// The buffers' plan, for uploading them again with a photon map.
+    plan: Plan,
+    /// The photon map the trace kernel gathers from (`shadows =
+    /// "caustics"`), as shot for the current frame.
+    pub photon_map: Option<crate::cpu::PhotonMap>,
 }
 
 /// Workgroups of `trace_samples` for a tile: one per block and sample.
@@ -151,34 +156,11 @@ impl GpuRenderer {
             adaptive: scene.render.adaptive,
             accel: options.accel,
             setup_seconds: 0.0,
+            plan,
+            photon_map: None,
         };
         if let Some(p) = &photon_plan {
-            let map = renderer.shoot_photons(p, options.photon_progress.unwrap_or(&|_| {}))?;
-            let (photons, cells, grid, dims) = super::photon::map_records(&map, renderer.eye);
-            let bytes = (photons.len() * size_of::<layout::GpuPhoton>()) as u64;
-            let offered = renderer.gpu.device.limits().max_storage_buffer_binding_size;
-            if bytes > offered {
-                return Err(GpuError::Limit {
-                    adapter: renderer.adapter_name(),
-                    limit: "max_storage_buffer_binding_size",
-                    needed: bytes,
-                    offered,
-                    what: "the photon map",
-                    advice: "use fewer caustics.photons or passes",
-                }
-                .into());
-            }
-            renderer.encoded.photons = photons;
-            renderer.encoded.cells = cells;
-            renderer.encoded.params.photon_grid = grid;
-            renderer.encoded.params.photon_dims = dims;
-            renderer.buffers = Buffers::upload(
-                &renderer.gpu,
-                &renderer.encoded,
-                &plan,
-                &renderer.pipelines.bind_group_layout,
-            );
-            renderer.gpu.take_error()?;
+            renderer.load_photons(p, options.photon_progress.unwrap_or(&|_| {}))?;
         }
         // Drivers such as lavapipe compile the pipeline on its first
         // dispatch: one pixel traced here makes that part of the set-up,
@@ -191,6 +173,41 @@ impl GpuRenderer {
         }
         renderer.setup_seconds = start.elapsed().as_secs_f64();
         Ok(renderer)
+    }
+
+    /// Shoots `plan`'s photons and uploads the buffers again with their map.
+    fn load_photons(
+        &mut self,
+        plan: &crate::photon::Plan,
+        progress: &(dyn Fn(u64) + Sync),
+    ) -> Result<(), Error> {
+        let map = self.shoot_photons(plan, progress)?;
+        let (photons, cells, grid, dims) = super::photon::map_records(&map, self.eye);
+        let bytes = (photons.len() * size_of::<layout::GpuPhoton>()) as u64;
+        let offered = self.gpu.device.limits().max_storage_buffer_binding_size;
+        if bytes > offered {
+            return Err(GpuError::Limit {
+                adapter: self.adapter_name(),
+                limit: "max_storage_buffer_binding_size",
+                needed: bytes,
+                offered,
+                what: "the photon map",
+                advice: "use fewer caustics.photons or passes",
+            }
+            .into());
+        }
+        self.encoded.photons = photons;
+        self.encoded.cells = cells;
+        self.encoded.params.photon_grid = grid;
+        self.encoded.params.photon_dims = dims;
+        self.buffers = Buffers::upload(
+            &self.gpu,
+            &self.encoded,
+            &self.plan,
+            &self.pipelines.bind_group_layout,
+        );
+        self.photon_map = Some(map);
+        self.gpu.take_error()
     }
 
     /// Makes the renderer draw `scene`, a frame of the scene it was made
@@ -235,7 +252,14 @@ impl GpuRenderer {
         write(&b.vertices, bytemuck::cast_slice(&encoded.vertices));
         self.encoded = encoded;
         self.eye = scene.camera.eye;
-        self.gpu.take_error()
+        self.gpu.take_error()?;
+        // The lights moved: the photons are shot again for this frame.
+        if self.photon_map.is_some()
+            && let Some(p) = crate::photon::plan(scene)
+        {
+            self.load_photons(&p, &|_| {})?;
+        }
+        Ok(())
     }
 
     /// Bytes of the BVH and mesh buffers (nodes, primitives, vertices,

@@ -84,6 +84,7 @@ pub fn scene_source(scene: &Scene, options: &GpuOptions) -> String {
 
 /// What a render needs before a device is opened: its tile, its largest
 /// buffers and the limits those ask of the adapter.
+#[derive(Clone)]
 pub struct Plan {
     pub tile: u32,
     pub sample_bytes: u64,

@@ -218,6 +218,9 @@ fn read_scene(root: &Table, base_dir: &Path) -> Result<Scene, SceneError> {
     scene
         .warnings
         .extend(super::coplanar::coplanar_warnings(&scene));
+    if scene.render.shadows == ShadowMode::Caustics && crate::photon::plan(&scene).is_none() {
+        scene.warnings.push(crate::photon::NO_TARGETS.into());
+    }
     Ok(scene)
 }
 
