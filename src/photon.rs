@@ -8,6 +8,9 @@ use glam::DVec3;
 
 use crate::scene::{Caustics, Scene};
 
+mod map;
+pub use map::{Photon, PhotonMap, bucket};
+
 /// The photons the density estimate aims to find in a gather disc where the
 /// photons spread evenly over the targets' cross-sections (the automatic
 /// radius, docs/model.md §6.5).

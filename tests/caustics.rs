@@ -174,6 +174,10 @@ fn bad_caustics_values_name_their_key_and_line() {
 }
 
 #[test]
+#[cfg_attr(
+    vitrum_no_gpu,
+    ignore = "needs a GPU adapter: this machine has no Vulkan driver"
+)]
 fn both_backends_shoot_the_same_photons_and_render_the_same_caustic() {
     if !gpu_available("both_backends_shoot_the_same_photons_and_render_the_same_caustic") {
         return;
@@ -204,7 +208,7 @@ fn both_backends_shoot_the_same_photons_and_render_the_same_caustic() {
         })
         .count();
     assert!(same >= 950, "{same} of the first 1000 photons' densities agree");
-    let power = |m: &[vitrum::cpu::Photon]| m.iter().map(|p| f64::from(p.power.element_sum())).sum::<f64>();
+    let power = |m: &[vitrum::photon::Photon]| m.iter().map(|p| f64::from(p.power.element_sum())).sum::<f64>();
     let (pc, pg) = (power(c), power(g));
     assert!((pc - pg).abs() / pc < 1e-3, "power kept: CPU {pc}, GPU {pg}");
     // And the images: f32 against f64 on the same photons.

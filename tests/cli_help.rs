@@ -41,7 +41,8 @@ fn every_override_has_help_text() {
         ("--height", "Image height in pixels, 1..=16384"),
         ("--depth", "Secondary-ray generations, 0..=16"),
         ("--samples", "supersampling grid per pixel, 1..=16"),
-        ("--shadows", "none, solid or realistic"),
+        ("--shadows", "none, solid, realistic or caustics"),
+        ("--photons", "Photons per pass"),
         ("--cutoff", "path weight is below this"),
         ("--threads", "1..=256"),
     ] {

@@ -4,11 +4,12 @@
 use vitrum::gpu::{Variant, shader};
 use vitrum::scene::ShadowMode;
 
-const SHADOWS: [Option<ShadowMode>; 4] = [
+const SHADOWS: [Option<ShadowMode>; 5] = [
     None,
     Some(ShadowMode::None),
     Some(ShadowMode::Solid),
     Some(ShadowMode::Realistic),
+    Some(ShadowMode::Caustics),
 ];
 
 /// Stack sizes: the smallest, the default scene's (`max_depth` 8 + 1) and
@@ -30,6 +31,9 @@ fn variant(bits: u32, shadows: Option<ShadowMode>, stack_size: u32) -> Variant {
         absorption: false,
         dispersion: false,
         environment: false,
+        // With the gather (and the photon map bindings it reads) exactly
+        // when the shadows are caustics, as `Variant::for_scene` sets it.
+        caustics: shadows == Some(ShadowMode::Caustics),
         shadows,
         stack_size,
     }

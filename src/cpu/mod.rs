@@ -13,7 +13,7 @@ use rayon::prelude::*;
 
 pub use crate::shape::{BoundedPoint, Ray};
 pub use geometry::{Geometry, Hit, SPAWN_SAFETY};
-pub use photon::{Photon, PhotonMap};
+pub use crate::photon::{Photon, PhotonMap};
 pub use trace::{Tracer, fresnel};
 
 use crate::Error;

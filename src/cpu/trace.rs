@@ -4,7 +4,7 @@
 use glam::{DMat3, DVec2, DVec3};
 
 use super::geometry::{Geometry, Hit};
-use super::photon::PhotonMap;
+use crate::photon::PhotonMap;
 use crate::render::RayCounts;
 use crate::scene::{Material, Object, Scene, ShadowMode, Shape};
 use crate::shape::Ray;

@@ -12,8 +12,7 @@ use super::error::GpuError;
 use super::layout::{GpuCone, GpuPhoton, GpuPhotonOut};
 use super::render::GpuRenderer;
 use crate::Error;
-use crate::cpu::{Photon, PhotonMap};
-use crate::photon::Plan;
+use crate::photon::{Photon, PhotonMap, Plan};
 
 /// Storage bindings the photon pass adds, in group 1.
 pub(super) const PHOTON_BINDINGS: u32 = 4;

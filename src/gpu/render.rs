@@ -89,7 +89,7 @@ pub struct GpuRenderer {
     plan: Plan,
     /// The photon map the trace kernel gathers from (`shadows =
     /// "caustics"`), as shot for the current frame.
-    pub photon_map: Option<crate::cpu::PhotonMap>,
+    pub photon_map: Option<crate::photon::PhotonMap>,
 }
 
 /// Workgroups of `trace_samples` for a tile: one per block and sample.
