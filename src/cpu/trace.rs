@@ -95,20 +95,16 @@ impl<'s> Tracer<'s> {
 
     /// Texture coordinates of a hit (docs/model.md §8).
     fn surface_uv(&self, hit: &Hit, p: DVec3) -> DVec2 {
-        use crate::shape::turn;
+        use crate::shape::{disk, quadric, triangle};
         match &self.scene.objects[hit.object].shape {
-            Shape::Triangle { uv, .. } => {
-                let (b, c) = (hit.bary.x, hit.bary.y);
-                (1.0 - b - c) * uv[0] + b * uv[1] + c * uv[2]
-            }
+            Shape::Triangle { uv, .. } => triangle::triangle_uv(uv, hit.bary),
             // A mesh's uv are its vertices' uv interpolated, or without
             // them the barycentrics (b, c) (docs/model.md §8.6).
             Shape::Mesh { mesh } => match &mesh.uvs {
-                Some(uvs) => {
-                    let t = mesh.triangles[hit.prim as usize].map(|i| uvs[i as usize]);
-                    let (b, c) = (hit.bary.x, hit.bary.y);
-                    (1.0 - b - c) * t[0] + b * t[1] + c * t[2]
-                }
+                Some(uvs) => triangle::triangle_uv(
+                    &mesh.triangles[hit.prim as usize].map(|i| uvs[i as usize]),
+                    hit.bary,
+                ),
                 None => hit.bary,
             },
             // Quadrics and disks: in their own frame.
@@ -117,28 +113,19 @@ impl<'s> Tracer<'s> {
                 axes,
                 rotation,
                 ..
-            } => {
-                let q = local(rotation, p - *center);
-                DVec2::new(turn(q.x, q.y), (q.z / axes.z + 1.0) / 2.0)
-            }
+            } => quadric::ellipsoid_uv(*axes, local(rotation, p - *center)),
             Shape::Hyperboloid {
                 center,
                 axes,
                 rotation,
                 ..
-            } => {
-                let q = local(rotation, p - *center);
-                DVec2::new(turn(q.x, q.y), q.z / axes.z)
-            }
+            } => quadric::hyperboloid_uv(*axes, local(rotation, p - *center)),
             Shape::Disk {
                 center,
                 radius,
                 rotation,
                 ..
-            } => {
-                let q = local(rotation, p - *center);
-                DVec2::new(turn(q.x, q.y), q.x.hypot(q.y) / radius)
-            }
+            } => disk::disk_uv(*radius, local(rotation, p - *center)),
             // Solids: by the face hit, in their own frame.
             Shape::Cuboid {
                 center,

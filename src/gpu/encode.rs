@@ -37,11 +37,6 @@ fn v4(v: DVec3, w: f32) -> [f32; 4] {
     [v.x, v.y, v.z, w]
 }
 
-/// An f64 clip bound relative to the eye, kept finite for the shader.
-fn bound(z: f64) -> f32 {
-    (z as f32).clamp(-f32::MAX, f32::MAX)
-}
-
 /// The nearest f32 at or below `x`.
 fn down(x: f64) -> f32 {
     let f = x as f32;
@@ -79,16 +74,10 @@ fn object(shape: &Shape, eye: DVec3) -> GpuObject {
     let mut g = GpuObject::default();
     frame(&mut g, DMat3::IDENTITY);
     match *shape {
-        Shape::Triangle { vertices: v, uv } => {
-            let n = (v[1] - v[0]).cross(v[2] - v[0]).normalize();
-            g.origin = v4(v[0] - eye, 0.0);
-            g.axis_u = v4(v[1] - eye, 0.0);
-            g.axis_v = v4(v[2] - eye, 0.0);
-            g.normal = v4(n, 0.0);
-            let uv = uv.map(|t| t.as_vec2());
-            g.uv_ab = [uv[0].x, uv[0].y, uv[1].x, uv[1].y];
-            g.uv_c = [uv[2].x, uv[2].y, 0.0, 0.0];
-        }
+        Shape::Triangle {
+            ref vertices,
+            ref uv,
+        } => crate::shape::triangle::record(&mut g, vertices, uv, eye),
         Shape::Ellipsoid {
             center,
             axes,
@@ -101,23 +90,17 @@ fn object(shape: &Shape, eye: DVec3) -> GpuObject {
             z_range,
             rotation,
         } => {
-            let hyper = matches!(shape, Shape::Hyperboloid { .. });
-            g.origin = v4(center - eye, 0.0);
-            g.axis_u = v4(axes.recip(), 0.0);
-            // q.z of the eye: the clip range relative to it (eye.z unrotated).
-            let eye_z = if rotation == DMat3::IDENTITY {
-                eye.z
-            } else {
-                rotation.z_axis.dot(eye)
-            };
-            g.axis_v = [
-                bound(z_range[0] - eye_z),
-                bound(z_range[1] - eye_z),
-                axes.z as f32,
-                0.0,
-            ];
-            g.normal = [1.0, 1.0, if hyper { -1.0 } else { 1.0 }, 0.0];
+            let hyperboloid = matches!(shape, Shape::Hyperboloid { .. });
             frame(&mut g, rotation);
+            crate::shape::quadric::record(
+                &mut g,
+                center,
+                axes,
+                z_range,
+                rotation,
+                hyperboloid,
+                eye,
+            );
         }
         Shape::Mesh { ref mesh } => {
             // Barycentric uv, as a triangle without uv (docs/model.md §8);
@@ -155,13 +138,7 @@ fn object(shape: &Shape, eye: DVec3) -> GpuObject {
             rotation,
         } => {
             frame(&mut g, rotation);
-            g.origin = v4(center - eye, 0.0);
-            g.axis_u = [
-                (radius * radius) as f32,
-                (inner_radius * inner_radius) as f32,
-                radius as f32,
-                0.0,
-            ];
+            crate::shape::disk::record(&mut g, center, radius, inner_radius, eye);
         }
     }
     g

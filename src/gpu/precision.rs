@@ -48,23 +48,16 @@ impl std::fmt::Display for Unresolved {
 /// to (its centre, or a triangle's centroid).
 fn extent(shape: &Shape) -> (f64, DVec3) {
     match *shape {
-        Shape::Triangle { vertices: v, .. } => {
-            // The smallest altitude: twice the area over the longest edge.
-            let e = [v[1] - v[0], v[2] - v[1], v[0] - v[2]];
-            let longest = e.iter().map(|e| e.length()).fold(0.0, f64::max);
-            let area2 = e[0].cross(e[2]).length();
-            let altitude = if longest > 0.0 { area2 / longest } else { 0.0 };
-            (altitude, (v[0] + v[1] + v[2]) / 3.0)
-        }
+        Shape::Triangle { ref vertices, .. } => crate::shape::triangle::extent(vertices),
         Shape::Ellipsoid { center, axes, .. } | Shape::Hyperboloid { center, axes, .. } => {
-            (axes.min_element(), center)
+            crate::shape::quadric::extent(center, axes)
         }
         Shape::Disk {
             center,
             radius,
             inner_radius,
             ..
-        } => (radius - inner_radius, center),
+        } => crate::shape::disk::extent(center, radius, inner_radius),
         Shape::Cuboid { center, half, .. } => crate::shape::cuboid::extent(center, half),
         Shape::Cylinder {
             center,

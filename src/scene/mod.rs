@@ -490,48 +490,25 @@ impl Shape {
     /// own frame's box.
     pub fn bounds(&self) -> (DVec3, DVec3) {
         match *self {
-            Shape::Triangle { vertices: v, .. } => {
-                (v[0].min(v[1]).min(v[2]), v[0].max(v[1]).max(v[2]))
-            }
+            Shape::Triangle { ref vertices, .. } => crate::shape::triangle::bounds(vertices),
             Shape::Ellipsoid {
                 center,
                 axes,
                 z_range,
                 rotation,
-            } => {
-                // In q = R^T p, relative to the centre.
-                let cz = rotation.transpose().mul_vec3(center).z;
-                let lo = DVec3::new(-axes.x, -axes.y, (-axes.z).max(z_range[0] - cz));
-                let hi = DVec3::new(axes.x, axes.y, axes.z.min(z_range[1] - cz));
-                framed_box(center, rotation, lo, hi)
-            }
+            } => crate::shape::quadric::ellipsoid_bounds(center, axes, z_range, rotation),
             Shape::Hyperboloid {
                 center,
                 axes,
                 z_range,
                 rotation,
-            } => {
-                let cz = rotation.transpose().mul_vec3(center).z;
-                let (z0, z1) = (z_range[0] - cz, z_range[1] - cz);
-                let dz = z0.abs().max(z1.abs());
-                let grow = (1.0 + (dz / axes.z).powi(2)).sqrt();
-                let r = DVec3::new(axes.x * grow, axes.y * grow, 0.0);
-                framed_box(
-                    center,
-                    rotation,
-                    DVec3::new(-r.x, -r.y, z0),
-                    DVec3::new(r.x, r.y, z1),
-                )
-            }
+            } => crate::shape::quadric::hyperboloid_bounds(center, axes, z_range, rotation),
             Shape::Disk {
                 center,
                 radius,
                 rotation,
                 ..
-            } => {
-                let r = DVec3::new(radius, radius, 0.0);
-                framed_box(center, rotation, -r, r)
-            }
+            } => crate::shape::disk::bounds(center, radius, rotation),
             Shape::Cuboid {
                 center,
                 half,

@@ -1,13 +1,15 @@
 //! Disk: a flat ring in the plane z = center.z of its frame (docs/model.md
-//! §3.6). The same functions, in the same order, are in
-//! shaders/shape/disk.wgsl.
+//! §3.6). Its keys, bounds, GPU record and precision extent, then its f64
+//! intersection in the order of its WGSL twin, shaders/shape/disk.wgsl, and
+//! its uv.
 
-use glam::DVec3;
+use glam::{DMat3, DVec2, DVec3};
 
-use super::{BoundedPoint, Ray, gamma};
+use super::{BoundedPoint, Ray, gamma, turn};
+use crate::gpu::layout::GpuObject;
 use crate::scene::load::{positive, vec3};
 use crate::scene::reader::Table;
-use crate::scene::{SceneError, Shape, Transform};
+use crate::scene::{SceneError, Shape, Transform, framed_box};
 
 /// Reads a disk: `center`, `radius` (> 0), `inner_radius` (in `[0,
 /// radius)`, default 0); `scale` the same in x and y.
@@ -36,6 +38,30 @@ pub fn read(t: &Table, tf: &Transform) -> Result<Shape, SceneError> {
         inner_radius: tf.scale.x * inner_radius,
         rotation: tf.rotation,
     })
+}
+
+/// The world box around it: its frame's square around the outer rim.
+pub fn bounds(center: DVec3, radius: f64, rotation: DMat3) -> (DVec3, DVec3) {
+    let r = DVec3::new(radius, radius, 0.0);
+    framed_box(center, rotation, -r, r)
+}
+
+/// Its GPU record, relative to the eye: the centre, and
+/// `(radius^2, inner_radius^2, radius)` in `axis_u`.
+pub fn record(g: &mut GpuObject, center: DVec3, radius: f64, inner_radius: f64, eye: DVec3) {
+    g.origin = (center - eye).as_vec3().extend(0.0).to_array();
+    g.axis_u = [
+        (radius * radius) as f32,
+        (inner_radius * inner_radius) as f32,
+        radius as f32,
+        0.0,
+    ];
+}
+
+/// Its ring's width and its centre, for the GPU's precision check
+/// (crate::gpu::unresolved).
+pub fn extent(center: DVec3, radius: f64, inner_radius: f64) -> (f64, DVec3) {
+    (radius - inner_radius, center)
 }
 
 /// Disk, basic intersection: the plane crossing `t` in `(0, t_max)` when it
@@ -79,4 +105,11 @@ pub(crate) fn disk_interaction(center: DVec3, ray: &Ray, t: f64) -> BoundedPoint
         p,
         err: DVec3::ZERO,
     }
+}
+
+/// Disk, texture coordinates at `l` (in its frame, relative to its centre):
+/// the turn about its axis and the distance from it over the radius
+/// (docs/model.md §8).
+pub fn disk_uv(radius: f64, l: DVec3) -> DVec2 {
+    DVec2::new(turn(l.x, l.y), l.x.hypot(l.y) / radius)
 }

@@ -1,10 +1,10 @@
 //! The shape kinds, one place each: the registration table every layer reads
 //! (the loader, its "expected one of" message and suggestions, the GPU's
-//! object order, `KIND_*` codes and shader switches), and the convex solids'
-//! files. Each solid's file (`cuboid.rs`, `cylinder.rs`) holds its TOML keys
-//! and validation, its bounds, its GPU record and its f64 intersection, in the
-//! order of its WGSL twin `shaders/shape/<kind>.wgsl`, with its tests beside
-//! it (docs/architecture.md, "Adding a shape").
+//! object order, `KIND_*` codes and shader switches), and one file per kind.
+//! Each kind's file holds its TOML keys and validation, its bounds, its GPU
+//! record, its precision extent, its f64 intersection in the order of its
+//! WGSL twin `shaders/shape/<kind>.wgsl`, and its uv, with its tests beside
+//! it (docs/architecture.md, "A shape").
 
 pub mod cuboid;
 pub mod cylinder;

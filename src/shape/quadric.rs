@@ -1,13 +1,15 @@
 //! Quadric: an ellipsoid or a one-sheet hyperboloid, z-clipped
-//! (docs/model.md §3.4–§3.7). The same functions, in the same order, are in
-//! shaders/shape/quadric.wgsl.
+//! (docs/model.md §3.4–§3.7). Their keys, bounds, GPU record and precision
+//! extent, then their f64 intersection in the order of its WGSL twin,
+//! shaders/shape/quadric.wgsl, and their uv.
 
-use glam::DVec3;
+use glam::{DMat3, DVec2, DVec3};
 
-use super::{BoundedPoint, Frame, Ray, gamma};
+use super::{BoundedPoint, Frame, Ray, gamma, turn};
+use crate::gpu::layout::GpuObject;
 use crate::scene::load::{axes, placed_z_range, positive, vec3, z_range};
 use crate::scene::reader::Table;
-use crate::scene::{SceneError, Shape, Transform};
+use crate::scene::{SceneError, Shape, Transform, framed_box};
 
 /// Reads an ellipsoid: `center`, `axes` (each > 0), `z_range`.
 pub fn read_ellipsoid(t: &Table, tf: &Transform) -> Result<Shape, SceneError> {
@@ -40,6 +42,81 @@ pub fn read_hyperboloid(t: &Table, tf: &Transform) -> Result<Shape, SceneError> 
         z_range: placed_z_range(z_range(t)?, tf),
         rotation: tf.rotation,
     })
+}
+
+/// The world box around an ellipsoid: its frame's box, cut by the clip range.
+pub fn ellipsoid_bounds(
+    center: DVec3,
+    axes: DVec3,
+    z_range: [f64; 2],
+    rotation: DMat3,
+) -> (DVec3, DVec3) {
+    // In q = R^T p, relative to the centre.
+    let cz = rotation.transpose().mul_vec3(center).z;
+    let lo = DVec3::new(-axes.x, -axes.y, (-axes.z).max(z_range[0] - cz));
+    let hi = DVec3::new(axes.x, axes.y, axes.z.min(z_range[1] - cz));
+    framed_box(center, rotation, lo, hi)
+}
+
+/// The world box around a hyperboloid: its frame's box up to the farther
+/// clip plane (infinite when it is unclipped).
+pub fn hyperboloid_bounds(
+    center: DVec3,
+    axes: DVec3,
+    z_range: [f64; 2],
+    rotation: DMat3,
+) -> (DVec3, DVec3) {
+    let cz = rotation.transpose().mul_vec3(center).z;
+    let (z0, z1) = (z_range[0] - cz, z_range[1] - cz);
+    let dz = z0.abs().max(z1.abs());
+    let grow = (1.0 + (dz / axes.z).powi(2)).sqrt();
+    let r = DVec3::new(axes.x * grow, axes.y * grow, 0.0);
+    framed_box(
+        center,
+        rotation,
+        DVec3::new(-r.x, -r.y, z0),
+        DVec3::new(r.x, r.y, z1),
+    )
+}
+
+/// An f64 clip bound relative to the eye, kept finite for the shader.
+fn bound(z: f64) -> f32 {
+    (z as f32).clamp(-f32::MAX, f32::MAX)
+}
+
+/// Its GPU record, relative to the eye: the centre, the inverse semi-axes in
+/// `axis_u`, the clip range relative to the eye and the z semi-axis in
+/// `axis_v`, and the axes' signs in `normal` (z negative for a hyperboloid).
+pub fn record(
+    g: &mut GpuObject,
+    center: DVec3,
+    axes: DVec3,
+    z_range: [f64; 2],
+    rotation: DMat3,
+    hyperboloid: bool,
+    eye: DVec3,
+) {
+    g.origin = (center - eye).as_vec3().extend(0.0).to_array();
+    g.axis_u = axes.recip().as_vec3().extend(0.0).to_array();
+    // q.z of the eye: the clip range relative to it (eye.z unrotated).
+    let eye_z = if rotation == DMat3::IDENTITY {
+        eye.z
+    } else {
+        rotation.z_axis.dot(eye)
+    };
+    g.axis_v = [
+        bound(z_range[0] - eye_z),
+        bound(z_range[1] - eye_z),
+        axes.z as f32,
+        0.0,
+    ];
+    g.normal = [1.0, 1.0, if hyperboloid { -1.0 } else { 1.0 }, 0.0];
+}
+
+/// Its smallest semi-axis and its centre, for the GPU's precision check
+/// (crate::gpu::unresolved).
+pub fn extent(center: DVec3, axes: DVec3) -> (f64, DVec3) {
+    (axes.min_element(), center)
 }
 
 /// Quadric, basic intersection: the up-to-two roots along the ray, in
@@ -167,4 +244,18 @@ pub(crate) fn reproject(l: DVec3, inv_axes: DVec3, sign: DVec3) -> (DVec3, DVec3
     let err = gamma(8) * l.abs();
     let extra = gamma(6) * (u.length_squared() + 1.0) / grad;
     (l, err, if extra.is_finite() { extra } else { 0.0 })
+}
+
+/// Ellipsoid, texture coordinates at `l` (in its frame, relative to its
+/// centre): the turn about its axis and the height from its bottom (0) to
+/// its top (1) (docs/model.md §8).
+pub fn ellipsoid_uv(axes: DVec3, l: DVec3) -> DVec2 {
+    DVec2::new(turn(l.x, l.y), (l.z / axes.z + 1.0) / 2.0)
+}
+
+/// Hyperboloid, texture coordinates at `l` (in its frame, relative to its
+/// centre): the turn about its axis and the height over the z semi-axis
+/// (docs/model.md §8).
+pub fn hyperboloid_uv(axes: DVec3, l: DVec3) -> DVec2 {
+    DVec2::new(turn(l.x, l.y), l.z / axes.z)
 }

@@ -1,10 +1,12 @@
 //! Triangle, for triangle objects and mesh triangles: watertight (Woop,
-//! Benthin, Wald 2013, as pbrt-v4; docs/model.md §3.3). The same functions,
-//! in the same order, are in shaders/shape/triangle.wgsl.
+//! Benthin, Wald 2013, as pbrt-v4; docs/model.md §3.3). Its keys, bounds,
+//! GPU record and precision extent, then its f64 intersection in the order
+//! of its WGSL twin, shaders/shape/triangle.wgsl, and its uv.
 
 use glam::{DVec2, DVec3, Vec3Swizzles};
 
 use super::{BoundedPoint, Ray, gamma};
+use crate::gpu::layout::GpuObject;
 use crate::scene::load::vec3;
 use crate::scene::reader::Table;
 use crate::scene::{SceneError, Shape, Transform};
@@ -39,6 +41,35 @@ pub fn read(t: &Table, _tf: &Transform) -> Result<Shape, SceneError> {
         None => [DVec2::ZERO, DVec2::X, DVec2::Y],
     };
     Ok(Shape::Triangle { vertices: v, uv })
+}
+
+/// The world box around it.
+pub fn bounds(v: &[DVec3; 3]) -> (DVec3, DVec3) {
+    (v[0].min(v[1]).min(v[2]), v[0].max(v[1]).max(v[2]))
+}
+
+/// Its GPU record, relative to the eye: the vertices in `origin`, `axis_u`,
+/// `axis_v`, the unit normal, and the vertices' uv in `uv_ab`, `uv_c`.
+pub fn record(g: &mut GpuObject, v: &[DVec3; 3], uv: &[DVec2; 3], eye: DVec3) {
+    let n = (v[1] - v[0]).cross(v[2] - v[0]).normalize();
+    g.origin = (v[0] - eye).as_vec3().extend(0.0).to_array();
+    g.axis_u = (v[1] - eye).as_vec3().extend(0.0).to_array();
+    g.axis_v = (v[2] - eye).as_vec3().extend(0.0).to_array();
+    g.normal = n.as_vec3().extend(0.0).to_array();
+    let uv = uv.map(|t| t.as_vec2());
+    g.uv_ab = [uv[0].x, uv[0].y, uv[1].x, uv[1].y];
+    g.uv_c = [uv[2].x, uv[2].y, 0.0, 0.0];
+}
+
+/// Its smallest altitude and its centroid, for the GPU's precision check
+/// (crate::gpu::unresolved).
+pub fn extent(v: &[DVec3; 3]) -> (f64, DVec3) {
+    // The smallest altitude: twice the area over the longest edge.
+    let e = [v[1] - v[0], v[2] - v[1], v[0] - v[2]];
+    let longest = e.iter().map(|e| e.length()).fold(0.0, f64::max);
+    let area2 = e[0].cross(e[2]).length();
+    let altitude = if longest > 0.0 { area2 / longest } else { 0.0 };
+    (altitude, (v[0] + v[1] + v[2]) / 3.0)
 }
 
 /// A ray in the coordinates of the watertight triangle test (Woop, Benthin,
@@ -192,4 +223,11 @@ pub(crate) fn triangle_interaction(v: &[DVec3; 3], b: DVec3) -> BoundedPoint {
         p: terms[0] + terms[1] + terms[2],
         err: gamma(7) * (terms[0].abs() + terms[1].abs() + terms[2].abs()),
     }
+}
+
+/// Triangle, texture coordinates at the barycentrics `(b, c)` of its second
+/// and third vertices: the vertices' `uv` interpolated (docs/model.md §8).
+pub fn triangle_uv(uv: &[DVec2; 3], bary: DVec2) -> DVec2 {
+    let (b, c) = (bary.x, bary.y);
+    (1.0 - b - c) * uv[0] + b * uv[1] + c * uv[2]
 }
