@@ -113,3 +113,49 @@ pub(crate) fn disk_interaction(center: DVec3, ray: &Ray, t: f64) -> BoundedPoint
 pub fn disk_uv(radius: f64, l: DVec3) -> DVec2 {
     DVec2::new(turn(l.x, l.y), l.x.hypot(l.y) / radius)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::shape::tests::{FAR, gpu, probe, ray, scene};
+
+    #[test]
+    fn disk_basic_takes_both_rims_and_refuses_the_hole_and_parallel_rays() {
+        let s = scene(
+            "[[objects]]\ntype = \"disk\"\ncenter = [0, 0, 0]\nradius = 1\ninner_radius = 0.5\nmaterial = \"m\"\n",
+        );
+        let Shape::Disk {
+            center,
+            radius,
+            inner_radius,
+            ..
+        } = s.objects[0].shape
+        else {
+            panic!("a disk")
+        };
+        let (r2, inner2) = (radius * radius, inner_radius * inner_radius);
+        let down = [0.0, 0.0, -1.0];
+        let cases = [
+            (ray([0.75, 0.0, 1.0], down), Some(1.0)),
+            (ray([1.0, 0.0, 1.0], down), Some(1.0)), // the outer rim, inclusive
+            (ray([0.5, 0.0, 1.0], down), Some(1.0)), // the inner rim, inclusive
+            (ray([0.25, 0.0, 1.0], down), None),     // the hole
+            (ray([0.75, 0.0, 1.0], [1.0, 0.0, 0.0]), None), // parallel to the plane
+        ];
+        for (r, want) in &cases {
+            let t = disk_basic(center, r2, inner2, r, FAR, false).map(|(t, _)| t);
+            assert_eq!(t, *want, "{r:?}");
+        }
+        let Some(g) = gpu(&s) else { return };
+        let rays: Vec<Ray> = cases.iter().map(|c| c.0).collect();
+        let out = probe(
+            &g,
+            "vec4<f32>(disk_basic(0u, o, d, t_max), 0.0, 0.0, 0.0)",
+            &rays,
+        );
+        for ((r, want), got) in cases.iter().zip(&out) {
+            let got = (got[0] > 0.0).then_some(f64::from(got[0]));
+            assert_eq!(got, *want, "GPU {r:?}");
+        }
+    }
+}

@@ -222,9 +222,17 @@ pub(crate) fn turn(x: f64, y: f64) -> f64 {
     if u >= 1.0 { 0.0 } else { u }
 }
 
+/// The kinds' tests' helpers. Their literal regression rays run on both
+/// backends: the CPU functions, and their WGSL twins through
+/// `GpuRenderer::probe`. The cases are those the hard-case suite found
+/// delicate: a ray on a disk's rims, through a shared triangle edge and a
+/// vertex, in a triangle's plane, tangent to a sphere, from far away at a
+/// small ball, from inside, and a root just on a clip plane.
 #[cfg(test)]
 pub(crate) mod tests {
     use super::*;
+    use crate::gpu::{GpuOptions, GpuRenderer, ProbeRay};
+    use crate::scene::Scene;
 
     /// A ray from `o` along `d` (normalised), for the kinds' tests.
     pub(crate) fn ray(o: [f64; 3], d: [f64; 3]) -> Ray {
@@ -232,6 +240,48 @@ pub(crate) mod tests {
             origin: DVec3::from_array(o),
             dir: DVec3::from_array(d).normalize(),
         }
+    }
+
+    /// A scene of `objects` (TOML `[[objects]]` tables of material `m`).
+    pub(crate) fn scene(objects: &str) -> Scene {
+        let toml = format!(
+            "[camera]\nlook_at = [0, 0, 0]\nradius = 5\nazimuth = -90\nelevation = 20\nfov = 40\n\
+             [materials.m]\nkd = 1\n{objects}"
+        );
+        Scene::from_toml_str(&toml, ".").unwrap()
+    }
+
+    /// The far end of every test segment (finite: the GPU's f32 may be
+    /// compiled without infinities).
+    pub(crate) const FAR: f64 = 1e30;
+
+    /// The scene's GPU twin, or `None` (with a printed skip) without an
+    /// adapter; CI must have one.
+    pub(crate) fn gpu(scene: &Scene) -> Option<GpuRenderer> {
+        if crate::gpu::adapters().is_empty() {
+            assert!(
+                !crate::gpu::ci_requires_gpu(std::env::var("CI").ok().as_deref()),
+                "CI requires a GPU adapter"
+            );
+            use std::io::Write;
+            let _ = writeln!(std::io::stderr(), "SKIPPED (GPU part): no GPU adapter");
+            return None;
+        }
+        Some(GpuRenderer::for_probes(scene, &GpuOptions::default()).unwrap())
+    }
+
+    /// The WGSL expression `expr` (of `o`, `d`, `t_max`) over `rays`, each
+    /// to [`FAR`].
+    pub(crate) fn probe(g: &GpuRenderer, expr: &str, rays: &[Ray]) -> Vec<[f32; 4]> {
+        let rays: Vec<ProbeRay> = rays
+            .iter()
+            .map(|r| ProbeRay {
+                origin: r.origin,
+                dir: r.dir,
+                t_max: FAR,
+            })
+            .collect();
+        g.probe(expr, &rays).unwrap()
     }
 
     #[test]

@@ -259,3 +259,109 @@ pub fn ellipsoid_uv(axes: DVec3, l: DVec3) -> DVec2 {
 pub fn hyperboloid_uv(axes: DVec3, l: DVec3) -> DVec2 {
     DVec2::new(turn(l.x, l.y), l.z / axes.z)
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::accel::Accel;
+    use crate::cpu::Geometry;
+    use crate::scene::Scene;
+    use crate::shape::tests::{FAR, gpu, probe, ray, scene};
+
+    /// The crossings the CPU reports for the scene's one object, nearest
+    /// first (the lists' walk visits it alone).
+    fn crossings(s: &Scene, r: &Ray) -> Vec<f64> {
+        let g = Geometry::with_accel(s, Accel::List);
+        let mut out = Vec::new();
+        g.all_crossings(r, FAR, |t, _, _| {
+            out.push(t);
+            true
+        });
+        out
+    }
+
+    /// The GPU's crossings of object 0, without the -1 of none.
+    fn gpu_crossings(s: &Scene, rays: &[Ray]) -> Option<Vec<Vec<f64>>> {
+        let g = gpu(s)?;
+        let out = probe(
+            &g,
+            "vec4<f32>(quadric_crossings(0u, o, d, t_max), 0.0, 0.0)",
+            rays,
+        );
+        Some(
+            out.iter()
+                .map(|c| {
+                    c[..2]
+                        .iter()
+                        .filter(|t| **t > 0.0)
+                        .map(|t| f64::from(*t))
+                        .collect()
+                })
+                .collect(),
+        )
+    }
+
+    #[test]
+    fn quadric_crossings_count_a_tangent_once_and_skip_roots_behind() {
+        let s = scene(
+            "[[objects]]\ntype = \"ellipsoid\"\ncenter = [0, 0, 0]\naxes = [1, 1, 1]\nmaterial = \"m\"\n",
+        );
+        let tangent = ray([1.0, -5.0, 0.0], [0.0, 1.0, 0.0]);
+        let inside = ray([0.0, 0.0, 0.0], [1.0, 0.0, 0.0]);
+        assert_eq!(crossings(&s, &tangent), [5.0], "a double root counts once");
+        assert_eq!(
+            crossings(&s, &inside),
+            [1.0],
+            "the root behind is not a crossing"
+        );
+        if let Some(g) = gpu_crossings(&s, &[tangent, inside]) {
+            assert_eq!(g[0], [5.0], "GPU tangent");
+            assert_eq!(g[1], [1.0], "GPU from inside");
+        }
+    }
+
+    #[test]
+    fn quadric_crossings_keep_a_root_on_the_clip_plane() {
+        let s = scene(
+            "[[objects]]\ntype = \"ellipsoid\"\ncenter = [0, 0, 0]\naxes = [1, 1, 1]\nz_range = [0, 1]\nmaterial = \"m\"\n",
+        );
+        // Roots at z = -1 (clipped away) and z = 1, on the bound: inclusive.
+        let up = ray([0.0, 0.0, -5.0], [0.0, 0.0, 1.0]);
+        assert_eq!(crossings(&s, &up), [6.0]);
+        // The GPU compares z relative to the eye in f32, where a root exactly
+        // on the bound may round to either side (this one rounds out): it
+        // must keep the root once the bound is beyond that rounding, and
+        // still clip the one at z = -1.
+        if let Some(g) = gpu_crossings(&s, &[up]) {
+            assert!(g[0].is_empty() || g[0] == [6.0], "GPU: {:?}", g[0]);
+        }
+        let s = scene(
+            "[[objects]]\ntype = \"ellipsoid\"\ncenter = [0, 0, 0]\naxes = [1, 1, 1]\nz_range = [0, 1.00001]\nmaterial = \"m\"\n",
+        );
+        if let Some(g) = gpu_crossings(&s, &[up]) {
+            assert_eq!(g[0], [6.0], "GPU, bound 1e-5 beyond the root");
+        }
+    }
+
+    #[test]
+    fn quadric_crossings_find_a_small_ball_from_far_away() {
+        let s = scene(
+            "[[objects]]\ntype = \"ellipsoid\"\ncenter = [0, 0, 0]\naxes = [0.01, 0.01, 0.01]\nmaterial = \"m\"\n",
+        );
+        let far = ray([0.0, -1e4, 0.0], [0.0, 1.0, 0.0]);
+        let c = crossings(&s, &far);
+        assert_eq!(c.len(), 2);
+        assert!(
+            (c[0] - (1e4 - 0.01)).abs() < 1e-9 && (c[1] - (1e4 + 0.01)).abs() < 1e-9,
+            "{c:?}"
+        );
+        if let Some(g) = gpu_crossings(&s, &[far]) {
+            // f32 resolves 1e4 to about 1e-3: both walls are found, in order.
+            assert_eq!(g[0].len(), 2, "GPU: {:?}", g[0]);
+            for (gpu, cpu) in g[0].iter().zip(&c) {
+                assert!((gpu - cpu).abs() < 4e-3, "GPU {gpu} against {cpu}");
+            }
+            assert!(g[0][0] < g[0][1]);
+        }
+    }
+}

@@ -231,3 +231,94 @@ pub fn triangle_uv(uv: &[DVec2; 3], bary: DVec2) -> DVec2 {
     let (b, c) = (bary.x, bary.y);
     (1.0 - b - c) * uv[0] + b * uv[1] + c * uv[2]
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::shape::tests::{FAR, gpu, probe, ray, scene};
+
+    #[test]
+    fn triangle_basic_is_watertight_on_a_shared_edge_and_takes_a_vertex() {
+        let s = scene(
+            "[[objects]]\ntype = \"triangle\"\nvertices = [[0, 0, 0], [1, 0, 0], [0, 1, 0]]\nmaterial = \"m\"\n\
+             [[objects]]\ntype = \"triangle\"\nvertices = [[1, 0, 0], [1, 1, 0], [0, 1, 0]]\nmaterial = \"m\"\n",
+        );
+        let tris = [0, 1].map(|i| match s.objects[i].shape {
+            Shape::Triangle { vertices, .. } => vertices,
+            _ => panic!("a triangle"),
+        });
+        let down = [0.0, 0.0, -1.0];
+        let edge = ray([0.5, 0.5, 1.0], down);
+        let vertex = ray([0.0, 0.0, 1.0], down);
+        let in_plane = ray([-1.0, 0.25, 0.0], [1.0, 0.0, 0.0]);
+        let cpu =
+            |r: &Ray| tris.map(|p| triangle_basic(&p, r, &shear_ray(r.dir), FAR).map(|(t, _)| t));
+        // Through the shared edge: at least one of the two, at t = 1.
+        let e = cpu(&edge);
+        assert!(e.contains(&Some(1.0)), "{e:?}");
+        assert_eq!(cpu(&vertex)[0], Some(1.0));
+        assert_eq!(cpu(&in_plane), [None, None]);
+
+        let Some(g) = gpu(&s) else { return };
+        let expr = "vec4<f32>(triangle_basic(0u, o, shear_ray(d), t_max).x, \
+                    triangle_basic(1u, o, shear_ray(d), t_max).x, 0.0, 0.0)";
+        let out = probe(&g, expr, &[edge, vertex, in_plane]);
+        assert!(
+            out[0][0] == 1.0 || out[0][1] == 1.0,
+            "GPU shared edge: {:?}",
+            out[0]
+        );
+        assert_eq!(out[1][0], 1.0, "GPU vertex");
+        assert!(
+            out[2][0] < 0.0 && out[2][1] < 0.0,
+            "GPU in plane: {:?}",
+            out[2]
+        );
+    }
+
+    #[test]
+    fn triangle_basic_finds_a_small_far_triangle_and_a_grazing_hit() {
+        // A 1e-2 triangle 1e4 away: with pbrt's 3 max |z_i| in the t bound,
+        // f32 rejected every hit of it (docs/accuracy.md).
+        let s = scene(
+            "[[objects]]\ntype = \"triangle\"\nvertices = [[-0.01, 1e4, -0.01], [0.01, 1e4, -0.01], [0, 1e4, 0.01]]\nmaterial = \"m\"\n\
+             [[objects]]\ntype = \"triangle\"\nvertices = [[0, 0, 0], [10, 0, 0], [0, 10, 0]]\nmaterial = \"m\"\n",
+        );
+        let tris = [0, 1].map(|i| match s.objects[i].shape {
+            Shape::Triangle { vertices, .. } => vertices,
+            _ => panic!("a triangle"),
+        });
+        let far = ray([0.0, 0.0, 0.0], [0.0, 1.0, 0.0]);
+        // 1e-3 above the big triangle, descending at 1e-3 rad: it meets the
+        // plane at t = 1e-3 / sin(1e-3), about 1.
+        let a: f64 = 1e-3;
+        let grazing = ray([0.5, 1.0, 1e-3], [a.cos(), 0.0, -a.sin()]);
+        let hit =
+            |k: usize, r: &Ray| triangle_basic(&tris[k], r, &shear_ray(r.dir), FAR).map(|(t, _)| t);
+        let t_far = hit(0, &far).expect("the far triangle is hit");
+        assert!((t_far - 1e4).abs() < 1e-9, "{t_far}");
+        let t_graze = hit(1, &grazing).expect("the grazing ray hits the big triangle");
+        let want = 1e-3 / a.sin();
+        assert!(
+            (t_graze - want).abs() < 1e-9 * want,
+            "{t_graze} against {want}"
+        );
+
+        let Some(g) = gpu(&s) else { return };
+        let expr = "vec4<f32>(triangle_basic(0u, o, shear_ray(d), t_max).x, \
+                    triangle_basic(1u, o, shear_ray(d), t_max).x, 0.0, 0.0)";
+        let out = probe(&g, expr, &[far, grazing]);
+        // f32 relative to the eye: 1e4 to about 1e-3, a grazing t to its
+        // ulps times 1/sin.
+        assert!(
+            (f64::from(out[0][0]) - 1e4).abs() < 2e-3,
+            "GPU far: {:?}",
+            out[0]
+        );
+        assert!(
+            (f64::from(out[1][1]) - want).abs() < 1e-3 * want,
+            "GPU grazing: {:?} against {want}",
+            out[1]
+        );
+    }
+}
