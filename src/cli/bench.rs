@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use super::common::{Overrides, apply_overrides, load_scene};
+use super::common::{GpuAndProgress, Overrides, apply_overrides, load_scene};
 use super::sweep::{self, Backend, Sweep, measure, povray};
 use vitrum::{Error, cpu, gpu};
 
@@ -63,15 +63,8 @@ pub struct BenchArgs {
     /// Deepest depth of the depth sweep.
     #[arg(long, default_value_t = 10, value_parser = clap::value_parser!(u32).range(0..=16))]
     pub max_depth: u32,
-    /// No progress bar (notes and warnings still go to stderr).
-    #[arg(short, long)]
-    pub quiet: bool,
-    /// GPU adapter: an index from `vitrum info` or part of its name.
-    #[arg(long)]
-    pub adapter: Option<String>,
-    /// GPU tile side in pixels (default 256).
-    #[arg(long = "gpu-tile", value_name = "SIDE")]
-    pub gpu_tile: Option<u32>,
+    #[command(flatten)]
+    pub gpu: GpuAndProgress,
 }
 
 struct Row {
@@ -120,8 +113,8 @@ pub fn run(a: &BenchArgs) -> Result<(), Error> {
         };
         for (label, variant, loops) in variants {
             let options = gpu::GpuOptions {
-                adapter: a.adapter.as_deref(),
-                tile: a.gpu_tile.unwrap_or(0),
+                adapter: a.gpu.adapter.as_deref(),
+                tile: a.gpu.gpu_tile.unwrap_or(0),
                 variant,
                 loops,
                 ..Default::default()
@@ -184,9 +177,9 @@ fn run_sweep(a: &BenchArgs, kind: Sweep, scene: &vitrum::Scene, name: String) ->
         runs: a.runs.max(1),
         max_depth: a.max_depth,
         povray: a.povray.clone(),
-        adapter: a.adapter.as_deref(),
-        tile: a.gpu_tile.unwrap_or(0),
-        quiet: a.quiet,
+        adapter: a.gpu.adapter.as_deref(),
+        tile: a.gpu.gpu_tile.unwrap_or(0),
+        quiet: a.gpu.quiet,
     };
     let report = match &a.from_json {
         Some(path) => read_report(path, kind)?,

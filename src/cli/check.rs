@@ -6,7 +6,9 @@ use std::path::{Path, PathBuf};
 
 use clap::Args;
 
-use super::common::{Overrides, apply_overrides, check_gpu_tile, limit, load_scene, progress_bar};
+use super::common::{
+    GpuAndProgress, Overrides, apply_overrides, check_gpu_tile, limit, load_scene, progress_bar,
+};
 use vitrum::Render;
 use vitrum::cpu;
 use vitrum::image::{
@@ -45,15 +47,8 @@ pub struct CheckArgs {
     /// Largest 99th-percentile FLIP error allowed (0 to 1).
     #[arg(long)]
     pub max_flip_p99: Option<f64>,
-    /// GPU adapter: an index from `vitrum info` or part of its name.
-    #[arg(long)]
-    pub adapter: Option<String>,
-    /// GPU tile side in pixels (default 256).
-    #[arg(long = "gpu-tile", value_name = "SIDE")]
-    pub gpu_tile: Option<u32>,
-    /// No progress bar (notes and warnings still go to stderr).
-    #[arg(short, long)]
-    pub quiet: bool,
+    #[command(flatten)]
+    pub gpu: GpuAndProgress,
     /// For testing the comparator only: move the GPU image's top-left
     /// quarter-by-quarter block by 8 levels, so the check must fail.
     #[arg(long, hide_short_help = true)]
@@ -181,7 +176,7 @@ fn print_errors(a: &CheckArgs, d: &Difference) -> Result<(), Error> {
 pub fn run(a: &CheckArgs) -> Result<(), Error> {
     let (mut scene, name) = load_scene(&a.file, &a.scene)?;
     apply_overrides(&mut scene, &a.overrides)?;
-    check_gpu_tile(a.gpu_tile)?;
+    check_gpu_tile(a.gpu.gpu_tile)?;
     limit("--max-bad", Some(a.max_bad), 100.0)?;
     limit("--max-flip", a.max_flip, 1.0)?;
     limit("--max-flip-p99", a.max_flip_p99, 1.0)?;
@@ -223,7 +218,7 @@ pub fn run(a: &CheckArgs) -> Result<(), Error> {
         note!("note: {u}; expect the GPU image to differ");
     }
 
-    let bar = progress_bar(2 * u64::from(r.width) * u64::from(r.height), a.quiet);
+    let bar = progress_bar(2 * u64::from(r.width) * u64::from(r.height), a.gpu.quiet);
     let tick = |t: vitrum::Tick| {
         if let Some(b) = &bar {
             b.inc(t.pixels);
@@ -235,8 +230,8 @@ pub fn run(a: &CheckArgs) -> Result<(), Error> {
         b.set_message("gpu");
     }
     let options = gpu::GpuOptions {
-        adapter: a.adapter.as_deref(),
-        tile: a.gpu_tile.unwrap_or(0),
+        adapter: a.gpu.adapter.as_deref(),
+        tile: a.gpu.gpu_tile.unwrap_or(0),
         ..Default::default()
     };
     // Set-up compiles the pipeline (lavapipe does it on the first

@@ -1,6 +1,7 @@
 //! What several commands share: the render-setting overrides (`--width`
-//! .. `--environment`) and their checks, loading the scene a command names,
-//! a flag's error, and the progress bar.
+//! .. `--environment`) and their checks, the GPU and progress flags
+//! (`--adapter`, `--gpu-tile`, `--quiet`), loading the scene a command
+//! names, a flag's error, and the progress bar.
 
 use std::io::IsTerminal;
 use std::path::PathBuf;
@@ -51,6 +52,22 @@ pub struct Overrides {
     /// a glTF file, which has none).
     #[arg(long, value_name = "FILE|studio")]
     pub environment: Option<PathBuf>,
+}
+
+/// The flags of the commands that render: which GPU, its tile side, and
+/// whether to show a progress bar.
+#[derive(Args, Clone, Default)]
+pub struct GpuAndProgress {
+    /// GPU adapter: an index from `vitrum info` or part of its name.
+    #[arg(long)]
+    pub adapter: Option<String>,
+    /// GPU tile side in pixels (default by adapter: 256 on lavapipe, 1024 on a
+    /// hardware GPU; smaller with many samples).
+    #[arg(long = "gpu-tile", value_name = "SIDE")]
+    pub gpu_tile: Option<u32>,
+    /// No progress bar (notes and warnings still go to stderr).
+    #[arg(short, long)]
+    pub quiet: bool,
 }
 
 /// An error in the value of flag `key`.

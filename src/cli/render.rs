@@ -7,7 +7,8 @@ use clap::Args;
 use indicatif::ProgressBar;
 
 use super::common::{
-    Overrides, apply_overrides, check_gpu_tile, load_scene_with, progress_bar, setting,
+    GpuAndProgress, Overrides, apply_overrides, check_gpu_tile, load_scene_with, progress_bar,
+    setting,
 };
 use super::legend;
 use vitrum::scene::builtin;
@@ -200,13 +201,8 @@ pub struct RenderArgs {
     /// what the scene holds; else CPU), gpu or cpu.
     #[arg(long, value_enum, default_value_t = Backend::Auto)]
     pub backend: Backend,
-    /// GPU adapter: an index from `vitrum info` or part of its name.
-    #[arg(long)]
-    pub adapter: Option<String>,
-    /// GPU tile side in pixels (default by adapter: 256 on lavapipe, 1024 on a
-    /// hardware GPU; smaller with many samples).
-    #[arg(long = "gpu-tile", value_name = "SIDE")]
-    pub gpu_tile: Option<u32>,
+    #[command(flatten)]
+    pub gpu: GpuAndProgress,
     /// Render only band K of N horizontal bands (1 <= K <= N, rows
     /// floor((K-1)H/N) up to floor(KH/N)); `vitrum merge` joins the bands.
     #[arg(long, value_name = "K/N", conflicts_with = "region")]
@@ -223,9 +219,6 @@ pub struct RenderArgs {
     /// How rays find surfaces: auto, bvh or list (docs/gpu.md, "BVH").
     #[arg(long, value_enum, default_value_t = AccelArg::Auto)]
     pub accel: AccelArg,
-    /// No progress bar (notes and warnings still go to stderr).
-    #[arg(short, long)]
-    pub quiet: bool,
     /// Render N frames orbiting the camera through 360 degrees about the
     /// vertical through its look_at (-o with a %04d pattern, .gif or .apng).
     #[arg(long, value_name = "N")]
@@ -271,7 +264,7 @@ fn apply_render_args(scene: &mut Scene, a: &RenderArgs) -> Result<(), Error> {
             "cannot be combined with --tile or --region (a preview is a smaller image)".into(),
         ));
     }
-    check_gpu_tile(a.gpu_tile)?;
+    check_gpu_tile(a.gpu.gpu_tile)?;
     if let Some(t) = a.threads.filter(|t| !(1..=cpu::MAX_THREADS).contains(t)) {
         return Err(setting(
             "--threads",
@@ -343,8 +336,8 @@ fn choose_gpu(a: &RenderArgs, scene: &Scene) -> Choice {
     match a.backend {
         Backend::Cpu => {
             for (flag, given) in [
-                ("--adapter", a.adapter.is_some()),
-                ("--gpu-tile", a.gpu_tile.is_some()),
+                ("--adapter", a.gpu.adapter.is_some()),
+                ("--gpu-tile", a.gpu.gpu_tile.is_some()),
             ] {
                 if given {
                     note!("warning: {flag} applies to the GPU only; ignored with --backend cpu");
@@ -361,7 +354,7 @@ fn choose_gpu(a: &RenderArgs, scene: &Scene) -> Choice {
         Backend::Auto => {
             // The adapter the GPU would use; a bad --adapter is reported
             // by the GPU's own set-up, as before.
-            let adapter = gpu::select_adapter(a.adapter.as_deref()).ok();
+            let adapter = gpu::select_adapter(a.gpu.adapter.as_deref()).ok();
             let Some(adapter) = adapter else {
                 if gpu::adapters().is_empty() {
                     note!("note: no GPU adapter found, rendering with the CPU reference");
@@ -529,17 +522,17 @@ pub fn render_frame(
         if let Some(j) = &json {
             j.begin();
         }
-        let b = progress_bar(pixels, a.quiet || json.is_some());
+        let b = progress_bar(pixels, a.gpu.quiet || json.is_some());
         if let Some(b) = &b {
             b.set_message(format!("{backend} {}x{}", r.width, r.height));
         }
         let _ = bar.set(b);
     };
     let render = if use_gpu {
-        let build = BuildBar::new(a.quiet);
+        let build = BuildBar::new(a.gpu.quiet);
         let options = gpu::GpuOptions {
-            adapter: a.adapter.as_deref(),
-            tile: a.gpu_tile.unwrap_or(0),
+            adapter: a.gpu.adapter.as_deref(),
+            tile: a.gpu.gpu_tile.unwrap_or(0),
             accel: a.accel.accel(),
             build_progress: Some(&|p, t| build.tick(p, t)),
             ..Default::default()
@@ -574,7 +567,7 @@ pub fn render_frame(
     } else {
         let probe = setup.elapsed().as_secs_f64();
         start_bar();
-        let build = BuildBar::new(a.quiet);
+        let build = BuildBar::new(a.gpu.quiet);
         let build_tick = |p, t| build.tick(p, t);
         let options = cpu::CpuOptions {
             threads: a.threads,
