@@ -123,9 +123,9 @@ fn shoot_photons(@builtin(global_invocation_id) gid: vec3<u32>) {
             let slot = atomicAdd(&photon_kept[0], 1u);
             if slot < arrayLength(&photon_out) {
                 photon_out[slot] = GpuPhotonOut(
-                    vec4<f32>(hit.p, bitcast<f32>(pass_k)),
+                    vec4<f32>(hit.p, travelled),
                     vec4<f32>(e.dir, bitcast<f32>(index)),
-                    vec4<f32>(power * travelled * travelled, bitcast<f32>(seq)),
+                    vec4<f32>(power * travelled * travelled, bitcast<f32>((pass_k << 16u) | min(seq, 0xffffu))),
                 );
             }
             seq += 1u;

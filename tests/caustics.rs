@@ -217,3 +217,170 @@ fn both_backends_shoot_the_same_photons_and_render_the_same_caustic() {
     let d = vitrum::image::difference(&a, &b).expect("same size");
     assert!(d.rmse < 2.0 / 255.0, "GPU against CPU: rmse {} levels", d.rmse);
 }
+
+#[test]
+fn the_power_kept_is_the_power_through_the_glass() {
+    // A clear ball inside a closed matte room, the lamp outside the ball:
+    // every photon that meets the ball leaves it, reflected or refracted,
+    // and lands on a wall, so over every branch its Fresnel factors add up
+    // to one (§5.3, energy is conserved at each event). Without the l^2 of
+    // the photon convention, the power kept is then the lamp's intensity
+    // times the solid angle the ball subtends: what enters the glass
+    // comes out again, all of it.
+    let text = r#"
+[render]
+max_depth = 16
+cutoff = 0.0
+shadows = "caustics"
+[caustics]
+photons = 200000
+[camera]
+look_at = [0.0, 0.0, 0.0]
+radius = 3.0
+azimuth = -90.0
+elevation = 20.0
+fov = 40.0
+[[lights]]
+position = [0.0, 0.0, 3.0]
+intensity = [1.0, 1.0, 1.0]
+[materials.glass]
+kd = 0.0
+ior = 1.5
+[materials.wall]
+kd = 1.0
+[[objects]]
+type = "box"
+center = [0.0, 0.0, 0.0]
+size = [10.0, 10.0, 10.0]
+flip_normal = true
+material = "wall"
+[[objects]]
+type = "sphere"
+center = [0.0, 0.0, 0.0]
+radius = 1.0
+material = "glass"
+"#;
+    let scene = Scene::from_toml_str(text, ".").unwrap_or_else(|e| panic!("{e}"));
+    let map = Tracer::new(&scene).photons.expect("a map");
+    let kept: f64 = map
+        .photons()
+        .iter()
+        .map(|p| f64::from(p.power.y) / f64::from(p.travelled).powi(2))
+        .sum();
+    let cos = (1.0 - (1.0_f64 / 3.0).powi(2)).sqrt();
+    let through = 2.0 * std::f64::consts::PI * (1.0 - cos);
+    assert!(
+        (kept - through).abs() / through < 2e-3,
+        "power kept {kept} against the ball's solid angle {through}"
+    );
+}
+
+/// The ball scene as a file in `dir`, with `photons` photons.
+fn ball_file(dir: &support::cli::TempDir, photons: u32) -> String {
+    let text = format!(
+        r#"
+[render]
+width = 61
+height = 47
+max_depth = 6
+shadows = "caustics"
+[caustics]
+photons = {photons}
+[camera]
+look_at = [0.0, 0.0, 0.5]
+radius = 4.0
+azimuth = -90.0
+elevation = 60.0
+fov = 40.0
+[[lights]]
+position = [0.3, -0.2, 6.0]
+intensity = [1.0, 1.0, 1.0]
+[materials.glass]
+kd = 0.0
+ior = 1.5
+[materials.floor]
+kd = 1.0
+[[objects]]
+type = "quad"
+corner = [-4.0, -4.0, 0.0]
+edge_u = [8.0, 0.0, 0.0]
+edge_v = [0.0, 8.0, 0.0]
+material = "floor"
+[[objects]]
+type = "sphere"
+center = [0.0, 0.0, 1.0]
+radius = 0.6
+material = "glass"
+"#
+    );
+    dir.write("ball.toml", text);
+    "ball.toml".into()
+}
+
+fn bands_merge_to_the_whole_caustic_render(backend: &str) {
+    use support::cli::{TempDir, vitrum};
+    let dir = TempDir::new(&format!("caustic-bands-{backend}"));
+    let scene = ball_file(&dir, 50_000);
+    let run = |extra: &[&str]| {
+        let mut args = vec!["render", scene.as_str(), "--backend", backend, "-q"];
+        args.extend_from_slice(extra);
+        let out = vitrum(&dir, &args);
+        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    };
+    run(&["-o", "full.png"]);
+    let mut parts = Vec::new();
+    for k in 1..=3 {
+        let name = format!("band{k}.png");
+        run(&["--tile", &format!("{k}/3"), "-o", &name]);
+        parts.push(name);
+    }
+    let mut args = vec!["merge"];
+    args.extend(parts.iter().map(String::as_str));
+    args.extend(["-o", "merged.png"]);
+    let out = vitrum(&dir, &args);
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let full = std::fs::read(dir.path().join("full.png")).unwrap();
+    let merged = std::fs::read(dir.path().join("merged.png")).unwrap();
+    assert!(full == merged, "{backend}: the bands of a caustic render merge to another image");
+}
+
+#[test]
+fn cpu_bands_of_a_caustic_render_merge_to_the_whole() {
+    bands_merge_to_the_whole_caustic_render("cpu");
+}
+
+#[test]
+#[cfg_attr(
+    vitrum_no_gpu,
+    ignore = "needs a GPU adapter: this machine has no Vulkan driver"
+)]
+fn gpu_bands_of_a_caustic_render_merge_to_the_whole() {
+    if gpu_available("gpu_bands_of_a_caustic_render_merge_to_the_whole") {
+        bands_merge_to_the_whole_caustic_render("gpu");
+    }
+}
+
+#[test]
+fn the_photon_pass_has_its_own_progress_events() {
+    use support::cli::{TempDir, vitrum};
+    let dir = TempDir::new("caustic-progress");
+    let scene = ball_file(&dir, 30_000);
+    let out = vitrum(
+        &dir,
+        &["render", &scene, "--backend", "cpu", "--progress", "json", "-o", "p.png"],
+    );
+    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    let events: Vec<serde_json::Value> = String::from_utf8_lossy(&out.stderr)
+        .lines()
+        .map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("not JSON ({e}): {l}")))
+        .collect();
+    let photons: Vec<&serde_json::Value> =
+        events.iter().filter(|e| e["event"] == "photons").collect();
+    let last = photons.last().expect("photon events");
+    assert_eq!(last["photons_done"], 30_000, "{last}");
+    assert_eq!(last["photons"], 30_000, "{last}");
+    // The photon pass comes before the first band of pixels.
+    let first_pixels = events.iter().position(|e| e["event"] == "progress").expect("progress");
+    let last_photons = events.iter().rposition(|e| e["event"] == "photons").unwrap();
+    assert!(last_photons < first_pixels, "photons after pixels: {events:?}");
+}

@@ -179,12 +179,12 @@ refusals! {
         => "objects[0].material", "unknown material \"glas\"; did you mean `glass`?", Some("\"glas\"");
     misspelt_shadow_mode_suggests_the_mode: scene(&["[render]\nshadows = \"realistc\"\n", CAMERA])
         => "render.shadows",
-           "unknown shadow mode \"realistc\" (expected \"none\", \"solid\" or \"realistic\"); did you mean `realistic`?",
+           "unknown shadow mode \"realistc\" (expected \"none\", \"solid\", \"realistic\" or \"caustics\"); did you mean `realistic`?",
            Some("realistc");
     // No valid key is near: the message lists the table's keys instead.
     far_unknown_key_lists_the_known_keys: scene(&[CAMERA, "[materials.m]\nroughness = 0.2\n"])
         => "materials.m.roughness",
-           "unknown key (known keys here: abbe, absorption, attenuation, color, ior, kd, ks, p, texture)",
+           "unknown key (known keys here: abbe, absorption, attenuation, caustics, color, ior, kd, ks, p, texture)",
            Some("roughness");
     // A misspelt required key is reported as that key, not as the missing one.
     look_ad_is_reported_before_the_missing_look_at:
@@ -307,7 +307,7 @@ refusals! {
         => "render.cutoff", "cutoff must be >= 0", Some("cutoff");
     unknown_shadow_mode: scene(&["[render]\nshadows = \"soft\"\n", CAMERA])
         => "render.shadows",
-        "unknown shadow mode \"soft\" (expected \"none\", \"solid\" or \"realistic\")",
+        "unknown shadow mode \"soft\" (expected \"none\", \"solid\", \"realistic\" or \"caustics\")",
         Some("shadows");
 }
 

@@ -61,7 +61,7 @@ fn every_variant_validates() {
             }
         }
     }
-    assert_eq!(count, 64 * 4 * 3 + (512 - 64) * 4);
+    assert_eq!(count, 64 * SHADOWS.len() * 3 + (512 - 64) * SHADOWS.len());
     assert!(
         failures.is_empty(),
         "{} of {count} shader variants fail naga validation; the first:\n{}",
@@ -89,7 +89,7 @@ fn every_solid_variant_validates() {
             }
         }
     }
-    assert_eq!(count, 5 * 4 * 4);
+    assert_eq!(count, 5 * SHADOWS.len() * 4);
     assert!(
         failures.is_empty(),
         "{} of {count} fail; the first:\n{}",
@@ -120,7 +120,7 @@ fn every_media_variant_validates() {
             }
         }
     }
-    assert_eq!(count, 4 * 8 * 4);
+    assert_eq!(count, 4 * 8 * SHADOWS.len());
     assert!(
         failures.is_empty(),
         "{} of {count} media variants fail naga validation; the first:\n{}",

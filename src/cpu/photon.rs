@@ -91,6 +91,7 @@ impl Tracer<'_> {
                 dir: ray.dir.as_vec3(),
                 power: (power * travelled * travelled).as_vec3(),
                 pass,
+                travelled: travelled as f32,
             });
         }
         if mat.kd >= 1.0 || path.generation >= scene.render.max_depth {

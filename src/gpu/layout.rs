@@ -320,9 +320,10 @@ gpu_structs! {
         pub power: [f32; 4],
     }
 
-    /// A photon as the photon pass writes it: point and pass (w, bits),
-    /// direction and photon index (w, bits), power and its order among the
-    /// photons that index kept (w, bits).
+    /// A photon as the photon pass writes it: point and path length (w),
+    /// direction and photon index (w, bits), power and, as bits of w, its
+    /// pass (high 16) and its order among the photons that index kept (low
+    /// 16).
     pub struct GpuPhotonOut {
         pub p: [f32; 4],
         pub dir: [f32; 4],

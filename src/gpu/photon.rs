@@ -35,41 +35,12 @@ impl GpuRenderer {
     ) -> Result<PhotonMap, Error> {
         let device = &self.gpu.device;
         let source = format!("{}\n{PASS}", self.pipelines.source);
-        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("photon.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(source.as_str().into()),
-        });
-        let entry = |binding: u32, read_only: bool| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Storage { read_only },
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        };
-        let group_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("photon bind group layout"),
-            entries: &[entry(0, true), entry(1, false), entry(2, false), entry(3, true)],
-        });
-        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("photon pipeline layout"),
-            bind_group_layouts: &[Some(&self.pipelines.bind_group_layout), Some(&group_layout)],
-            immediate_size: 0,
-        });
-        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("shoot_photons"),
-            layout: Some(&layout),
-            module: &module,
-            entry_point: Some("shoot_photons"),
-            compilation_options: Default::default(),
-            cache: None,
-        });
-        if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(GpuError::Reported(format!("the photon pass failed to compile: {e}")).into());
-        }
+        let (pipeline, group_layout) = self.extra_pipeline(
+            "photon pass",
+            &source,
+            "shoot_photons",
+            &[true, false, false, true],
+        )?;
 
         let f = |v: DVec3, w: f32| {
             let v = v.as_vec3();
@@ -190,12 +161,13 @@ impl GpuRenderer {
                     let p = DVec3::new(r.p[0].into(), r.p[1].into(), r.p[2].into()) + self.eye;
                     kept_all.push((
                         r.dir[3].to_bits(),
-                        r.power[3].to_bits(),
+                        r.power[3].to_bits() & 0xffff,
                         Photon {
                             p,
                             dir: glam::Vec3::new(r.dir[0], r.dir[1], r.dir[2]),
                             power: glam::Vec3::new(r.power[0], r.power[1], r.power[2]),
-                            pass: r.p[3].to_bits(),
+                            pass: r.power[3].to_bits() >> 16,
+                            travelled: r.p[3],
                         },
                     ));
                 }

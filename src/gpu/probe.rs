@@ -44,6 +44,59 @@ fn probe(@builtin(global_invocation_id) id: vec3<u32>) {
 ";
 
 impl GpuRenderer {
+    /// A pipeline for `entry` of `source` (the scene's shader and more)
+    /// with group 0 the scene's bindings and group 1 one storage buffer per
+    /// entry of `read_only`; the probe's and the photon pass's.
+    pub(super) fn extra_pipeline(
+        &self,
+        label: &str,
+        source: &str,
+        entry: &str,
+        read_only: &[bool],
+    ) -> Result<(wgpu::ComputePipeline, wgpu::BindGroupLayout), Error> {
+        let device = &self.gpu.device;
+        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some(label),
+            source: wgpu::ShaderSource::Wgsl(source.into()),
+        });
+        let entries: Vec<wgpu::BindGroupLayoutEntry> = read_only
+            .iter()
+            .enumerate()
+            .map(|(binding, &read_only)| wgpu::BindGroupLayoutEntry {
+                binding: binding as u32,
+                visibility: wgpu::ShaderStages::COMPUTE,
+                ty: wgpu::BindingType::Buffer {
+                    ty: wgpu::BufferBindingType::Storage { read_only },
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
+                },
+                count: None,
+            })
+            .collect();
+        let group_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
+            label: Some(label),
+            entries: &entries,
+        });
+        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
+            label: Some(label),
+            bind_group_layouts: &[Some(&self.pipelines.bind_group_layout), Some(&group_layout)],
+            immediate_size: 0,
+        });
+        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
+            label: Some(label),
+            layout: Some(&layout),
+            module: &module,
+            entry_point: Some(entry),
+            compilation_options: Default::default(),
+            cache: None,
+        });
+        if let Some(e) = pollster::block_on(scope.pop()) {
+            return Err(GpuError::Reported(format!("the {label} failed to compile: {e}")).into());
+        }
+        Ok((pipeline, group_layout))
+    }
+
     /// Evaluates `expr`, a WGSL expression of type `vec4<f32>` over the
     /// shader's functions (`disk_basic(0u, o, d, t_max)` padded to four
     /// components, say), once per ray; object indices are the GPU's order
@@ -52,41 +105,8 @@ impl GpuRenderer {
     pub fn probe(&self, expr: &str, rays: &[ProbeRay]) -> Result<Vec<[f32; 4]>, Error> {
         let device = &self.gpu.device;
         let source = format!("{}\n{}", self.pipelines.source, PROBE.replace("EXPR", expr));
-        let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
-            label: Some("probe.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(source.as_str().into()),
-        });
-        let entry = |binding: u32, read_only: bool| wgpu::BindGroupLayoutEntry {
-            binding,
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer {
-                ty: wgpu::BufferBindingType::Storage { read_only },
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        };
-        let probe_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
-            label: Some("probe bind group layout"),
-            entries: &[entry(0, true), entry(1, false)],
-        });
-        let layout = device.create_pipeline_layout(&wgpu::PipelineLayoutDescriptor {
-            label: Some("probe pipeline layout"),
-            bind_group_layouts: &[Some(&self.pipelines.bind_group_layout), Some(&probe_layout)],
-            immediate_size: 0,
-        });
-        let pipeline = device.create_compute_pipeline(&wgpu::ComputePipelineDescriptor {
-            label: Some("probe"),
-            layout: Some(&layout),
-            module: &module,
-            entry_point: Some("probe"),
-            compilation_options: Default::default(),
-            cache: None,
-        });
-        if let Some(e) = pollster::block_on(scope.pop()) {
-            return Err(GpuError::Reported(format!("the probe failed to compile: {e}")).into());
-        }
+        let (pipeline, probe_layout) =
+            self.extra_pipeline("probe", &source, "probe", &[true, false])?;
         let packed: Vec<[f32; 8]> = rays
             .iter()
             .map(|r| {

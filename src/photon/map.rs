@@ -15,6 +15,9 @@ pub struct Photon {
     pub dir: Vec3,
     pub power: Vec3,
     pub pass: u32,
+    /// The length `l` of its whole path from the light (its power already
+    /// holds the `l^2`).
+    pub travelled: f32,
 }
 
 /// The hashed grid's cell side over the largest radius: a gather reads at

@@ -32,6 +32,11 @@ pub const BUILTIN_SCENES: &[BuiltinScene] = &[
         description: "dispersive amber and flint glass on a studio floor in the studio environment, filmic, sRGB",
         toml: include_str!("../../scenes/showcase.toml"),
     },
+    BuiltinScene {
+        name: "caustics",
+        description: "a glass ball, a wine glass and a green tumbler throwing caustics onto a light table",
+        toml: include_str!("../../scenes/caustics.toml"),
+    },
 ];
 
 /// Looks a built-in scene up by name.
