@@ -15,24 +15,24 @@ use std::time::Instant;
 use vitrum::scene::ShadowMode;
 use vitrum::{Scene, cpu, gpu};
 
-fn hdr(scene: &Scene, gpu_backend: bool) -> (Vec<[f32; 3]>, f64, f64) {
+fn hdr(scene: &Scene, gpu_backend: bool) -> Result<(Vec<[f32; 3]>, f64, f64), vitrum::Error> {
     let start = Instant::now();
     let render = if gpu_backend {
         let options = gpu::GpuOptions {
             pixel_data: true,
             ..Default::default()
         };
-        gpu::render(scene, &options).expect("GPU render")
+        gpu::render(scene, &options)?
     } else {
         let options = cpu::CpuOptions {
             pixel_data: true,
             ..Default::default()
         };
-        cpu::render(scene, &options).expect("CPU render")
+        cpu::render(scene, &options)?
     };
     let total = start.elapsed().as_secs_f64();
     let px = render.pixels.expect("pixel data").hdr;
-    (px, total - render.seconds, render.seconds)
+    Ok((px, total - render.seconds, render.seconds))
 }
 
 /// The 5x5 block means of `a - base`, channel by channel.
@@ -64,14 +64,14 @@ fn main() {
     let (w, h) = (scene.render.width as usize, scene.render.height as usize);
     let mut solid = scene.clone();
     solid.render.shadows = ShadowMode::Solid;
-    let (base, _, base_s) = hdr(&solid, false);
-    let mut with = |n: u32, gpu_backend: bool| {
+    let (base, _, base_s) = hdr(&solid, false).expect("the solid render");
+    let with = |n: u32, gpu_backend: bool| {
         let mut s = scene.clone();
         s.render.shadows = ShadowMode::Caustics;
         s.render.caustics.photons = n;
         hdr(&s, gpu_backend)
     };
-    let (r, r_setup, _) = with(reference, false);
+    let (r, r_setup, _) = with(reference, false).expect("the reference");
     let want = blocks(&r, &base, w, h);
     let norm: f64 = want.iter().map(|v| v.abs()).sum();
     println!("reference: {reference} photons on the cpu, photon pass {r_setup:.2} s; solid render {base_s:.3} s");
@@ -82,7 +82,13 @@ fn main() {
             continue;
         }
         for &n in &counts {
-            let (a, setup, render) = with(n, gpu_backend);
+            let (a, setup, render) = match with(n, gpu_backend) {
+                Ok(r) => r,
+                Err(e) => {
+                    println!("{name} {n} refused: {e}");
+                    continue;
+                }
+            };
             let got = blocks(&a, &base, w, h);
             let err: f64 = got.iter().zip(&want).map(|(g, w)| (g - w).abs()).sum::<f64>() / norm;
             println!("{name} {n} {setup:.3} {render:.3} {err:.4}");

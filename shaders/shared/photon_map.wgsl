@@ -1,9 +1,18 @@
 // The density estimate of `shadows = "caustics"` (docs/model.md §6.5), the
 // twin of the CPU's PhotonMap::irradiance: the photons of the hashed grid's
 // cells within the largest radius of p (at most 2 x 2 x 2), each counted
-// when it lies within its own pass's radius (p.w = r^2) and arrived from
-// n's side, weighted by 1 / (pi r^2 K) (dir.w). Compiled away without
-// HAS_CAUSTICS.
+// when it lies within its own pass's radius and arrived from n's side,
+// weighted by 1 / (pi r^2 K). A pass's r^2 and weight follow the buckets'
+// starts in `cells`. Compiled away without HAS_CAUSTICS.
+
+// The direction of an octahedron-encoded unit vector (gpu/photon.rs).
+fn photon_dir(bits: u32) -> vec3<f32> {
+    let e = max(unpack2x16snorm(bits), vec2<f32>(-1.0));
+    let z = 1.0 - abs(e.x) - abs(e.y);
+    let t = max(-z, 0.0);
+    let s = select(vec2<f32>(-1.0), vec2<f32>(1.0), e >= vec2<f32>(0.0));
+    return normalize(vec3<f32>(e - t * s, z));
+}
 
 fn photon_cell(p: vec3<f32>) -> vec3<i32> {
     return vec3<i32>(floor((p - params.photon_grid.xyz) / params.photon_grid.w));
@@ -41,11 +50,13 @@ fn photon_irradiance(p: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
                 k += 1u;
                 let s = cells[key];
                 let e = cells[key + 1u];
+                let passes = params.photon_dims.x + 2u;
                 for (var i = s; i < e; i++) {
                     let ph = photons[i];
-                    let d = ph.p.xyz - p;
-                    if dot(d, d) < ph.p.w && dot(ph.dir.xyz, n) < 0.0 {
-                        sum += ph.power.xyz * ph.dir.w;
+                    let d = ph.p - p;
+                    let pass_at = passes + 2u * ph.pass_index;
+                    if dot(d, d) < bitcast<f32>(cells[pass_at]) && dot(photon_dir(ph.dir), n) < 0.0 {
+                        sum += ph.power * bitcast<f32>(cells[pass_at + 1u]);
                     }
                 }
             }

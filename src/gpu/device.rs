@@ -355,6 +355,7 @@ fn check(adapter: &wgpu::Adapter, needs: &Needs) -> Result<(), Error> {
                     "the samples of a tile" => "a smaller --tile or fewer samples",
                     "the texture texels" => "smaller textures",
                     "the scene records" => "fewer objects",
+                    n if n.starts_with("the photon map") => "fewer caustics.photons or passes",
                     _ => "fewer mesh triangles",
                 },
             ),

@@ -311,13 +311,15 @@ gpu_structs! {
         pub photon_dims: [u32; 4],
     }
 
-    /// A photon of the map: where it landed (relative to the eye) and its
-    /// pass's radius squared (w), the direction it arrived along and
-    /// `1 / (pi r^2 K)` for `K` passes (w), and what it carries.
+    /// A photon of the map, 32 bytes: where it landed (relative to the
+    /// eye), the direction it arrived along (octahedron-encoded as two
+    /// snorm16), what it carries, and its pass, whose `r^2` and
+    /// `1 / (pi r^2 K)` follow the buckets' starts in `cells`.
     pub struct GpuPhoton {
-        pub p: [f32; 4],
-        pub dir: [f32; 4],
-        pub power: [f32; 4],
+        pub p: [f32; 3],
+        pub dir: u32,
+        pub power: [f32; 3],
+        pub pass_index: u32,
     }
 
     /// A photon as the photon pass writes it: point and path length (w),

@@ -181,9 +181,22 @@ impl GpuRenderer {
     }
 }
 
-/// The map as the trace kernel reads it: its photons relative to `eye`
-/// with their pass's `r^2` and `1 / (pi r^2 K)`, the cells' starts, and the
-/// grid's corner, cell and size for `GpuParams`.
+/// A unit vector as two snorm16 of its octahedron encoding (Cigolle et
+/// al. 2014), x in the low half: the WGSL's `unpack2x16snorm` reads it.
+pub(super) fn octahedron(v: glam::Vec3) -> u32 {
+    let sign = |x: f32| if x >= 0.0 { 1.0 } else { -1.0 };
+    let l1 = v.x.abs() + v.y.abs() + v.z.abs();
+    let (mut x, mut y) = (v.x / l1, v.y / l1);
+    if v.z < 0.0 {
+        (x, y) = ((1.0 - y.abs()) * sign(x), (1.0 - x.abs()) * sign(y));
+    }
+    let snorm = |x: f32| ((x.clamp(-1.0, 1.0) * 32767.0).round() as i16) as u16 as u32;
+    snorm(x) | (snorm(y) << 16)
+}
+
+/// The map as the trace kernel reads it: its photons relative to `eye`;
+/// the buckets' starts followed by each pass's `r^2` and `1 / (pi r^2 K)`
+/// (f32 bits); and the grid's corner, cell and buckets for `GpuParams`.
 pub(super) fn map_records(map: &PhotonMap, eye: DVec3) -> (Vec<GpuPhoton>, Vec<u32>, [f32; 4], [u32; 4]) {
     let radii = map.radii();
     let k = radii.len() as f64;
@@ -191,16 +204,21 @@ pub(super) fn map_records(map: &PhotonMap, eye: DVec3) -> (Vec<GpuPhoton>, Vec<u
         .photons()
         .iter()
         .map(|ph| {
-            let r = radii[ph.pass as usize];
             let q = (ph.p - eye).as_vec3();
             GpuPhoton {
-                p: [q.x, q.y, q.z, (r * r) as f32],
-                dir: [ph.dir.x, ph.dir.y, ph.dir.z, (1.0 / (std::f64::consts::PI * r * r * k)) as f32],
-                power: [ph.power.x, ph.power.y, ph.power.z, 0.0],
+                p: [q.x, q.y, q.z],
+                dir: octahedron(ph.dir),
+                power: [ph.power.x, ph.power.y, ph.power.z],
+                pass_index: ph.pass,
             }
         })
         .collect();
     let (lo, cell, mask, start) = map.grid();
+    let mut cells = start.to_vec();
+    for &r in radii {
+        cells.push(((r * r) as f32).to_bits());
+        cells.push(((1.0 / (std::f64::consts::PI * r * r * k)) as f32).to_bits());
+    }
     let l = (lo - eye).as_vec3();
     let grid = [l.x, l.y, l.z, cell as f32];
     // The gather's reach a hair wider than the largest radius, so that f32
@@ -212,5 +230,35 @@ pub(super) fn map_records(map: &PhotonMap, eye: DVec3) -> (Vec<GpuPhoton>, Vec<u
     } else {
         [mask, 1, 0, (reach as f32).to_bits()]
     };
-    (photons, start.to_vec(), grid, dims)
+    (photons, cells, grid, dims)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::octahedron;
+    use glam::Vec3;
+
+    /// The WGSL's decoding, on the CPU.
+    fn decode(u: u32) -> Vec3 {
+        let s = |h: u32| f32::from(h as u16 as i16) / 32767.0;
+        let (x, y) = (s(u & 0xffff).max(-1.0), s(u >> 16).max(-1.0));
+        let z = 1.0 - x.abs() - y.abs();
+        let t = (-z).max(0.0);
+        let sign = |v: f32| if v >= 0.0 { 1.0 } else { -1.0 };
+        Vec3::new(x - t * sign(x), y - t * sign(y), z).normalize()
+    }
+
+    #[test]
+    fn octahedron_encoding_keeps_a_direction_to_a_ten_thousandth() {
+        for v in [
+            Vec3::X,
+            -Vec3::Z,
+            Vec3::new(0.3, -0.5, -0.8).normalize(),
+            Vec3::new(-1e-6, 1.0, -1e-3).normalize(),
+            Vec3::new(0.0, 0.0, 1.0),
+        ] {
+            let d = decode(octahedron(v));
+            assert!((d - v).length() < 1e-4, "{v} came back as {d}");
+        }
+    }
 }
