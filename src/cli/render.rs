@@ -90,7 +90,9 @@ impl BuildBar {
 pub struct PhotonBar {
     total: u64,
     json: bool,
-    done: std::sync::atomic::AtomicU64,
+    /// Photons shot so far. A lock, not an atomic: the count and its line
+    /// go out together, so lines from two workers never go backwards.
+    done: std::sync::Mutex<u64>,
     start: Instant,
     bar: Option<ProgressBar>,
 }
@@ -109,21 +111,25 @@ impl PhotonBar {
         Self {
             total,
             json,
-            done: std::sync::atomic::AtomicU64::new(0),
+            done: std::sync::Mutex::new(0),
             start: Instant::now(),
             bar,
         }
     }
 
     pub fn tick(&self, n: u64) {
-        let done = self.done.fetch_add(n, std::sync::atomic::Ordering::Relaxed) + n;
+        let mut done = self
+            .done
+            .lock()
+            .unwrap_or_else(std::sync::PoisonError::into_inner);
+        *done += n;
         if let Some(b) = &self.bar {
             b.inc(n);
         }
         if self.json {
             json_line(&serde_json::json!({
                 "event": "photons",
-                "photons_done": done,
+                "photons_done": *done,
                 "photons": self.total,
                 "elapsed_s": round3(self.start.elapsed().as_secs_f64()),
             }));

@@ -8,7 +8,7 @@
 use glam::DVec3;
 use rayon::prelude::*;
 
-use super::trace::{Path, Tracer, channel_mask};
+use super::trace::{Interface, Path, Tracer, channel_mask};
 use crate::photon::{self, Photon, PhotonMap, Plan};
 use crate::shape::Ray;
 
@@ -102,21 +102,13 @@ impl Tracer<'_> {
         let smooth = hit.n_shade != hit.n_out;
         let ns = if entering { hit.n_shade } else { -hit.n_shade };
         let share = 1.0 - mat.kd;
-        let split = path.channel.is_none()
-            && mat.ior.is_some()
-            && (mat.abbe.is_some() || scene.disperses(object.outside));
-        let m = self.relative_ior(object, entering, path.channel, split);
-        let mut reflected = ray.dir - 2.0 * ray.dir.dot(ns) * ns;
-        let mut fs = Self::fresnel_split(ray.dir, ns, m, split);
-        if smooth && Self::smooth_fallback(n, reflected, &fs) {
-            reflected = ray.dir - 2.0 * ray.dir.dot(n) * n;
-            fs = Self::fresnel_split(ray.dir, n, m, split);
-        }
-        let beyond = if entering {
-            Some(object.material)
-        } else {
-            object.outside
-        };
+        let mirrored = ray.dir - 2.0 * ray.dir.dot(ns) * ns;
+        let Interface {
+            split,
+            fs,
+            reflected,
+            beyond,
+        } = self.interface(object, ray.dir, [n, ns], smooth, entering, path.channel, mirrored);
         let cutoff = scene.render.cutoff;
         let child = |weight: f64, channel: Option<usize>| Path {
             medium: path.medium,

@@ -45,7 +45,15 @@ fn local(r: &DMat3, v: DVec3) -> DVec3 {
 }
 
 /// Fresnel reflectance and the refracted direction, if any (`fresnel`).
-type Fresnel = (f64, Option<DVec3>);
+pub(super) type Fresnel = (f64, Option<DVec3>);
+
+/// A hit's reflection and refraction ([`Tracer::interface`]).
+pub(super) struct Interface {
+    pub split: bool,
+    pub fs: [Fresnel; 3],
+    pub reflected: DVec3,
+    pub beyond: Option<usize>,
+}
 
 /// Where a ray is in its path, for its children: the WGSL's `Entry`
 /// without the ray itself and its multiplier, which recursion keeps.
@@ -325,7 +333,7 @@ impl<'s> Tracer<'s> {
     /// §8.2): at each channel's wavelength where the hit splits white light
     /// (§5.11), else at `channel`'s in all three; `None` for an opaque
     /// material.
-    pub(super) fn relative_ior(
+    fn relative_ior(
         &self,
         object: &Object,
         entering: bool,
@@ -353,7 +361,7 @@ impl<'s> Tracer<'s> {
     /// Fresnel reflectance and refracted direction per channel about the
     /// normal `n` (docs/model.md §5.4, §5.11): all three the same unless the
     /// hit splits white light; `r = 1` and no direction when opaque (§4.3).
-    pub(super) fn fresnel_split(d: DVec3, n: DVec3, m: Option<DVec3>, split: bool) -> [Fresnel; 3] {
+    fn fresnel_split(d: DVec3, n: DVec3, m: Option<DVec3>, split: bool) -> [Fresnel; 3] {
         match m {
             None => [(1.0, None); 3],
             Some(m) if split => [0, 1, 2].map(|k| fresnel(d, n, m[k])),
@@ -365,8 +373,57 @@ impl<'s> Tracer<'s> {
     /// (docs/model.md §3.10): the ray `reflected` about the shading normal
     /// would go through the surface, or a channel's refracted ray would stay
     /// on the arriving side.
-    pub(super) fn smooth_fallback(n: DVec3, reflected: DVec3, fs: &[Fresnel; 3]) -> bool {
+    fn smooth_fallback(n: DVec3, reflected: DVec3, fs: &[Fresnel; 3]) -> bool {
         reflected.dot(n) <= 0.0 || fs.iter().any(|f| f.1.is_some_and(|t| t.dot(n) >= 0.0))
+    }
+
+    /// How a hit on `object` reflects and refracts a ray along `d` (docs/model.md
+    /// §5.3–§5.5, §5.11, §3.10), as rays and photons share it: whether a
+    /// white ray splits into the channels' wavelengths, each channel's
+    /// Fresnel result, the reflected direction (`reflected`, or about the
+    /// geometric normal where smooth shading must fall back) and the medium
+    /// across the surface (the body when entering it). `normals` are the
+    /// geometric and the shading normal, both facing the ray.
+    #[expect(
+        clippy::too_many_arguments,
+        reason = "the hit's facts one by one, as trace_ray has them"
+    )]
+    pub(super) fn interface(
+        &self,
+        object: &Object,
+        d: DVec3,
+        normals: [DVec3; 2],
+        smooth: bool,
+        entering: bool,
+        channel: Option<usize>,
+        reflected: DVec3,
+    ) -> Interface {
+        let [n, ns] = normals;
+        let scene = self.scene;
+        let mat = &scene.materials[object.material];
+        // A white ray meeting a dispersive interface splits into the
+        // three channels' wavelengths (docs/model.md §5.11).
+        let split = channel.is_none()
+            && mat.ior.is_some()
+            && (mat.abbe.is_some() || scene.disperses(object.outside));
+        let m = self.relative_ior(object, entering, channel, split);
+        let mut reflected = reflected;
+        let mut fs = Self::fresnel_split(d, ns, m, split);
+        if smooth && Self::smooth_fallback(n, reflected, &fs) {
+            reflected = d - 2.0 * d.dot(n) * n;
+            fs = Self::fresnel_split(d, n, m, split);
+        }
+        let beyond = if entering {
+            Some(object.material)
+        } else {
+            object.outside
+        };
+        Interface {
+            split,
+            fs,
+            reflected,
+            beyond,
+        }
     }
 
     /// Traces the reflected and the refracted rays of a hit (docs/model.md
@@ -469,28 +526,17 @@ impl<'s> Tracer<'s> {
             Some(tex) => tex.color_at(self.surface_uv(&hit, p)),
             None => mat.color,
         };
-        let mut reflected = ray.dir - 2.0 * ray.dir.dot(ns) * ns;
+        let reflected = ray.dir - 2.0 * ray.dir.dot(ns) * ns;
         let mut color = self.direct_light(p, n, ns, smooth, above, reflected, mat, c, counts);
 
         if mat.kd < 1.0 && generation < scene.render.max_depth {
             let share = 1.0 - mat.kd;
-            // A white ray meeting a dispersive interface splits into the
-            // three channels' wavelengths (docs/model.md §5.11).
-            let split = channel.is_none()
-                && mat.ior.is_some()
-                && (mat.abbe.is_some() || scene.disperses(object.outside));
-            let m = self.relative_ior(object, entering, channel, split);
-            let mut fs = Self::fresnel_split(ray.dir, ns, m, split);
-            if smooth && Self::smooth_fallback(n, reflected, &fs) {
-                reflected = ray.dir - 2.0 * ray.dir.dot(n) * n;
-                fs = Self::fresnel_split(ray.dir, n, m, split);
-            }
-            // The medium across the surface: the body when entering it.
-            let beyond = if entering {
-                Some(object.material)
-            } else {
-                object.outside
-            };
+            let Interface {
+                split,
+                fs,
+                reflected,
+                beyond,
+            } = self.interface(object, ray.dir, [n, ns], smooth, entering, channel, reflected);
             let path = Path {
                 medium,
                 channel,
