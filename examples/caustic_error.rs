@@ -59,7 +59,10 @@ fn main() {
     let args: Vec<String> = std::env::args().collect();
     let scene = Scene::load(&args[1]).expect("scene");
     let reference: u32 = args[2].parse().expect("reference photons");
-    let counts: Vec<u32> = args[3..].iter().map(|a| a.parse().expect("photons")).collect();
+    let counts: Vec<u32> = args[3..]
+        .iter()
+        .map(|a| a.parse().expect("photons"))
+        .collect();
     let backends = std::env::var("BACKENDS").unwrap_or_else(|_| "cpu,gpu".into());
     let (w, h) = (scene.render.width as usize, scene.render.height as usize);
     let mut solid = scene.clone();
@@ -74,7 +77,9 @@ fn main() {
     let (r, r_setup, _) = with(reference, false).expect("the reference");
     let want = blocks(&r, &base, w, h);
     let norm: f64 = want.iter().map(|v| v.abs()).sum();
-    println!("reference: {reference} photons on the cpu, photon pass {r_setup:.2} s; solid render {base_s:.3} s");
+    println!(
+        "reference: {reference} photons on the cpu, photon pass {r_setup:.2} s; solid render {base_s:.3} s"
+    );
     println!("backend photons photon_pass_s render_s rel_l1");
     for gpu_backend in [false, true] {
         let name = if gpu_backend { "gpu" } else { "cpu" };
@@ -90,7 +95,12 @@ fn main() {
                 }
             };
             let got = blocks(&a, &base, w, h);
-            let err: f64 = got.iter().zip(&want).map(|(g, w)| (g - w).abs()).sum::<f64>() / norm;
+            let err: f64 = got
+                .iter()
+                .zip(&want)
+                .map(|(g, w)| (g - w).abs())
+                .sum::<f64>()
+                / norm;
             println!("{name} {n} {setup:.3} {render:.3} {err:.4}");
         }
     }

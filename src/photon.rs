@@ -68,7 +68,10 @@ impl Plan {
     pub fn radii_for(&self, points: impl Iterator<Item = DVec3>) -> Vec<f64> {
         match &self.radii {
             Some(r) => r.clone(),
-            None => radii(auto_radius(points, self.passes, self.area_cell), self.passes),
+            None => radii(
+                auto_radius(points, self.passes, self.area_cell),
+                self.passes,
+            ),
         }
     }
 }
@@ -178,7 +181,9 @@ pub fn auto_radius(points: impl Iterator<Item = DVec3>, passes: u32, h: f64) -> 
     let shift = DVec3::new(0.318_309_886, 0.271_828_183, 0.141_421_356);
     for p in points {
         let q = (p / h + shift).floor();
-        *cells.entry((q.x as i64, q.y as i64, q.z as i64)).or_default() += 1;
+        *cells
+            .entry((q.x as i64, q.y as i64, q.z as i64))
+            .or_default() += 1;
         kept += 1;
     }
     if kept == 0 {

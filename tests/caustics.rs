@@ -80,7 +80,10 @@ fn glass_of_ior_1_gives_back_the_direct_term() {
     scene.render.shadows = vitrum::scene::ShadowMode::None;
     let direct = cpu_render(&scene).image;
     let (c, d) = (mean(&caustic, UNDER, 1), mean(&direct, UNDER, 1));
-    assert!(d > 100.0, "the floor under the ball is lit without shadows ({d})");
+    assert!(
+        d > 100.0,
+        "the floor under the ball is lit without shadows ({d})"
+    );
     assert!(
         (c - d).abs() / d < 0.02,
         "ior 1: the photons' mean {c} over the shadow against the direct term's {d}"
@@ -89,7 +92,10 @@ fn glass_of_ior_1_gives_back_the_direct_term() {
     // really comes from the photons.
     scene.render.shadows = vitrum::scene::ShadowMode::Solid;
     let solid = cpu_render(&scene).image;
-    assert!(mean(&solid, UNDER, 1) < 0.1 * d, "solid shadows leave the floor dark");
+    assert!(
+        mean(&solid, UNDER, 1) < 0.1 * d,
+        "solid shadows leave the floor dark"
+    );
 }
 
 #[test]
@@ -107,7 +113,10 @@ fn a_ball_focuses_light_into_a_bright_spot_in_its_shadow() {
         }
     }
     let open = mean(&direct, UNDER, 1);
-    assert!(best > 1.2 * open, "the caustic's peak {best} against the open floor {open}");
+    assert!(
+        best > 1.2 * open,
+        "the caustic's peak {best} against the open floor {open}"
+    );
 }
 
 #[test]
@@ -119,19 +128,30 @@ fn an_absorbing_ball_tints_its_caustic() {
     let image = cpu_render(&scene).image;
     let (r, g) = (mean(&image, UNDER, 0), mean(&image, UNDER, 1));
     assert!(r > 20.0, "the caustic is lit ({r})");
-    assert!(r > 1.5 * g, "red glass throws red light: red {r}, green {g}");
+    assert!(
+        r > 1.5 * g,
+        "red glass throws red light: red {r}, green {g}"
+    );
 }
 
 #[test]
 fn more_passes_keep_the_image_and_shrink_the_radius() {
     let one = cpu_render(&ball("ior = 1.5", "[caustics]\nphotons = 200000")).image;
-    let three = cpu_render(&ball("ior = 1.5", "[caustics]\nphotons = 200000\npasses = 3")).image;
+    let three = cpu_render(&ball(
+        "ior = 1.5",
+        "[caustics]\nphotons = 200000\npasses = 3",
+    ))
+    .image;
     let plan = vitrum::photon::plan(&ball("ior = 1.5", "[caustics]\npasses = 3\nradius = 0.1"))
         .expect("a plan");
     let radii = plan.radii.expect("given");
     assert!(radii[1] < radii[0] && radii[2] < radii[1], "{radii:?}");
     let d = vitrum::image::difference(&one, &three).expect("same size");
-    assert!(d.rmse < 6.0 / 255.0, "three passes change the image by rmse {} levels", d.rmse);
+    assert!(
+        d.rmse < 6.0 / 255.0,
+        "three passes change the image by rmse {} levels",
+        d.rmse
+    );
     assert_ne!(one.rgb8, three.rgb8, "three passes shoot more photons");
 }
 
@@ -139,7 +159,10 @@ fn more_passes_keep_the_image_and_shrink_the_radius() {
 fn a_scene_with_nothing_to_aim_at_warns_and_renders_as_solid() {
     let mut scene = ball("", "");
     assert!(
-        scene.warnings.iter().any(|w| w.contains("rendering as solid")),
+        scene
+            .warnings
+            .iter()
+            .any(|w| w.contains("rendering as solid")),
         "warnings: {:?}",
         scene.warnings
     );
@@ -164,10 +187,11 @@ fn bad_caustics_values_name_their_key_and_line() {
         ("photons = 1000000\npasses = 500", "passes"),
         ("photon = 5", "photon"),
     ] {
-        let text = format!(
-            "[camera]\nlook_at = [0.0, 0.0, 0.0]\nradius = 3.0\n[caustics]\n{table}\n"
-        );
-        let e = Scene::from_toml_str(&text, ".").expect_err(table).to_string();
+        let text =
+            format!("[camera]\nlook_at = [0.0, 0.0, 0.0]\nradius = 3.0\n[caustics]\n{table}\n");
+        let e = Scene::from_toml_str(&text, ".")
+            .expect_err(table)
+            .to_string();
         assert!(e.contains(&format!("caustics.{key}")), "{table}: {e}");
         assert!(e.contains("line"), "{table}: {e}");
     }
@@ -182,7 +206,10 @@ fn both_backends_shoot_the_same_photons_and_render_the_same_caustic() {
     if !gpu_available("both_backends_shoot_the_same_photons_and_render_the_same_caustic") {
         return;
     }
-    let scene = ball("ior = 1.5\nks = 0.5\np = 100", "[caustics]\nphotons = 200000");
+    let scene = ball(
+        "ior = 1.5\nks = 0.5\np = 100",
+        "[caustics]\nphotons = 200000",
+    );
     assert!(scene.materials.iter().any(|m| m.ks == 0.5));
     let cpu = Tracer::new(&scene).photons.expect("a CPU map");
     let gpu = GpuRenderer::new(&scene, &GpuOptions::default())
@@ -192,7 +219,12 @@ fn both_backends_shoot_the_same_photons_and_render_the_same_caustic() {
     let (c, g) = (cpu.photons(), gpu.photons());
     let off = c.len().abs_diff(g.len()) as f64 / c.len() as f64;
     assert!(c.len() > 100_000, "photons kept: {}", c.len());
-    assert!(off < 0.002, "kept {} on the CPU, {} on the GPU", c.len(), g.len());
+    assert!(
+        off < 0.002,
+        "kept {} on the CPU, {} on the GPU",
+        c.len(),
+        g.len()
+    );
     // The same photons, one by one: the density each map finds at the
     // first thousand CPU photons agrees to f32 precision (the radius too,
     // chosen from each map's own photons).
@@ -207,15 +239,29 @@ fn both_backends_shoot_the_same_photons_and_render_the_same_caustic() {
             (a - b).abs().max_element() <= 0.02 * a.max_element().max(1e-9)
         })
         .count();
-    assert!(same >= 950, "{same} of the first 1000 photons' densities agree");
-    let power = |m: &[vitrum::photon::Photon]| m.iter().map(|p| f64::from(p.power.element_sum())).sum::<f64>();
+    assert!(
+        same >= 950,
+        "{same} of the first 1000 photons' densities agree"
+    );
+    let power = |m: &[vitrum::photon::Photon]| {
+        m.iter()
+            .map(|p| f64::from(p.power.element_sum()))
+            .sum::<f64>()
+    };
     let (pc, pg) = (power(c), power(g));
-    assert!((pc - pg).abs() / pc < 1e-3, "power kept: CPU {pc}, GPU {pg}");
+    assert!(
+        (pc - pg).abs() / pc < 1e-3,
+        "power kept: CPU {pc}, GPU {pg}"
+    );
     // And the images: f32 against f64 on the same photons.
     let a = cpu_render(&scene).image;
     let b = gpu_render(&scene, 0).image;
     let d = vitrum::image::difference(&a, &b).expect("same size");
-    assert!(d.rmse < 2.0 / 255.0, "GPU against CPU: rmse {} levels", d.rmse);
+    assert!(
+        d.rmse < 2.0 / 255.0,
+        "GPU against CPU: rmse {} levels",
+        d.rmse
+    );
 }
 
 #[test]
@@ -325,7 +371,11 @@ fn bands_merge_to_the_whole_caustic_render(backend: &str) {
         let mut args = vec!["render", scene.as_str(), "--backend", backend, "-q"];
         args.extend_from_slice(extra);
         let out = vitrum(&dir, &args);
-        assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
     };
     run(&["-o", "full.png"]);
     let mut parts = Vec::new();
@@ -338,10 +388,17 @@ fn bands_merge_to_the_whole_caustic_render(backend: &str) {
     args.extend(parts.iter().map(String::as_str));
     args.extend(["-o", "merged.png"]);
     let out = vitrum(&dir, &args);
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let full = std::fs::read(dir.path().join("full.png")).unwrap();
     let merged = std::fs::read(dir.path().join("merged.png")).unwrap();
-    assert!(full == merged, "{backend}: the bands of a caustic render merge to another image");
+    assert!(
+        full == merged,
+        "{backend}: the bands of a caustic render merge to another image"
+    );
 }
 
 #[test]
@@ -367,9 +424,22 @@ fn the_photon_pass_has_its_own_progress_events() {
     let scene = ball_file(&dir, 30_000);
     let out = vitrum(
         &dir,
-        &["render", &scene, "--backend", "cpu", "--progress", "json", "-o", "p.png"],
+        &[
+            "render",
+            &scene,
+            "--backend",
+            "cpu",
+            "--progress",
+            "json",
+            "-o",
+            "p.png",
+        ],
     );
-    assert!(out.status.success(), "{}", String::from_utf8_lossy(&out.stderr));
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
     let events: Vec<serde_json::Value> = String::from_utf8_lossy(&out.stderr)
         .lines()
         .map(|l| serde_json::from_str(l).unwrap_or_else(|e| panic!("not JSON ({e}): {l}")))
@@ -380,7 +450,16 @@ fn the_photon_pass_has_its_own_progress_events() {
     assert_eq!(last["photons_done"], 30_000, "{last}");
     assert_eq!(last["photons"], 30_000, "{last}");
     // The photon pass comes before the first band of pixels.
-    let first_pixels = events.iter().position(|e| e["event"] == "progress").expect("progress");
-    let last_photons = events.iter().rposition(|e| e["event"] == "photons").unwrap();
-    assert!(last_photons < first_pixels, "photons after pixels: {events:?}");
+    let first_pixels = events
+        .iter()
+        .position(|e| e["event"] == "progress")
+        .expect("progress");
+    let last_photons = events
+        .iter()
+        .rposition(|e| e["event"] == "photons")
+        .unwrap();
+    assert!(
+        last_photons < first_pixels,
+        "photons after pixels: {events:?}"
+    );
 }

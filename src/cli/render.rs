@@ -104,7 +104,9 @@ impl PhotonBar {
         } else {
             0
         };
-        let bar = (total > 0).then(|| progress_bar(total, quiet || json)).flatten();
+        let bar = (total > 0)
+            .then(|| progress_bar(total, quiet || json))
+            .flatten();
         if let Some(b) = &bar {
             b.set_message(format!("photons {total}"));
         }

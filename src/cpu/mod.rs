@@ -11,9 +11,9 @@ use std::time::Instant;
 use glam::DVec3;
 use rayon::prelude::*;
 
+pub use crate::photon::{Photon, PhotonMap};
 pub use crate::shape::{BoundedPoint, Ray};
 pub use geometry::{Geometry, Hit, SPAWN_SAFETY};
-pub use crate::photon::{Photon, PhotonMap};
 pub use trace::{Tracer, fresnel};
 
 use crate::Error;

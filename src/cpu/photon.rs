@@ -108,7 +108,15 @@ impl Tracer<'_> {
             fs,
             reflected,
             beyond,
-        } = self.interface(object, ray.dir, [n, ns], smooth, entering, path.channel, mirrored);
+        } = self.interface(
+            object,
+            ray.dir,
+            [n, ns],
+            smooth,
+            entering,
+            path.channel,
+            mirrored,
+        );
         let cutoff = scene.render.cutoff;
         let child = |weight: f64, channel: Option<usize>| Path {
             medium: path.medium,
@@ -126,20 +134,29 @@ impl Tracer<'_> {
             };
             self.trace_photon(ray, p, power * share * r, travelled, true, pass, out);
         }
-        let refract = |k: Option<usize>, (r, t_dir): (f64, Option<DVec3>), out: &mut Vec<Photon>| {
-            let w_t = path.weight * share * (1.0 - r);
-            if let Some(t_dir) = t_dir
-                && w_t >= cutoff
-            {
-                let (ray, medium) = hit.spawn(n, true, t_dir, path.medium, beyond);
-                let mask = k.map_or(DVec3::ONE, channel_mask);
-                let p = Path {
-                    medium,
-                    ..child(w_t, k.or(path.channel))
-                };
-                self.trace_photon(ray, p, power * share * (1.0 - r) * mask, travelled, true, pass, out);
-            }
-        };
+        let refract =
+            |k: Option<usize>, (r, t_dir): (f64, Option<DVec3>), out: &mut Vec<Photon>| {
+                let w_t = path.weight * share * (1.0 - r);
+                if let Some(t_dir) = t_dir
+                    && w_t >= cutoff
+                {
+                    let (ray, medium) = hit.spawn(n, true, t_dir, path.medium, beyond);
+                    let mask = k.map_or(DVec3::ONE, channel_mask);
+                    let p = Path {
+                        medium,
+                        ..child(w_t, k.or(path.channel))
+                    };
+                    self.trace_photon(
+                        ray,
+                        p,
+                        power * share * (1.0 - r) * mask,
+                        travelled,
+                        true,
+                        pass,
+                        out,
+                    );
+                }
+            };
         if split {
             for (k, &f) in fs.iter().enumerate() {
                 refract(Some(k), f, out);

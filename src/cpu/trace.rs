@@ -271,7 +271,11 @@ impl<'s> Tracer<'s> {
     /// The fade of the stretch a ray has travelled to its hit at `t` in a
     /// medium with these attenuations (docs/model.md §5.6, §5.10); exactly
     /// one in a clear medium.
-    pub(super) fn segment_transmittance(t: f64, absorb: Option<f64>, sigma: Option<DVec3>) -> DVec3 {
+    pub(super) fn segment_transmittance(
+        t: f64,
+        absorb: Option<f64>,
+        sigma: Option<DVec3>,
+    ) -> DVec3 {
         if absorb.is_some() || sigma.is_some() {
             transmittance(t, absorb, sigma)
         } else {
@@ -536,7 +540,15 @@ impl<'s> Tracer<'s> {
                 fs,
                 reflected,
                 beyond,
-            } = self.interface(object, ray.dir, [n, ns], smooth, entering, channel, reflected);
+            } = self.interface(
+                object,
+                ray.dir,
+                [n, ns],
+                smooth,
+                entering,
+                channel,
+                reflected,
+            );
             let path = Path {
                 medium,
                 channel,

@@ -124,8 +124,12 @@ impl GpuRenderer {
         while start < total {
             let count = (total - start).min(u64::from(run)) as u32;
             let words = [start as u32, count, per_pass, cones.len() as u32];
-            self.gpu.queue.write_buffer(&job, 0, bytemuck::cast_slice(&words));
-            self.gpu.queue.write_buffer(&kept, 0, bytemuck::cast_slice(&[0u32; 4]));
+            self.gpu
+                .queue
+                .write_buffer(&job, 0, bytemuck::cast_slice(&words));
+            self.gpu
+                .queue
+                .write_buffer(&kept, 0, bytemuck::cast_slice(&[0u32; 4]));
             let mut encoder = device.create_command_encoder(&wgpu::CommandEncoderDescriptor {
                 label: Some("photon pass"),
             });
@@ -197,7 +201,10 @@ pub(super) fn octahedron(v: glam::Vec3) -> u32 {
 /// The map as the trace kernel reads it: its photons relative to `eye`;
 /// the buckets' starts followed by each pass's `r^2` and `1 / (pi r^2 K)`
 /// (f32 bits); and the grid's corner, cell and buckets for `GpuParams`.
-pub(super) fn map_records(map: &PhotonMap, eye: DVec3) -> (Vec<GpuPhoton>, Vec<u32>, [f32; 4], [u32; 4]) {
+pub(super) fn map_records(
+    map: &PhotonMap,
+    eye: DVec3,
+) -> (Vec<GpuPhoton>, Vec<u32>, [f32; 4], [u32; 4]) {
     let radii = map.radii();
     let k = radii.len() as f64;
     let photons = map

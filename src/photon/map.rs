@@ -147,4 +147,3 @@ impl PhotonMap {
         sum / self.radii.len() as f64
     }
 }
-
