@@ -178,7 +178,7 @@ pub fn auto_radius(points: impl Iterator<Item = DVec3>, passes: u32, h: f64) -> 
     let mut kept = 0u64;
     // Offset by a fraction no scene coordinate is likely to sit on, so that
     // photons on a plane such as z = 0 do not straddle two layers of cells.
-    let shift = DVec3::new(0.318_309_886, 0.271_828_183, 0.141_421_356);
+    let shift = DVec3::new(0.313_1, 0.267_1, 0.145_3);
     for p in points {
         let q = (p / h + shift).floor();
         *cells

@@ -145,7 +145,6 @@ impl GpuRenderer {
         )?;
         let buffers = Buffers::upload(&gpu, &encoded, &plan, &pipelines.bind_group_layout);
         gpu.take_error()?;
-        let photon_plan = photon_plan;
         let mut renderer = Self {
             gpu,
             encoded,
