@@ -24,7 +24,7 @@ tmp=$(mktemp -d)
 trap 'rm -rf "$tmp"' EXIT
 render_pov() { # COUNT OUT -> prints photon and trace seconds
     (cd "$pov" && povray +Icaustic_ball.pov +O"$2" +W400 +H400 -D +WT2 +FN File_Gamma=1.0 \
-        Declare=COUNT="$1" 2>&1) | awk '/Photon Time/ {p=$NF} /Trace Time/ {t=$NF} END {gsub(/[()]/,"",p); gsub(/[()]/,"",t); print p, t}'
+        Declare=COUNT="$1" 2>&1) | awk '/Photon Time/ {p=$(NF-1)} /Trace Time/ {t=$(NF-1)} END {gsub(/[()]/,"",p); gsub(/[()]/,"",t); print p, t}'
 }
 render_pov 0 "$tmp/base.png" >/dev/null
 render_pov 10000000 "$tmp/ref.png" >/dev/null
