@@ -39,6 +39,14 @@ echo
 echo
 echo "### glass mesh of 10^6 triangles, 800x800, depth 8"
 echo
-POVRAY="${POVRAY:-1}" BACKENDS="cpu gpu" VITRUM="$vitrum" "$root/benches/mesh_scale.sh" 800 1000000
+# Each structure the adapter offers: the compute BVH and, where the adapter
+# has them, ray queries.
+gpus="gpu:bvh"
+"$vitrum" info | grep -q "ray queries: offered" && gpus="gpu:bvh gpu:rayquery"
+POVRAY="${POVRAY:-1}" BACKENDS="cpu $gpus" VITRUM="$vitrum" "$root/benches/mesh_scale.sh" 800 1000000
+echo
+echo "### the wine glass from 10^3 to 10^5 triangles, 800x800, each structure"
+echo
+POVRAY=0 BACKENDS="cpu $gpus" VITRUM="$vitrum" "$root/benches/mesh_scale.sh" 800 1000 10000 100000
 echo
 echo "(whole script: $(( $(date +%s) - start )) s)"

@@ -7,7 +7,8 @@
 #
 # usage: benches/mesh_scale.sh [W [COUNTS...]]   (default 800, 1000 10000 100000 1000000)
 # env:   VITRUM (default target/release/vitrum)  POVRAY=0 skips POV-Ray
-#        BACKENDS (default "cpu gpu"; empty: POV-Ray only)  ADAPTER (--adapter)
+#        BACKENDS (default "cpu gpu"; empty: POV-Ray only; BACKEND:ACCEL picks
+#        the structure, e.g. "gpu:bvh gpu:rayquery")  ADAPTER (--adapter)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 vitrum="${VITRUM:-$root/target/release/vitrum}"
@@ -52,7 +53,9 @@ for n in "${counts[@]}"; do
   "$vitrum" gen wineglass --triangles "$n" -o "$work/m.obj" >/dev/null
   scene "$work/m.obj" > "$work/m.toml"
   for b in $backends; do
-    /usr/bin/time -v -o "$work/time" "$vitrum" render "$work/m.toml" --backend "$b" ${ADAPTER:+--adapter "$ADAPTER"} -q -o "$work/o.png" >"$work/out" 2>"$work/err" || {
+    accel=auto
+    case "$b" in *:*) accel="${b#*:}" ;; esac
+    /usr/bin/time -v -o "$work/time" "$vitrum" render "$work/m.toml" --backend "${b%%:*}" --accel "$accel" ${ADAPTER:+--adapter "$ADAPTER"} -q -o "$work/o.png" >"$work/out" 2>"$work/err" || {
       echo "| $n | $b | failed: $(tail -1 "$work/err") | | | | |"; continue; }
     line="$(cat "$work/out")"
     setup="$(sed -n 's/.*set-up \([0-9.]*\) s.*/\1/p' <<<"$line")"

@@ -28,6 +28,7 @@ fn variant(bits: u32, shadows: Option<ShadowMode>, stack_size: u32) -> Variant {
         smooth: bit(7),
         mesh_uvs: bit(7),
         bvh: bit(8),
+        ray_query: false,
         absorption: false,
         dispersion: false,
         environment: false,
@@ -127,6 +128,39 @@ fn every_media_variant_validates() {
         failures.len(),
         failures[0]
     );
+}
+
+/// The ray-query variant (meshes through the driver's acceleration
+/// structure, the other kinds in the loops) with each kind mix, each shadow
+/// mode, smooth or not: the only one that enables the WGSL extension.
+#[test]
+fn every_ray_query_variant_validates() {
+    let mut failures = Vec::new();
+    let mut count = 0;
+    for bits in 0..(1 << 8) {
+        for shadows in SHADOWS {
+            let mut v = variant(bits | 1 << 6, shadows, 9);
+            v.ray_query = true;
+            v.kinds[4] = bits & 1 != 0;
+            v.kinds[5] = bits & 2 != 0;
+            count += 1;
+            let source = v.source();
+            assert!(source.starts_with("enable wgpu_ray_query;"));
+            if let Err(e) = shader::validate(&source) {
+                failures.push(format!("{v:?}:\n{e}"));
+            }
+        }
+    }
+    assert_eq!(count, 256 * SHADOWS.len());
+    assert!(
+        failures.is_empty(),
+        "{} of {count} ray-query variants fail naga validation; the first:\n{}",
+        failures.len(),
+        failures[0]
+    );
+    // Every other variant neither enables it nor declares the structure.
+    let plain = variant(1 << 6 | 1 << 8, Some(ShadowMode::Solid), 9).source();
+    assert!(!plain.contains("wgpu_ray_query") && !plain.contains("acceleration_structure"));
 }
 
 #[test]

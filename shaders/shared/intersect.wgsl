@@ -285,12 +285,26 @@ fn kind_of(i: u32) -> u32 {
 fn search_after(o: vec3<f32>, d: vec3<f32>, t_max: f32, after_t: f32, after_i: u32, ties: bool) -> Found {
     var f = nothing_found(t_max, ties);
     var unused: Crossings;
-    if SCENE_BVH {
-        bvh_walk(WALK_NEAREST, &f, &unused, o, d, t_max, after_t, after_i);
-    } else {
-        list_walk(WALK_NEAREST, &f, &unused, o, d, t_max, after_t, after_i);
-    }
+    scene_walk(WALK_NEAREST, &f, &unused, o, d, t_max, after_t, after_i);
     return f;
+}
+
+// The scene's walk in one of the three modes: the BVH's, the lists', or,
+// with ray queries (SCENE_RAYQUERY), the lists' over the objects and then
+// the driver's acceleration structure over the meshes' triangles (a
+// nearest search there looks only up to what the lists found). Returns
+// true when an any-hit walk found one.
+fn scene_walk(mode: u32, f: ptr<function, Found>, c: ptr<function, Crossings>, o: vec3<f32>, d: vec3<f32>, t_max: f32, after_t: f32, after_i: u32) -> bool {
+    if SCENE_RAYQUERY {
+        if list_walk(mode, f, c, o, d, t_max, after_t, after_i) {
+            return true;
+        }
+        return query_walk(mode, f, c, o, d, t_max, after_t, after_i);
+    }
+    if SCENE_BVH {
+        return bvh_walk(mode, f, c, o, d, t_max, after_t, after_i);
+    }
+    return list_walk(mode, f, c, o, d, t_max, after_t, after_i);
 }
 
 // The surface record of a search's result; `shade` also fills in the

@@ -16,10 +16,7 @@ fn blocked(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> bool {
     }
     var f = nothing_found(t_max, false);
     var unused: Crossings;
-    if SCENE_BVH {
-        return bvh_walk(WALK_BLOCKED, &f, &unused, o, d, t_max, 0.0, NONE);
-    }
-    return list_walk(WALK_BLOCKED, &f, &unused, o, d, t_max, 0.0, NONE);
+    return scene_walk(WALK_BLOCKED, &f, &unused, o, d, t_max, 0.0, NONE);
 }
 
 // The attenuation distance of the medium a shadow ray leaves where it
@@ -115,11 +112,7 @@ fn add_crossing(c: ptr<function, Crossings>, t: f32, i: u32, left: f32) {
 fn collect_crossings(o: vec3<f32>, d: vec3<f32>, t_max: f32) -> Crossings {
     var c: Crossings;
     var f = nothing_found(t_max, false);
-    if SCENE_BVH {
-        bvh_walk(WALK_CROSSINGS, &f, &c, o, d, t_max, 0.0, NONE);
-    } else {
-        list_walk(WALK_CROSSINGS, &f, &c, o, d, t_max, 0.0, NONE);
-    }
+    scene_walk(WALK_CROSSINGS, &f, &c, o, d, t_max, 0.0, NONE);
     return c;
 }
 

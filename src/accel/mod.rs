@@ -21,6 +21,10 @@ pub enum Accel {
     Bvh,
     /// Every object tested for every ray (refused for a scene with meshes).
     List,
+    /// The GPU hands the meshes' triangles to the driver's acceleration
+    /// structure (Vulkan ray queries) and tests the other objects in its
+    /// lists; the CPU, which has no such hardware, takes the BVH.
+    RayQuery,
 }
 
 /// Objects up to which the lists stay at least as fast as the BVH, per
@@ -34,13 +38,14 @@ pub const CPU_LIST_MAX: usize = 3;
 pub const GPU_LIST_MAX: usize = 64;
 
 impl Accel {
-    pub const NAMES: [&'static str; 3] = ["auto", "bvh", "list"];
+    pub const NAMES: [&'static str; 4] = ["auto", "bvh", "list", "rayquery"];
 
     pub fn parse(s: &str) -> Option<Self> {
         match s {
             "auto" => Some(Accel::Auto),
             "bvh" => Some(Accel::Bvh),
             "list" => Some(Accel::List),
+            "rayquery" => Some(Accel::RayQuery),
             _ => None,
         }
     }
@@ -53,7 +58,7 @@ impl Accel {
             .iter()
             .any(|o| matches!(o.shape, Shape::Mesh { .. }));
         match self {
-            Accel::Bvh => true,
+            Accel::Bvh | Accel::RayQuery => true,
             Accel::List => has_mesh,
             Accel::Auto => has_mesh || scene.objects.len() > list_max,
         }

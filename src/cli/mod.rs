@@ -123,6 +123,14 @@ pub fn run() -> Result<(), Error> {
                     a.max_compute_invocations_per_workgroup,
                     a.max_storage_buffers_per_shader_stage
                 )?;
+                if a.ray_query {
+                    outln!(
+                        "   ray queries: offered (--accel rayquery; max_blas_primitive_count {})",
+                        a.max_blas_primitive_count
+                    )?;
+                } else {
+                    outln!("   ray queries: not offered (--accel rayquery is refused here)")?;
+                }
             }
             Ok(())
         }

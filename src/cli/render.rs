@@ -32,6 +32,10 @@ pub enum AccelArg {
     Bvh,
     /// Every object for every ray (a scene with a mesh still takes the BVH).
     List,
+    /// On the GPU, the meshes through the driver's ray queries (Vulkan
+    /// ray-query hardware); the CPU takes the BVH.
+    #[value(name = "rayquery")]
+    RayQuery,
 }
 
 impl AccelArg {
@@ -40,6 +44,7 @@ impl AccelArg {
             AccelArg::Auto => vitrum::accel::Accel::Auto,
             AccelArg::Bvh => vitrum::accel::Accel::Bvh,
             AccelArg::List => vitrum::accel::Accel::List,
+            AccelArg::RayQuery => vitrum::accel::Accel::RayQuery,
         }
     }
 }
@@ -277,7 +282,8 @@ pub struct RenderArgs {
     /// its legend goes beside it as NAME.legend.svg.
     #[arg(long, value_enum)]
     pub heatmap: Option<Heatmap>,
-    /// How rays find surfaces: auto, bvh or list (docs/gpu.md, "BVH").
+    /// How rays find surfaces: auto, bvh, list or rayquery (docs/gpu.md,
+    /// "BVH" and "Ray queries").
     #[arg(long, value_enum, default_value_t = AccelArg::Auto)]
     pub accel: AccelArg,
     /// Render N frames orbiting the camera through 360 degrees about the

@@ -25,6 +25,10 @@ pub struct AdapterSummary {
     pub max_compute_workgroups_per_dimension: u32,
     pub max_compute_invocations_per_workgroup: u32,
     pub max_storage_buffers_per_shader_stage: u32,
+    /// Whether it offers ray queries (`--accel rayquery`), and its largest
+    /// acceleration structure's primitives where it does.
+    pub ray_query: bool,
+    pub max_blas_primitive_count: u32,
 }
 
 /// How to fix a machine with no adapter, said once for every such error.
@@ -80,6 +84,8 @@ pub fn summaries() -> Vec<AdapterSummary> {
                 max_compute_workgroups_per_dimension: l.max_compute_workgroups_per_dimension,
                 max_compute_invocations_per_workgroup: l.max_compute_invocations_per_workgroup,
                 max_storage_buffers_per_shader_stage: l.max_storage_buffers_per_shader_stage,
+                ray_query: super::ray_query::offered(a),
+                max_blas_primitive_count: l.max_blas_primitive_count,
             }
         })
         .collect()
@@ -127,6 +133,9 @@ pub struct Needs {
     pub workgroups: u32,
     pub workgroup_size: u32,
     pub storage_buffers: u32,
+    /// Triangles in the ray-query path's acceleration structure (0 without
+    /// it).
+    pub blas_primitives: u64,
 }
 
 /// An open device, with errors collected instead of panicking.
@@ -284,11 +293,28 @@ impl Gpu {
 
     fn open(adapter: wgpu::Adapter, key: String) -> Result<Self, Error> {
         let name = adapter.get_info().name;
-        let features = adapter.features() & wgpu::Features::PIPELINE_CACHE;
+        let features = adapter.features()
+            & (wgpu::Features::PIPELINE_CACHE | wgpu::Features::EXPERIMENTAL_RAY_QUERY);
+        let ray_query = features.contains(wgpu::Features::EXPERIMENTAL_RAY_QUERY);
+        let experimental_features = if ray_query {
+            // SAFETY: wgpu marks ray queries experimental (gfx-rs/wgpu#6762:
+            // its open bugs are in acceleration-structure builds we do not
+            // use: updates, compaction, vertex return). Only the ray-query
+            // variant's shader and its one build of a static structure use
+            // them; every hit the driver reports is tested again by our own
+            // intersection code before it is used.
+            unsafe { wgpu::ExperimentalFeatures::enabled() }
+        } else {
+            wgpu::ExperimentalFeatures::disabled()
+        };
+        // The adapter's own limits: the acceleration-structure maxima
+        // included (wgpu's "minimum supported" values ask for more
+        // primitives than lavapipe offers).
         let (device, queue) = pollster::block_on(adapter.request_device(&wgpu::DeviceDescriptor {
             label: Some("vitrum"),
             required_limits: adapter.limits(),
             required_features: features,
+            experimental_features,
             ..Default::default()
         }))
         .map_err(|e| GpuError::Device {
@@ -345,8 +371,12 @@ impl Gpu {
 
 /// Checks that `adapter` offers what `needs` asks.
 fn check(adapter: &wgpu::Adapter, needs: &Needs) -> Result<(), Error> {
-    let have = adapter.limits();
-    let name = adapter.get_info().name;
+    check_limits(&adapter.limits(), &adapter.get_info().name, needs)
+}
+
+/// Checks that limits `have` of the adapter `name` cover `needs`.
+pub fn check_limits(have: &wgpu::Limits, name: &str, needs: &Needs) -> Result<(), Error> {
+    let name = name.to_string();
     let refuse = |limit: &'static str, needed: u64, offered: u64| {
         let (what, advice) = match limit {
             "max_storage_buffer_binding_size" | "max_buffer_size" => (
@@ -362,6 +392,10 @@ fn check(adapter: &wgpu::Adapter, needs: &Needs) -> Result<(), Error> {
             "max_storage_buffers_per_shader_stage" => {
                 ("the shader's storage buffers", "a scene without meshes")
             }
+            "max_blas_primitive_count" => (
+                "the meshes' acceleration structure",
+                "fewer mesh triangles or --accel bvh",
+            ),
             _ => ("the tile's dispatch", "a smaller --tile or fewer samples"),
         };
         GpuError::Limit {
@@ -416,6 +450,11 @@ fn check(adapter: &wgpu::Adapter, needs: &Needs) -> Result<(), Error> {
             "max_compute_invocations_per_workgroup",
             u64::from(want.max_compute_invocations_per_workgroup),
             u64::from(have.max_compute_invocations_per_workgroup),
+        ),
+        (
+            "max_blas_primitive_count",
+            needs.blas_primitives,
+            u64::from(have.max_blas_primitive_count),
         ),
     ];
     for (limit, need, has) in checks {

@@ -30,6 +30,10 @@ pub struct Encoded {
     pub normals: Vec<[f32; 4]>,
     /// Whether the scene is traced with the BVH.
     pub bvh: bool,
+    /// Whether the meshes go to the driver's acceleration structure (ray
+    /// queries): `prims` then holds every mesh triangle in scene order, the
+    /// index of the acceleration structure's primitive, and `nodes` is empty.
+    pub ray_query: bool,
     /// The photon map (`shadows = "caustics"`), cell by cell, and where
     /// each cell starts; empty until the photon pass has run.
     pub photons: Vec<super::layout::GpuPhoton>,
@@ -250,8 +254,28 @@ pub fn encode_with(
         }
     }
 
-    let bvh = accel.use_bvh(scene, GPU_LIST_MAX);
-    let (nodes, prims) = if bvh {
+    let has_mesh = scene
+        .objects
+        .iter()
+        .any(|o| matches!(o.shape, Shape::Mesh { .. }));
+    // Without a mesh there is nothing to give the driver: the lists serve.
+    let ray_query = accel == Accel::RayQuery && has_mesh;
+    let bvh = !ray_query && accel.use_bvh(scene, GPU_LIST_MAX);
+    let (nodes, prims) = if ray_query {
+        let mut prims = Vec::new();
+        for (i, o) in scene.objects.iter().enumerate() {
+            if let Shape::Mesh { mesh } = &o.shape {
+                let b = base[i];
+                prims.extend(mesh.triangles.iter().map(|t| GpuPrim {
+                    a: b + t[0],
+                    b: b + t[1],
+                    c: b + t[2],
+                    object: slot_of[i],
+                }));
+            }
+        }
+        (Vec::new(), prims)
+    } else if bvh {
         let tree = SceneBvh::new(scene, progress);
         let nodes = tree
             .bvh
@@ -440,6 +464,7 @@ pub fn encode_with(
         vertices,
         normals,
         bvh,
+        ray_query,
         photons: Vec::new(),
         cells: Vec::new(),
     }

@@ -26,6 +26,12 @@ pub enum GpuError {
         /// What would make the render fit.
         advice: &'static str,
     },
+    /// `--accel rayquery` on an adapter without ray queries.
+    #[error(
+        "adapter {adapter:?} does not offer ray queries (Vulkan's VK_KHR_ray_query and \
+         VK_KHR_acceleration_structure), which --accel rayquery needs; use --accel auto or bvh"
+    )]
+    NoRayQuery { adapter: String },
     /// The adapter refused a device.
     #[error("cannot open a device on {adapter:?}: {message}")]
     Device { adapter: String, message: String },

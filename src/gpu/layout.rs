@@ -82,6 +82,10 @@ pub enum Access {
     Record,
 }
 
+/// The binding of the acceleration structure in group 0, after the
+/// buffers: declared and bound only in the ray-query variant.
+pub const ACCEL_BINDING: u32 = Slot::ALL.len() as u32;
+
 impl Slot {
     pub const ALL: [Slot; 15] = [
         Slot::Params,

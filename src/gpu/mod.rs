@@ -10,12 +10,14 @@ mod photon;
 mod precision;
 mod probe;
 pub use probe::ProbeRay;
+mod ray_query;
+pub use ray_query::offered as ray_queries_offered;
 mod render;
 mod setup;
 pub mod shader;
 
 pub use device::{
-    AdapterSummary, ColdCompile, Gpu, NO_ADAPTER_HELP, Needs, adapters, select_adapter,
+    AdapterSummary, ColdCompile, Gpu, NO_ADAPTER_HELP, Needs, adapters, check_limits, select_adapter,
     set_cold_compile_notice, summaries,
 };
 pub use encode::{Encoded, encode, object_order};

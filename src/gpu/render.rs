@@ -92,6 +92,37 @@ pub struct GpuRenderer {
     pub photon_map: Option<crate::photon::PhotonMap>,
 }
 
+/// The structure a render on `adapter` takes for `requested`: ray queries
+/// only where asked for or, for `auto`, on a hardware adapter that offers
+/// them and a scene with a mesh (on lavapipe the compute BVH measured
+/// faster: BENCHMARKS.md, "Ray queries"); `rayquery` on an adapter without
+/// them is refused.
+pub(super) fn resolve_accel(
+    requested: crate::accel::Accel,
+    adapter: &wgpu::Adapter,
+    scene: &Scene,
+) -> Result<crate::accel::Accel, Error> {
+    use crate::accel::Accel;
+    let offered = super::ray_query::offered(adapter);
+    match requested {
+        Accel::RayQuery if !offered => Err(GpuError::NoRayQuery {
+            adapter: adapter.get_info().name,
+        }
+        .into()),
+        Accel::Auto
+            if offered
+                && adapter.get_info().device_type != wgpu::DeviceType::Cpu
+                && scene
+                    .objects
+                    .iter()
+                    .any(|o| matches!(o.shape, crate::scene::Shape::Mesh { .. })) =>
+        {
+            Ok(Accel::RayQuery)
+        }
+        a => Ok(a),
+    }
+}
+
 /// Workgroups of `trace_samples` for a tile: one per block and sample.
 pub(super) fn trace_groups(tw: u32, th: u32, samples: u32) -> u32 {
     tw.div_ceil(layout::BLOCK) * th.div_ceil(layout::BLOCK) * samples * samples
@@ -113,16 +144,18 @@ impl GpuRenderer {
 
     fn build(scene: &Scene, options: &GpuOptions, extra_bindings: u32) -> Result<Self, Error> {
         let start = Instant::now();
+        let adapter = select_adapter(options.adapter)?;
+        let accel = resolve_accel(options.accel, &adapter, scene)?;
         let encoded = encode_with(
             scene,
-            options.accel,
+            accel,
             options.build_progress.unwrap_or(&|_, _| {}),
         );
-        let adapter = select_adapter(options.adapter)?;
         let mut plan = Plan::new(scene, &encoded, options, adapter.get_info().device_type);
         plan.needs.storage_buffers += extra_bindings;
         let mut variant = options.variant.unwrap_or_else(|| Variant::for_scene(scene));
         variant.bvh = encoded.bvh;
+        variant.ray_query = encoded.ray_query;
         let photon_plan = crate::photon::plan(scene).filter(|_| {
             variant.caustics && scene.render.shadows == crate::scene::ShadowMode::Caustics
         });
@@ -153,7 +186,7 @@ impl GpuRenderer {
             eye: scene.camera.eye,
             tile: plan.tile,
             adaptive: scene.render.adaptive,
-            accel: options.accel,
+            accel,
             setup_seconds: 0.0,
             plan,
             photon_map: None,
@@ -249,6 +282,9 @@ impl GpuRenderer {
         write(&b.lights, bytemuck::cast_slice(&encoded.lights));
         write(&b.nodes, bytemuck::cast_slice(&encoded.nodes));
         write(&b.vertices, bytemuck::cast_slice(&encoded.vertices));
+        if let Some(a) = &b.accel {
+            a.rebuild(&self.gpu, &b.vertices);
+        }
         self.encoded = encoded;
         self.eye = scene.camera.eye;
         self.gpu.take_error()?;

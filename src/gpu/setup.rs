@@ -65,7 +65,7 @@ fn byte_len<T>(n: usize) -> u64 {
 /// The scene's unrolled lists, unless the options ask for a fixed variant
 /// or for the loops.
 fn lists_for(encoded: &Encoded, options: &GpuOptions) -> Option<SceneLists> {
-    if options.variant.is_none() && !options.loops && !encoded.bvh {
+    if options.variant.is_none() && !options.loops && !encoded.bvh && !encoded.ray_query {
         SceneLists::new(encoded)
     } else {
         None
@@ -79,6 +79,7 @@ pub fn scene_source(scene: &Scene, options: &GpuOptions) -> String {
     let lists = lists_for(&encoded, options);
     let mut variant = options.variant.unwrap_or_else(|| Variant::for_scene(scene));
     variant.bvh = encoded.bvh;
+    variant.ray_query = encoded.ray_query;
     variant.source_with(lists.as_ref())
 }
 
@@ -139,6 +140,11 @@ impl Plan {
             workgroups: trace_groups(tile, tile, samples),
             workgroup_size: layout::WORKGROUP_SIZE,
             storage_buffers: Slot::ALL.iter().filter(|s| !s.uniform(uniform)).count() as u32,
+            blas_primitives: if encoded.ray_query {
+                encoded.prims.len() as u64
+            } else {
+                0
+            },
         };
         Self {
             tile,
@@ -188,18 +194,36 @@ impl Pipelines {
         let source = variant.source_with(lists);
         let key = format!("{source}\n// adaptive pass: {adaptive}\n");
         gpu.compiled(&key, || {
-            Self::build(gpu, source.clone(), lists.is_some(), adaptive)
+            Self::build(
+                gpu,
+                source.clone(),
+                lists.is_some(),
+                adaptive,
+                variant.ray_query,
+            )
         })
     }
 
-    fn build(gpu: &Gpu, source: String, uniform: bool, adaptive: bool) -> Result<Self, Error> {
+    fn build(
+        gpu: &Gpu,
+        source: String,
+        uniform: bool,
+        adaptive: bool,
+        ray_query: bool,
+    ) -> Result<Self, Error> {
         let device = &gpu.device;
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+        let desc = wgpu::ShaderModuleDescriptor {
             label: Some("trace.wgsl"),
             source: wgpu::ShaderSource::Wgsl(source.as_str().into()),
-        });
-        let layout_entries = Slot::ALL.map(|slot| wgpu::BindGroupLayoutEntry {
+        };
+        let module = if std::env::var_os("VITRUM_UNCHECKED").is_some() {
+            unsafe { device.create_shader_module_trusted(desc, wgpu::ShaderRuntimeChecks::unchecked()) }
+        } else {
+            device.create_shader_module(desc)
+        };
+        let mut layout_entries: Vec<wgpu::BindGroupLayoutEntry> = Slot::ALL
+            .map(|slot| wgpu::BindGroupLayoutEntry {
             binding: slot.binding(),
             visibility: wgpu::ShaderStages::COMPUTE,
             ty: wgpu::BindingType::Buffer {
@@ -214,7 +238,18 @@ impl Pipelines {
                 min_binding_size: None,
             },
             count: None,
-        });
+        })
+            .into();
+        if ray_query {
+            layout_entries.push(wgpu::BindGroupLayoutEntry {
+                binding: layout::ACCEL_BINDING,
+                visibility: wgpu::ShaderStages::COMPUTE,
+                ty: wgpu::BindingType::AccelerationStructure {
+                    vertex_return: false,
+                },
+                count: None,
+            });
+        }
         let bind_group_layout = device.create_bind_group_layout(&wgpu::BindGroupLayoutDescriptor {
             label: Some("trace bind group layout"),
             entries: &layout_entries,
@@ -278,6 +313,9 @@ pub struct Buffers {
     pub lights: wgpu::Buffer,
     pub nodes: wgpu::Buffer,
     pub vertices: wgpu::Buffer,
+    /// The meshes' acceleration structures (ray queries), built from
+    /// `vertices` and rebuilt when a frame rewrites them.
+    pub accel: Option<super::ray_query::AccelStructures>,
 }
 
 impl Buffers {
@@ -306,12 +344,21 @@ impl Buffers {
         let texels = filled(device, "texels", &encoded.texels, U::STORAGE);
         let nodes = filled(device, "nodes", &encoded.nodes, U::STORAGE | U::COPY_DST);
         let prims = filled(device, "prims", &encoded.prims, U::STORAGE);
+        // The driver's acceleration structure reads the vertices as built.
+        let blas_input = if encoded.ray_query {
+            U::BLAS_INPUT
+        } else {
+            U::empty()
+        };
         let vertices = filled(
             device,
             "vertices",
             &encoded.vertices,
-            U::STORAGE | U::COPY_DST,
+            U::STORAGE | U::COPY_DST | blas_input,
         );
+        let accel = encoded
+            .ray_query
+            .then(|| super::ray_query::AccelStructures::build(gpu, encoded, &vertices));
         let normals = filled(device, "normals", &encoded.normals, U::STORAGE);
         let photons = filled(device, "photons", &encoded.photons, U::STORAGE);
         let cells = filled(device, "photon cells", &encoded.cells, U::STORAGE);
@@ -336,7 +383,7 @@ impl Buffers {
                     &params, &objects, &materials, &lights, &textures, &texels, &samples, &pixels,
                     &nodes, &prims, &vertices, &normals, &marked, &photons, &cells,
                 ];
-                let entries: Vec<wgpu::BindGroupEntry> = Slot::ALL
+                let mut entries: Vec<wgpu::BindGroupEntry> = Slot::ALL
                     .iter()
                     .zip(bound)
                     .map(|(slot, buffer)| wgpu::BindGroupEntry {
@@ -344,6 +391,12 @@ impl Buffers {
                         resource: buffer.as_entire_binding(),
                     })
                     .collect();
+                if let Some(a) = &accel {
+                    entries.push(wgpu::BindGroupEntry {
+                        binding: layout::ACCEL_BINDING,
+                        resource: wgpu::BindingResource::AccelerationStructure(&a.tlas),
+                    });
+                }
                 let bind_group = device.create_bind_group(&wgpu::BindGroupDescriptor {
                     label: Some("trace bind group"),
                     layout: bind_group_layout,
@@ -364,6 +417,7 @@ impl Buffers {
             lights,
             nodes,
             vertices,
+            accel,
         }
     }
 }

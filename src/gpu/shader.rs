@@ -58,6 +58,10 @@ pub const SOURCES: &[(&str, &str)] = &[
     ),
 ];
 
+/// The ray-query walk, composed only into the variant that uses it.
+const RAY_QUERY_PATH: &str = "shaders/shared/ray_query.wgsl";
+const RAY_QUERY: &str = include_str!("../../shaders/shared/ray_query.wgsl");
+
 /// What one compiled shader supports.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Hash)]
 pub struct Variant {
@@ -70,6 +74,10 @@ pub struct Variant {
     pub mesh_uvs: bool,
     /// The BVH instead of the loops (set from the encoded scene).
     pub bvh: bool,
+    /// The meshes through the driver's acceleration structure (ray
+    /// queries; set from the encoded scene): the only variant that enables
+    /// the WGSL extension and binds the structure.
+    pub ray_query: bool,
     pub checker: bool,
     pub image_textures: bool,
     /// Coloured absorption, dispersion and an environment (docs/model.md
@@ -108,6 +116,7 @@ impl Variant {
             smooth: has(|s| matches!(s, Shape::Mesh { mesh } if mesh.normals.is_some())),
             mesh_uvs: has(|s| matches!(s, Shape::Mesh { mesh } if mesh.uvs.is_some())),
             bvh: crate::accel::Accel::Auto.use_bvh(scene, crate::accel::GPU_LIST_MAX),
+            ray_query: false,
             checker: tex(|t| matches!(t, Texture::Checker { .. })),
             image_textures: tex(|t| matches!(t, Texture::Image { .. })),
             absorption: scene.uses_absorption(),
@@ -127,6 +136,7 @@ impl Variant {
             smooth: true,
             mesh_uvs: true,
             bvh: false,
+            ray_query: false,
             checker: true,
             image_textures: true,
             absorption: true,
@@ -148,6 +158,7 @@ impl Variant {
             ("HAS_SMOOTH", self.smooth),
             ("HAS_MESH_UVS", self.mesh_uvs),
             ("SCENE_BVH", self.bvh),
+            ("SCENE_RAYQUERY", self.ray_query),
             ("HAS_CHECKER", self.checker),
             ("HAS_IMAGE_TEXTURES", self.image_textures),
             ("HAS_ABSORPTION", self.absorption),
@@ -173,13 +184,31 @@ impl Variant {
     /// The source with a scene's unrolled lists (and uniform copies of its
     /// records), or, for `None`, as [`Variant::source`].
     pub fn source_with(&self, lists: Option<&SceneLists>) -> String {
-        let mut s = layout::wgsl_constants();
+        // A directive comes before every declaration.
+        let mut s = if self.ray_query {
+            String::from("enable wgpu_ray_query;\n")
+        } else {
+            String::new()
+        };
+        s += &layout::wgsl_constants();
         s += &layout::wgsl_structs();
         s += &self.constants();
         s += &layout::wgsl_bindings(lists.map(|l| l.counts));
         for (path, text) in SOURCES {
             s += &format!("\n// ---- {path}\n");
             s += text;
+        }
+        if self.ray_query {
+            s += &format!(
+                "\n// ---- {RAY_QUERY_PATH}\n@group(0) @binding({}) var scene_accel: acceleration_structure;\n",
+                layout::ACCEL_BINDING
+            );
+            s += RAY_QUERY;
+        } else {
+            s += "\n// No acceleration structure in this variant (SCENE_RAYQUERY is false).\n\
+                  fn query_walk(mode: u32, f: ptr<function, Found>, c: ptr<function, Crossings>, \
+                  o: vec3<f32>, d: vec3<f32>, t_max: f32, after_t: f32, after_i: u32) -> bool {\n    \
+                  return false;\n}\n";
         }
         s += "\n// ---- scene lists\n";
         match lists {
@@ -194,10 +223,13 @@ impl Variant {
 pub fn validate(source: &str) -> Result<naga::Module, String> {
     let module = naga::front::wgsl::parse_str(source)
         .map_err(|e| e.emit_to_string_with_path(source, "vitrum.wgsl"))?;
-    naga::valid::Validator::new(
-        naga::valid::ValidationFlags::all(),
-        naga::valid::Capabilities::empty(),
-    )
+    // Ray queries only where the source enables them.
+    let capabilities = if source.starts_with("enable wgpu_ray_query;") {
+        naga::valid::Capabilities::RAY_QUERY
+    } else {
+        naga::valid::Capabilities::empty()
+    };
+    naga::valid::Validator::new(naga::valid::ValidationFlags::all(), capabilities)
     .validate(&module)
     .map_err(|e| e.emit_to_string_with_path(source, "vitrum.wgsl"))?;
     Ok(module)

@@ -130,9 +130,55 @@ pub fn assert_rays_close(name: &str, cpu: &RayCounts, gpu: &RayCounts, rel: f64)
 /// differs by more than `max_bound` levels; prints the measured figures.
 /// On failure writes `target/gpu-accuracy/<name>-{cpu,gpu,diff}.png` and
 /// prints their paths. Returns both renders for further checks.
+///
+/// A scene with a mesh is rendered on the GPU a second time through the
+/// ray-query path (where the adapter offers ray queries; CI's lavapipe
+/// must), held to the same bounds: it runs the same triangle test.
 pub fn compare(name: &str, scene: &Scene, max_bound: u8) -> (Render, Render) {
     let cpu = cpu_render(scene);
     let gpu = gpu_render(scene, 0);
+    check_against(name, scene, &cpu, &gpu, max_bound);
+    if has_mesh(scene) && ray_queries_required(name) {
+        let options = GpuOptions {
+            accel: vitrum::accel::Accel::RayQuery,
+            ..Default::default()
+        };
+        let rq = gpu_render_with(scene, &options);
+        check_against(&format!("{name}-rayquery"), scene, &cpu, &rq, max_bound);
+    }
+    (cpu, gpu)
+}
+
+/// Whether the scene has a mesh (what the ray-query path takes).
+pub fn has_mesh(scene: &Scene) -> bool {
+    scene
+        .objects
+        .iter()
+        .any(|o| matches!(o.shape, vitrum::scene::Shape::Mesh { .. }))
+}
+
+/// Whether the first adapter offers ray queries; where it does not, panics
+/// when CI is running (CI's Mesa 25 lavapipe offers them) and otherwise
+/// prints a SKIPPED line.
+pub fn ray_queries_required(test: &str) -> bool {
+    let offered = gpu::summaries().first().is_some_and(|a| a.ray_query);
+    if offered {
+        return true;
+    }
+    let ci = std::env::var_os("CI").map(|v| v.to_string_lossy().into_owned());
+    if ci_requires_gpu(ci.as_deref()) {
+        panic!("{test}: CI requires an adapter with ray queries (Mesa 25's lavapipe offers them)");
+    }
+    use std::io::Write;
+    let _ = writeln!(
+        std::io::stderr(),
+        "SKIPPED (ray-query part): {test}: the adapter offers no ray queries"
+    );
+    false
+}
+
+/// The bounds of [`compare`] on one GPU render against the CPU's.
+fn check_against(name: &str, scene: &Scene, cpu: &Render, gpu: &Render, max_bound: u8) {
     let d = difference(&cpu.image, &gpu.image).expect("both renders have the scene's size");
     eprintln!(
         "{name}: {}x{}: {:.3}% of pixels over 2/255 (bound {:.1}%), {:.3}% over 1/255, max {} (bound {max_bound}), psnr {:.1} dB; cpu {:.2} s, gpu {:.2} s",
@@ -169,7 +215,6 @@ pub fn compare(name: &str, scene: &Scene, max_bound: u8) -> (Render, Render) {
             dir.display()
         );
     }
-    (cpu, gpu)
 }
 
 /// A GPU render with explicit options (`adapter` and `progress` unset).
