@@ -217,11 +217,11 @@ impl Pipelines {
             label: Some("trace.wgsl"),
             source: wgpu::ShaderSource::Wgsl(source.as_str().into()),
         };
-        let module = if std::env::var_os("VITRUM_UNCHECKED").is_some() {
-            unsafe { device.create_shader_module_trusted(desc, wgpu::ShaderRuntimeChecks::unchecked()) }
-        } else {
-            device.create_shader_module(desc)
-        };
+        // The checked module: wgpu's trusted one without its index clamps
+        // and loop bounds measured 5 % faster on lavapipe, within the noise
+        // (BENCHMARKS.md, "Ray queries and the compute walk"): not worth
+        // giving up the guarantee.
+        let module = device.create_shader_module(desc);
         let mut layout_entries: Vec<wgpu::BindGroupLayoutEntry> = Slot::ALL
             .map(|slot| wgpu::BindGroupLayoutEntry {
             binding: slot.binding(),
