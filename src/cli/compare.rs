@@ -6,10 +6,11 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 
 use super::common::limit;
+use super::report::{self, Page, ReportArgs};
 use vitrum::Error;
 use vitrum::image::{
-    self, AnyImage, Converted, Difference, Formats, Pixels, Thresholds, difference, flip_map,
-    heat_map,
+    self, AnyImage, BAD_LEVELS, Converted, Difference, Formats, Pixels, Thresholds, difference,
+    flip_map, heat_map,
 };
 
 /// Report column where values start: one space after the longest label.
@@ -58,6 +59,63 @@ pub struct CompareArgs {
     /// Do not fail on NaN or infinite pixels (they are still reported).
     #[arg(long)]
     pub allow_non_finite: bool,
+    #[command(flatten)]
+    pub outputs: ReportArgs,
+}
+
+/// The first NaN or infinite pixel of a float image, as (x, y), and how
+/// many there are.
+fn non_finite(image: &AnyImage) -> Option<((u32, u32), usize)> {
+    let AnyImage::Float(f) = image else {
+        return None;
+    };
+    let bad: Vec<usize> = (0..f.rgb.len())
+        .filter(|&i| f.rgb[i].iter().any(|v| !v.is_finite()))
+        .collect();
+    let first = *bad.first()?;
+    let w = f.width as usize;
+    Some((((first % w) as u32, (first / w) as u32), bad.len()))
+}
+
+/// The report's page for `a` against `b` as compared (`d` is theirs).
+fn page(
+    args: &CompareArgs,
+    a: &(impl Pixels + ?Sized),
+    b: &(impl Pixels + ?Sized),
+    d: &Difference,
+    thresholds: &Thresholds,
+    spaces: &str,
+) -> Result<Page, Error> {
+    let mut limits = Vec::new();
+    if let Some(m) = thresholds.max_flip_mean {
+        limits.push(("FLIP mean".to_string(), m.to_string()));
+    }
+    if let Some(m) = thresholds.max_flip_p99 {
+        limits.push(("FLIP p99".to_string(), m.to_string()));
+    }
+    if let Some(m) = args.max_bad {
+        limits.push((format!("pixels > {BAD_LEVELS}/255"), format!("{m}%")));
+    }
+    if !thresholds.allow_non_finite {
+        limits.push(("non-finite pixels".to_string(), "0".to_string()));
+    }
+    let failures = thresholds
+        .check(d)
+        .iter()
+        .map(ToString::to_string)
+        .collect();
+    let (pa, pb) = (args.a.display().to_string(), args.b.display().to_string());
+    Page::new(
+        format!("{pa} vs {pb}"),
+        format!("vitrum compare {pa} {pb}"),
+        (a, (format!("{pa} (reference)"), None)),
+        (b, (pb.clone(), None)),
+        d.clone(),
+        args.diff_scale,
+        limits,
+        failures,
+        vec![("colour space".to_string(), spaces.to_string())],
+    )
 }
 
 pub fn run(args: &CompareArgs) -> Result<(), Error> {
@@ -72,6 +130,9 @@ pub fn run(args: &CompareArgs) -> Result<(), Error> {
         image::check_output(path, Formats::Image)?;
         image::refuse_overwrite(path, [args.a.as_path(), args.b.as_path()])?;
     }
+    let inputs = [args.a.as_path(), args.b.as_path()];
+    args.outputs
+        .check_before(&report::planned_files(&[String::new()]), inputs)?;
     let (a, b) = (AnyImage::load(&args.a)?, AnyImage::load(&args.b)?);
     if (a.width(), a.height()) != (b.width(), b.height()) {
         return Err(Error::SizeMismatch(format!(
@@ -84,37 +145,52 @@ pub fn run(args: &CompareArgs) -> Result<(), Error> {
             b.height()
         )));
     }
+    if args.outputs.report.is_some() {
+        for (path, image) in [(&args.a, &a), (&args.b, &b)] {
+            if let Some(((x, y), n)) = non_finite(image) {
+                return Err(Error::Input {
+                    path: path.clone(),
+                    message: format!(
+                        "{n} pixel(s) are NaN or infinite (the first at {x},{y}), which a report \
+                         cannot show: compare without --report to count them"
+                    ),
+                });
+            }
+        }
+    }
     // Compared in the space the images are in; a linear and an sRGB image
     // meet in linear (the sRGB one decoded); an untagged one as stored.
     let (space_a, how_a) = image::space_of(&args.a);
     let (space_b, how_b) = image::space_of(&args.b);
     let known = space_a.is_linear().zip(space_b.is_linear());
-    let (d, how) = if known.is_none_or(|(x, y)| x == y) {
-        (difference(&a, &b)?, "compared as stored".to_string())
-    } else if space_a.is_linear() == Some(true) {
-        let b = Converted {
-            image: &b,
-            to_linear: true,
-        };
-        (
-            difference(&a, &b)?,
-            format!("compared in linear: {} decoded from sRGB", args.b.display()),
-        )
-    } else {
-        let a = Converted {
+    // Which image, if either, is decoded from sRGB to meet the other.
+    let decode_a = known.is_some_and(|(x, y)| x != y) && space_b.is_linear() == Some(true);
+    let decode_b = known.is_some_and(|(x, y)| x != y) && !decode_a;
+    let how = match (decode_a, decode_b) {
+        (true, _) => format!("compared in linear: {} decoded from sRGB", args.a.display()),
+        (_, true) => format!("compared in linear: {} decoded from sRGB", args.b.display()),
+        _ => "compared as stored".to_string(),
+    };
+    let (ca, cb) = (
+        Converted {
             image: &a,
             to_linear: true,
-        };
-        (
-            difference(&a, &b)?,
-            format!("compared in linear: {} decoded from sRGB", args.a.display()),
-        )
-    };
+        },
+        Converted {
+            image: &b,
+            to_linear: true,
+        },
+    );
     let spaces = format!(
         "{} ({how_a}) and {} ({how_b}); {how}",
         space_a.name(),
         space_b.name()
     );
+    let d = match (decode_a, decode_b) {
+        (true, _) => difference(&ca, &b)?,
+        (_, true) => difference(&a, &cb)?,
+        _ => difference(&a, &b)?,
+    };
     out!("{}", report(&args.a, &args.b, &a, &d, &spaces))?;
     if let Some(path) = &args.diff {
         let map = match args.diff_map {
@@ -123,6 +199,15 @@ pub fn run(args: &CompareArgs) -> Result<(), Error> {
         };
         map.save(path)?;
         outln!("{:<LABEL$}{}", "diff image:", path.display())?;
+    }
+    if args.outputs.any() {
+        let page = match (decode_a, decode_b) {
+            (true, _) => page(args, &ca, &b, &d, &thresholds, &spaces)?,
+            (_, true) => page(args, &a, &cb, &d, &thresholds, &spaces)?,
+            _ => page(args, &a, &b, &d, &thresholds, &spaces)?,
+        };
+        args.outputs
+            .write(&[page], "vitrum compare", "vitrum compare")?;
     }
     let failed = thresholds.check(&d);
     if failed.is_empty() {

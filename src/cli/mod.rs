@@ -12,6 +12,7 @@ mod r#gen;
 mod legend;
 mod merge;
 mod render;
+mod report;
 mod sweep;
 mod zoom;
 

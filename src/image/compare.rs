@@ -158,6 +158,17 @@ fn flip_errors(a: &(impl Pixels + ?Sized), b: &(impl Pixels + ?Sized)) -> Vec<f3
     errors
 }
 
+/// The per-pixel FLIP error (row-major, 0 to 1), 1 where either image is
+/// non-finite: what [`Difference::flip_mean`] averages, for a report that
+/// lists the worst pixels.
+pub fn flip_per_pixel(
+    a: &(impl Pixels + ?Sized),
+    b: &(impl Pixels + ?Sized),
+) -> Result<Vec<f32>, Error> {
+    same_size(a, b)?;
+    Ok(flip_errors(a, b))
+}
+
 /// Nearest-rank percentile `p` in (0, 1] of `values`; 0 for none.
 fn percentile(values: &[f32], p: f64) -> f64 {
     if values.is_empty() {

@@ -13,7 +13,7 @@ use image::{ExtendedColorType, ImageFormat};
 
 pub use compare::{
     BAD_LEVELS, Difference, Exceeded, Limit, NON_FINITE_COLOR, Thresholds, difference, flip_map,
-    heat_map,
+    flip_per_pixel, heat_map,
 };
 pub use float::{AnyImage, Converted, FloatImage, Pixels};
 pub use heat::{false_color, ramp};

@@ -1,4 +1,5 @@
-//! Support shared by the integration tests, one module per concern: `cli`
+//! Support shared by the integration tests, one module per concern: `browser`
+//! opens reports in headless Chromium, `cli`
 //! runs the binary in a fresh folder, `gpu` renders on both backends and
 //! compares them (with a visible skip where no adapter exists), `known`
 //! holds the known-answer helpers (hand quantisation, camera rays, scaled
@@ -11,6 +12,7 @@
     reason = "each test crate uses its own subset of these helpers"
 )]
 
+pub mod browser;
 pub mod cli;
 pub mod gpu;
 pub mod hard;
