@@ -218,12 +218,15 @@ fn the_split_at_half_shows_the_left_of_a_and_the_right_of_b() {
 fn junit_validates_against_the_schema_and_json_carries_the_figures() {
     let dir = TempDir::new("report-junit");
     grey_pair(&dir);
+    // A name XML must escape, in the test case's name and its messages.
+    const ODD: &str = "b&<\"odd\">.png";
+    std::fs::rename(dir.path().join("b.png"), dir.path().join(ODD)).unwrap();
     let o = vitrum(
         &dir,
         &[
             "compare",
             "a.png",
-            "b.png",
+            ODD,
             "--max-bad",
             "0.01",
             "--junit",
@@ -240,6 +243,10 @@ fn junit_validates_against_the_schema_and_json_carries_the_figures() {
     );
     let xml = std::fs::read_to_string(dir.path().join("r.xml")).unwrap();
     assert_eq!(xml.matches("<testcase ").count(), 1, "{xml}");
+    assert!(
+        xml.contains("name=\"a.png vs b&amp;&lt;&quot;odd&quot;&gt;.png\""),
+        "{xml}"
+    );
     assert_eq!(xml.matches("<failure ").count(), 1, "{xml}");
     assert!(
         xml.contains("of pixels off by more than 1/255 &gt; 0.01%"),
@@ -248,6 +255,7 @@ fn junit_validates_against_the_schema_and_json_carries_the_figures() {
     let json: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(dir.path().join("r.json")).unwrap()).unwrap();
     let r = &json["results"][0];
+    assert_eq!(r["name"], format!("a.png vs {ODD}"));
     assert_eq!(json["passed"], false);
     assert_eq!(r["passed"], false);
     // 3 of 3072 pixels differ; the largest by 150 levels.

@@ -347,3 +347,16 @@ pub fn planned_files(folders: &[String]) -> Vec<String> {
 
 pub use json::write_json;
 pub use junit::write_junit;
+
+#[cfg(test)]
+mod tests {
+    use super::escape;
+
+    #[test]
+    fn escape_leaves_no_markup_and_no_control_characters() {
+        assert_eq!(
+            escape("a<b>&\"c'\u{1b}\n"),
+            "a&lt;b&gt;&amp;&quot;c&#39;\u{fffd}\n"
+        );
+    }
+}
