@@ -97,14 +97,16 @@ fn the_page_loads_flips_zooms_and_lists_the_worst_pixels() {
     let page = dir.path().join("rep/index.html");
     let html = std::fs::read_to_string(&page).unwrap();
 
-    // The worst pixels are the most different by FLIP (computed here from
-    // the images the page shows), the largest planted one first.
+    // The worst pixels are those that differ, most different by FLIP
+    // first (FLIP computed here from the images the page shows): the three
+    // planted ones, largest first.
     let (a, b) = (
         Image::load(dir.path().join("rep/a.png")).unwrap(),
         Image::load(dir.path().join("rep/b.png")).unwrap(),
     );
     let flip = flip_per_pixel(&a, &b).unwrap();
-    let mut order: Vec<usize> = (0..flip.len()).filter(|&i| flip[i] > 0.0).collect();
+    let differ = |i: usize| a.rgb8[3 * i..3 * i + 3] != b.rgb8[3 * i..3 * i + 3];
+    let mut order: Vec<usize> = (0..flip.len()).filter(|&i| differ(i)).collect();
     order.sort_by(|&p, &q| flip[q].total_cmp(&flip[p]).then(p.cmp(&q)));
     let expected: Vec<(u32, u32)> = order
         .iter()
@@ -113,10 +115,15 @@ fn the_page_loads_flips_zooms_and_lists_the_worst_pixels() {
         .collect();
     let rows = worst_rows(&html);
     assert_eq!(rows, expected);
-    assert_eq!(rows[0], (5, 5));
-    for (x, y, _) in PLANTED {
-        assert!(rows.contains(&(x, y)), "({x}, {y}) not listed: {rows:?}");
-    }
+    assert_eq!(rows, PLANTED.map(|(x, y, _)| (x, y)));
+    // Each row shows both values and the error in levels.
+    let first = &html[html.find("class=\"worst-row\"").unwrap()..];
+    let first = &first[..first.find("</tr>").unwrap()];
+    assert!(
+        first.contains("100, 100, 100") && first.contains("250, 250, 250"),
+        "{first}"
+    );
+    assert!(first.contains("150/255"), "{first}");
 
     let Some(browser) = chromium("the_page_loads_flips_zooms_and_lists_the_worst_pixels") else {
         return;

@@ -275,7 +275,7 @@ pub fn html(page: &Page, up: Option<&str>) -> String {
 {figures}</section>
 <section id="worst">
 <h2>Worst pixels</h2>
-<p>By FLIP, then by channel error; values as shown, 0 to 255.</p>
+<p>The pixels that differ, by FLIP, then by channel error; values as shown, 0 to 255.</p>
 {worst}</section>
 {timing}<section id="setup">
 <h2>Set-up</h2>

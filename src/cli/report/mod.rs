@@ -189,7 +189,9 @@ pub fn psnr(db: f64) -> String {
     }
 }
 
-/// The [`WORST`] pixels by FLIP, then by channel error, that differ at all.
+/// The [`WORST`] pixels by FLIP, then by channel error, among those that
+/// differ: FLIP spreads a difference over its neighbours, and a pixel equal
+/// in both images is no finding.
 fn worst(
     a: &(impl Pixels + ?Sized),
     b: &(impl Pixels + ?Sized),
@@ -197,14 +199,17 @@ fn worst(
     b8: &Image,
     flip: &[f32],
 ) -> Vec<Worst> {
+    // A NaN or infinite channel counts as a full-scale error, as in the
+    // figures.
     let levels = |i: usize| {
         (0..3)
             .map(|c| (a.level(i, c) - b.level(i, c)).abs())
+            .map(|e| if e.is_finite() { e } else { 255.0 })
             .fold(0.0, f64::max)
     };
     let mut order: Vec<(usize, f32, f64)> = (0..flip.len())
         .map(|i| (i, flip[i], levels(i)))
-        .filter(|&(_, f, l)| f > 0.0 || l > 0.0)
+        .filter(|&(_, _, l)| l > 0.0)
         .collect();
     order.sort_by(|p, q| {
         q.1.total_cmp(&p.1)
