@@ -429,3 +429,53 @@ fn a_folder_holding_other_files_keeps_them_and_a_foreign_index_is_refused() {
         "<p>someone's page</p>"
     );
 }
+
+#[test]
+fn check_refuses_a_report_in_its_own_out_dir_before_rendering() {
+    let dir = TempDir::new("report-out-dir");
+    let err = refused(&vitrum(
+        &dir,
+        &[
+            "check",
+            "--width",
+            "8",
+            "--height",
+            "6",
+            "--out-dir",
+            "x",
+            "--report",
+            "./x",
+        ],
+    ));
+    assert!(
+        err.contains("--report") && err.contains("--out-dir"),
+        "{err}"
+    );
+    assert!(
+        std::fs::read_dir(dir.path().join("x"))
+            .unwrap()
+            .next()
+            .is_none()
+    );
+}
+
+#[test]
+fn check_refuses_a_folder_with_no_scenes_and_a_bad_scene_before_rendering() {
+    let dir = TempDir::new("report-no-scenes");
+    std::fs::create_dir(dir.path().join("empty")).unwrap();
+    dir.write("empty/notes.txt", "no scene here");
+    let err = refused(&vitrum(&dir, &["check", "empty", "--report", "rep"]));
+    assert!(
+        err.contains("empty") && err.contains("no scene files"),
+        "{err}"
+    );
+    dir.write("bad.toml", "[render]\nwidth = -3\n");
+    let glass = vitrum(&dir, &["scene", "glass"]);
+    dir.write("glass.toml", &glass.stdout);
+    let err = refused(&vitrum(
+        &dir,
+        &["check", "glass.toml", "bad.toml", "--report", "rep"],
+    ));
+    assert!(err.contains("bad.toml"), "{err}");
+    assert!(!dir.path().join("rep").exists(), "no report");
+}

@@ -184,6 +184,18 @@ pub fn run(a: &CheckArgs) -> Result<(), Error> {
     for folder in &folders {
         make_out_dir(&a.out_dir.join(folder))?;
     }
+    if let Some(dir) = &a.outputs.report {
+        // Both name a diff.png: the report's would replace check's heat map.
+        if dir.canonicalize().ok() == a.out_dir.canonicalize().ok() {
+            return Err(super::common::setting(
+                "--report",
+                format!(
+                    "{} is also the --out-dir folder: give the report a folder of its own",
+                    dir.display()
+                ),
+            ));
+        }
+    }
     let inputs: Vec<&Path> = scenes.iter().flat_map(scene::Loaded::inputs).collect();
     for (s, folder) in scenes.iter().zip(&folders) {
         s.check_outputs(&a.out_dir.join(folder), &inputs)?;

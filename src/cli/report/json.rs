@@ -38,7 +38,7 @@ fn entry(page: &Page) -> Value {
             "max_error": d.max_error,
             // JSON has no infinity: identical images have no PSNR figure.
             "psnr": d.psnr.is_finite().then_some(d.psnr),
-            "identical": !(d.rmse > 0.0),
+            "identical": d.rmse == 0.0,
             "rmse": d.rmse,
             "non_finite": d.non_finite,
         },
