@@ -43,6 +43,17 @@ pub fn folders(names: &[&str]) -> Vec<String> {
         .collect()
 }
 
+/// A thumbnail's size: about 96 x 72, by a whole factor where the image
+/// is smaller, so its pixels stay sharp blocks.
+fn thumb_size(w: u32, h: u32) -> (u32, u32) {
+    let k = (96.0 / f64::from(w)).min(72.0 / f64::from(h));
+    let k = if k >= 1.0 { k.floor() } else { k };
+    (
+        ((f64::from(w) * k).round() as u32).max(1),
+        ((f64::from(h) * k).round() as u32).max(1),
+    )
+}
+
 /// The columns after the thumbnails: key, heading, value to sort by, text.
 fn columns(page: &Page) -> Vec<(&'static str, &'static str, f64, String)> {
     let d = &page.difference;
@@ -96,9 +107,11 @@ fn html(pages: &[Page], folders: &[String], title: &str) -> String {
     let mut rows = String::new();
     for (page, folder) in pages.iter().zip(folders) {
         let link = escape(&join(folder, "index.html"));
+        let (tw, th) = thumb_size(page.width(), page.height());
         let thumb = |file: &str, alt: &str| {
             format!(
-                "<td><a href=\"{link}\"><img class=\"thumb\" src=\"{}\" alt=\"{alt}\"></a></td>",
+                "<td><a href=\"{link}\"><img class=\"thumb\" src=\"{}\" alt=\"{alt}\" \
+                 width=\"{tw}\" height=\"{th}\"></a></td>",
                 escape(&join(folder, file))
             )
         };
@@ -122,7 +135,7 @@ fn html(pages: &[Page], folders: &[String], title: &str) -> String {
             "<td class=\"pass\">PASS</td>".to_string()
         } else {
             format!(
-                "<td class=\"fail\" title=\"{}\">FAIL</td>",
+                "<td class=\"fail\">FAIL<div class=\"why\">{}</div></td>",
                 escape(&page.failures.join("; "))
             )
         };
@@ -182,6 +195,13 @@ pub fn write_index(
 #[cfg(test)]
 mod tests {
     use super::folders;
+
+    #[test]
+    fn thumbnails_grow_by_whole_factors_and_shrink_to_fit() {
+        assert_eq!(super::thumb_size(32, 24), (96, 72));
+        assert_eq!(super::thumb_size(40, 30), (80, 60));
+        assert_eq!(super::thumb_size(960, 540), (96, 54));
+    }
 
     #[test]
     fn folder_names_are_safe_and_distinct() {

@@ -3,6 +3,7 @@
 //! JUnit XML (`--junit`) and JSON (`--json`), all built from one
 //! [`Page`] per comparison.
 
+mod args;
 mod files;
 mod html;
 mod index;
@@ -15,8 +16,7 @@ use vitrum::Error;
 use vitrum::Image;
 use vitrum::image::{BAD_LEVELS, Difference, Pixels, flip_map, flip_per_pixel, heat_map};
 
-pub use files::{check_file_output, check_report_dir};
-pub use html::PAGE_FILES;
+pub use args::{ReportArgs, planned_files};
 pub use index::folders;
 
 /// How many of the worst pixels a page lists.
@@ -270,88 +270,6 @@ pub fn write_report(dir: &Path, pages: &[Page], title: &str) -> Result<PathBuf, 
     staged.commit()?;
     Ok(dir.join("index.html"))
 }
-
-/// The flags that ask for these outputs, shared by `check` and `compare`.
-#[derive(clap::Args, Clone, Default)]
-pub struct ReportArgs {
-    /// Write an HTML report into this folder: index.html with its images
-    /// beside it (A/B flip, split, lens, difference maps, worst pixels).
-    #[arg(long, value_name = "DIR")]
-    pub report: Option<PathBuf>,
-    /// Write the result as JUnit XML (one test case per comparison), for CI.
-    #[arg(long, value_name = "FILE.xml")]
-    pub junit: Option<PathBuf>,
-    /// Write the figures as JSON, for scripts.
-    #[arg(long, value_name = "FILE.json")]
-    pub json: Option<PathBuf>,
-}
-
-impl ReportArgs {
-    /// Whether any of the outputs is asked for (so the pages are built).
-    pub fn any(&self) -> bool {
-        self.report.is_some() || self.junit.is_some() || self.json.is_some()
-    }
-
-    /// Checks every output before any work: the report folder for the
-    /// `planned` files (none of them one of `inputs`), the two files.
-    pub fn check_before<'a>(
-        &self,
-        planned: &[String],
-        inputs: impl IntoIterator<Item = &'a Path> + Clone,
-    ) -> Result<(), Error> {
-        if let Some(dir) = &self.report {
-            check_report_dir(dir, planned)?;
-            for name in planned {
-                vitrum::image::refuse_overwrite(&dir.join(name), inputs.clone())?;
-            }
-        }
-        for (path, flag, ext) in [
-            (&self.junit, "--junit", "xml"),
-            (&self.json, "--json", "json"),
-        ] {
-            if let Some(path) = path {
-                check_file_output(path, flag, ext)?;
-                vitrum::image::refuse_overwrite(path, inputs.clone())?;
-            }
-        }
-        Ok(())
-    }
-
-    /// Writes what was asked for and prints where each went. `title` heads
-    /// an index of several pages; `command` names the JUnit suite and the
-    /// JSON's command.
-    pub fn write(&self, pages: &[Page], title: &str, command: &str) -> Result<(), Error> {
-        if let Some(dir) = &self.report {
-            let index = write_report(dir, pages, title)?;
-            outln!("report: {}", index.display())?;
-        }
-        if let Some(path) = &self.junit {
-            write_junit(path, pages, command)?;
-            outln!("junit: {}", path.display())?;
-        }
-        if let Some(path) = &self.json {
-            write_json(path, pages, command)?;
-            outln!("json: {}", path.display())?;
-        }
-        Ok(())
-    }
-}
-
-/// The files a report of comparisons in `folders` writes (one page at the
-/// top when there is one folder), relative to its folder.
-pub fn planned_files(folders: &[String]) -> Vec<String> {
-    if folders.len() <= 1 {
-        return PAGE_FILES.iter().map(|f| f.to_string()).collect();
-    }
-    let mut out = vec!["index.html".to_string()];
-    for folder in folders {
-        out.extend(PAGE_FILES.iter().map(|f| html::join(folder, f)));
-    }
-    out
-}
-
-pub use json::write_json;
-pub use junit::write_junit;
 
 #[cfg(test)]
 mod tests {
