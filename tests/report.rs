@@ -146,6 +146,17 @@ fn the_page_loads_flips_zooms_and_lists_the_worst_pixels() {
     assert_eq!(r["flip"]["start"], "img-a", "{r}");
     assert_eq!(r["flip"]["afterKey"], "img-b", "{r}");
     assert_eq!(r["flip"]["afterButton"], "img-a", "{r}");
+    // The lens follows the pointer, here to the last pixel.
+    let hover = &r["hover"];
+    assert_eq!(hover["hidden"], false, "{hover}");
+    let text = hover["text"].as_str().unwrap();
+    assert!(text.starts_with("(63, 47)") && text.contains("A 100, 100, 100"), "{text}");
+    // A drag a quarter of the way in moves the split there, and A shows
+    // left of it.
+    let drag = &r["drag"];
+    let split = drag["split"].as_f64().unwrap();
+    assert!((split - (16.5 / 64.0)).abs() < 1e-9, "{drag}");
+    assert_eq!(drag["shown"], "img-a", "{drag}");
     // Clicking the first worst pixel pins the lens there with both values.
     let lens = &r["lens"];
     assert_eq!(lens["hidden"], false, "{lens}");

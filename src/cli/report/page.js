@@ -107,7 +107,8 @@
   viewer.addEventListener("pointerdown", function (e) {
     if (state.mode !== "split") return;
     dragging = true;
-    viewer.setPointerCapture(e.pointerId);
+    // A synthetic event (the self-test's) has no pointer to capture.
+    try { viewer.setPointerCapture(e.pointerId); } catch (err) { /* none */ }
     moveSplit(e);
   });
   viewer.addEventListener("pointerup", function () { dragging = false; });
@@ -222,6 +223,20 @@
       $("flip-button").click();
       flips.afterButton = shown();
       result.flip = flips;
+      // The lens follows a pointer over the viewer: the last pixel.
+      var r = viewer.getBoundingClientRect(), s = state.scale;
+      var at = function (x, y) {
+        return { clientX: r.left + (x + 0.5) * s, clientY: r.top + (y + 0.5) * s,
+                 bubbles: true, pointerId: 1 };
+      };
+      viewer.dispatchEvent(new PointerEvent("pointermove", at(W - 1, H - 1)));
+      result.hover = { hidden: lens.hidden, text: values.textContent };
+      // A drag in split mode moves the line to the pointer: a quarter in.
+      toggleSplit();
+      viewer.dispatchEvent(new PointerEvent("pointerdown", at(W / 4, 0)));
+      viewer.dispatchEvent(new PointerEvent("pointerup", at(W / 4, 0)));
+      result.drag = { split: state.split, line: line.style.left, shown: shown() };
+      toggleSplit();
       var row = document.querySelector(".worst-row");
       if (row) {
         row.click();
