@@ -150,7 +150,10 @@ fn the_page_loads_flips_zooms_and_lists_the_worst_pixels() {
     let hover = &r["hover"];
     assert_eq!(hover["hidden"], false, "{hover}");
     let text = hover["text"].as_str().unwrap();
-    assert!(text.starts_with("(63, 47)") && text.contains("A 100, 100, 100"), "{text}");
+    assert!(
+        text.starts_with("(63, 47)") && text.contains("A 100, 100, 100"),
+        "{text}"
+    );
     // A drag a quarter of the way in moves the split there, and A shows
     // left of it.
     let drag = &r["drag"];

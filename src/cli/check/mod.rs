@@ -180,6 +180,13 @@ pub fn run(a: &CheckArgs) -> Result<(), Error> {
     } else {
         report::folders(&names)
     };
+    // Two scenes of one name (a/glass.toml, b/glass.toml) are told apart by
+    // their folders' names, in the printout and the reports alike.
+    for i in 0..scenes.len() {
+        if scenes.iter().filter(|s| s.name == scenes[i].name).count() > 1 {
+            scenes[i].name = folders[i].clone();
+        }
+    }
     make_out_dir(&a.out_dir)?;
     for folder in &folders {
         make_out_dir(&a.out_dir.join(folder))?;

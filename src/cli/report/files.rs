@@ -242,3 +242,83 @@ impl Drop for Staging {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    //! The promise of the module doc, made to fail on purpose: a staged
+    //! report dropped before its commit leaves nothing, and a commit into a
+    //! folder keeps what is not ours.
+
+    use super::*;
+
+    fn folder(name: &str) -> PathBuf {
+        let dir = std::env::temp_dir().join(format!("vitrum-stage-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
+    fn names(dir: &Path) -> Vec<String> {
+        let mut out: Vec<String> = std::fs::read_dir(dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+            .collect();
+        out.sort();
+        out
+    }
+
+    #[test]
+    fn a_report_dropped_before_its_commit_leaves_nothing() {
+        let parent = folder("drop");
+        let dir = parent.join("rep");
+        let mut staged = Staging::new(&dir).unwrap();
+        staged.text("index.html", "half a report").unwrap();
+        staged.text("scene/index.html", "half a page").unwrap();
+        // A failure here (a render error, a full disk) drops the staging.
+        drop(staged);
+        assert!(names(&parent).is_empty(), "{:?}", names(&parent));
+        // Into an existing folder: it is as it was.
+        std::fs::create_dir(&dir).unwrap();
+        std::fs::write(dir.join("notes.txt"), "mine").unwrap();
+        let mut staged = Staging::new(&dir).unwrap();
+        staged.text("index.html", "half a report").unwrap();
+        drop(staged);
+        assert_eq!(names(&dir), ["notes.txt"]);
+        std::fs::remove_dir_all(&parent).unwrap();
+    }
+
+    #[test]
+    fn a_later_report_replaces_ours_removes_our_stale_files_and_keeps_the_rest() {
+        let dir = folder("again");
+        std::fs::write(dir.join("notes.txt"), "mine").unwrap();
+        let mut first = Staging::new(&dir).unwrap();
+        first.text("index.html", "one").unwrap();
+        first.text("old/index.html", "a scene gone later").unwrap();
+        first.commit().unwrap();
+        std::fs::write(dir.join("old/kept.txt"), "also mine").unwrap();
+        assert_eq!(
+            names(&dir),
+            [".vitrum-report", "index.html", "notes.txt", "old"]
+        );
+        check_report_dir(&dir, &["index.html".into(), "new/index.html".into()]).unwrap();
+        let mut second = Staging::new(&dir).unwrap();
+        second.text("index.html", "two").unwrap();
+        second.text("new/index.html", "a new scene").unwrap();
+        second.commit().unwrap();
+        assert_eq!(
+            std::fs::read_to_string(dir.join("index.html")).unwrap(),
+            "two"
+        );
+        assert_eq!(
+            names(&dir),
+            [".vitrum-report", "index.html", "new", "notes.txt", "old"]
+        );
+        // Our stale page went; the folder stays for the file that is not ours.
+        assert_eq!(names(&dir.join("old")), ["kept.txt"]);
+        // A name the report would write that holds someone's file: refused.
+        std::fs::write(dir.join("theirs.html"), "theirs").unwrap();
+        let err = check_report_dir(&dir, &["theirs.html".into()]).unwrap_err();
+        assert!(err.to_string().contains("no vitrum report wrote"), "{err}");
+        std::fs::remove_dir_all(&dir).unwrap();
+    }
+}
