@@ -182,9 +182,12 @@ pub fn run(a: &CheckArgs) -> Result<(), Error> {
     };
     // Two scenes of one name (a/glass.toml, b/glass.toml) are told apart by
     // their folders' names, in the printout and the reports alike.
-    for i in 0..scenes.len() {
-        if scenes.iter().filter(|s| s.name == scenes[i].name).count() > 1 {
-            scenes[i].name = folders[i].clone();
+    let shared: Vec<bool> = (0..scenes.len())
+        .map(|i| scenes.iter().filter(|s| s.name == scenes[i].name).count() > 1)
+        .collect();
+    for ((s, folder), shared) in scenes.iter_mut().zip(&folders).zip(shared) {
+        if shared {
+            s.name = folder.clone();
         }
     }
     make_out_dir(&a.out_dir)?;
