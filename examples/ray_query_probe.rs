@@ -29,10 +29,14 @@ fn main(@builtin(global_invocation_id) id: vec3<u32>) {
 "#;
 
 fn main() {
-    let instance = wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
-    let adapter = pollster::block_on(instance.request_adapter(&Default::default())).expect("an adapter");
+    let instance =
+        wgpu::Instance::new(wgpu::InstanceDescriptor::new_without_display_handle_from_env());
+    let adapter =
+        pollster::block_on(instance.request_adapter(&Default::default())).expect("an adapter");
     println!("adapter: {:?}", adapter.get_info().name);
-    let rq = adapter.features().contains(wgpu::Features::EXPERIMENTAL_RAY_QUERY);
+    let rq = adapter
+        .features()
+        .contains(wgpu::Features::EXPERIMENTAL_RAY_QUERY);
     println!("EXPERIMENTAL_RAY_QUERY offered: {rq}");
     if !rq {
         return;
@@ -46,7 +50,9 @@ fn main() {
         ..Default::default()
     }))
     .expect("device");
-    let vertices: [f32; 12] = [-1.0, -1.0, 0.0, 0.0, 1.0, -1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0];
+    let vertices: [f32; 12] = [
+        -1.0, -1.0, 0.0, 0.0, 1.0, -1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0,
+    ];
     let indices: [u32; 3] = [0, 1, 2];
     let vb = device.create_buffer_init(&wgpu::util::BufferInitDescriptor {
         label: Some("v"),
@@ -71,7 +77,9 @@ fn main() {
             flags: wgpu::AccelerationStructureFlags::PREFER_FAST_TRACE,
             update_mode: wgpu::AccelerationStructureUpdateMode::Build,
         },
-        wgpu::BlasGeometrySizeDescriptors::Triangles { descriptors: vec![size.clone()] },
+        wgpu::BlasGeometrySizeDescriptors::Triangles {
+            descriptors: vec![size.clone()],
+        },
     );
     let mut tlas = device.create_tlas(&wgpu::CreateTlasDescriptor {
         label: Some("tlas"),
@@ -113,8 +121,14 @@ fn main() {
         label: Some("probe"),
         layout: &pipeline.get_bind_group_layout(0),
         entries: &[
-            wgpu::BindGroupEntry { binding: 0, resource: wgpu::BindingResource::AccelerationStructure(&tlas) },
-            wgpu::BindGroupEntry { binding: 1, resource: out.as_entire_binding() },
+            wgpu::BindGroupEntry {
+                binding: 0,
+                resource: wgpu::BindingResource::AccelerationStructure(&tlas),
+            },
+            wgpu::BindGroupEntry {
+                binding: 1,
+                resource: out.as_entire_binding(),
+            },
         ],
     });
     let mut enc = device.create_command_encoder(&Default::default());
@@ -143,10 +157,17 @@ fn main() {
     enc.copy_buffer_to_buffer(&out, 0, &read, 0, 64);
     queue.submit([enc.finish()]);
     read.slice(..).map_async(wgpu::MapMode::Read, |_| {});
-    device.poll(wgpu::PollType::wait_indefinitely()).expect("poll");
+    device
+        .poll(wgpu::PollType::wait_indefinitely())
+        .expect("poll");
     let data = read.slice(..).get_mapped_range().expect("mapped");
     let v: &[f32] = bytemuck::cast_slice(&data);
     for i in 0..4 {
-        println!("ray {i}: candidates {} prim {} t {}", v[4 * i], v[4 * i + 1], v[4 * i + 2]);
+        println!(
+            "ray {i}: candidates {} prim {} t {}",
+            v[4 * i],
+            v[4 * i + 1],
+            v[4 * i + 2]
+        );
     }
 }

@@ -208,9 +208,13 @@ fn an_animation_frame_rebuilds_the_acceleration_structure() {
     // Another frame: the camera moved, so every eye-relative vertex did.
     let mut second = first.clone();
     let c = &first.camera;
-    let mut moved =
-        vitrum::scene::Camera::look_at(c.eye + DVec3::new(0.7, -0.4, 0.3), c.look_at, c.up_hint, c.fov)
-            .expect("a camera");
+    let mut moved = vitrum::scene::Camera::look_at(
+        c.eye + DVec3::new(0.7, -0.4, 0.3),
+        c.look_at,
+        c.up_hint,
+        c.fov,
+    )
+    .expect("a camera");
     moved.medium = c.medium;
     second.camera = moved;
     let options = |accel| GpuOptions {
@@ -225,7 +229,10 @@ fn an_animation_frame_rebuilds_the_acceleration_structure() {
         .unwrap()
         .render(None)
         .unwrap();
-    assert_eq!(after.image.rgb8, fresh.image.rgb8, "the frame equals a fresh render");
+    assert_eq!(
+        after.image.rgb8, fresh.image.rgb8,
+        "the frame equals a fresh render"
+    );
     let moved = difference(&before.image, &after.image).unwrap();
     assert!(moved.share_over(4) > 0.05, "the frame shows the new view");
 }
@@ -287,7 +294,11 @@ fn rayquery_on_an_adapter_without_ray_queries_is_one_error_line() {
     assert!(!out.status.success());
     let lines: Vec<&str> = err.lines().collect();
     assert_eq!(lines.len(), 1, "{err}");
-    assert!(dir.entries().is_empty(), "nothing written: {:?}", dir.entries());
+    assert!(
+        dir.entries().is_empty(),
+        "nothing written: {:?}",
+        dir.entries()
+    );
     assert!(
         lines[0].contains("does not offer ray queries") && lines[0].contains("--accel rayquery"),
         "{err}"
@@ -306,7 +317,9 @@ fn the_limits_check_covers_the_acceleration_structure() {
     };
     let mut have = wgpu::Limits::downlevel_defaults();
     have.max_blas_primitive_count = (1 << 24) - 1;
-    let e = check_limits(&have, "lavapipe", &needs).unwrap_err().to_string();
+    let e = check_limits(&have, "lavapipe", &needs)
+        .unwrap_err()
+        .to_string();
     assert!(
         e.contains("max_blas_primitive_count")
             && e.contains("16777216")

@@ -17,8 +17,8 @@ mod setup;
 pub mod shader;
 
 pub use device::{
-    AdapterSummary, ColdCompile, Gpu, NO_ADAPTER_HELP, Needs, adapters, check_limits, select_adapter,
-    set_cold_compile_notice, summaries,
+    AdapterSummary, ColdCompile, Gpu, NO_ADAPTER_HELP, Needs, adapters, check_limits,
+    select_adapter, set_cold_compile_notice, summaries,
 };
 pub use encode::{Encoded, encode, object_order};
 pub use error::GpuError;

@@ -146,11 +146,7 @@ impl GpuRenderer {
         let start = Instant::now();
         let adapter = select_adapter(options.adapter)?;
         let accel = resolve_accel(options.accel, &adapter, scene)?;
-        let encoded = encode_with(
-            scene,
-            accel,
-            options.build_progress.unwrap_or(&|_, _| {}),
-        );
+        let encoded = encode_with(scene, accel, options.build_progress.unwrap_or(&|_, _| {}));
         let mut plan = Plan::new(scene, &encoded, options, adapter.get_info().device_type);
         plan.needs.storage_buffers += extra_bindings;
         let mut variant = options.variant.unwrap_or_else(|| Variant::for_scene(scene));

@@ -224,21 +224,21 @@ impl Pipelines {
         let module = device.create_shader_module(desc);
         let mut layout_entries: Vec<wgpu::BindGroupLayoutEntry> = Slot::ALL
             .map(|slot| wgpu::BindGroupLayoutEntry {
-            binding: slot.binding(),
-            visibility: wgpu::ShaderStages::COMPUTE,
-            ty: wgpu::BindingType::Buffer {
-                ty: match slot.access() {
-                    _ if slot.uniform(uniform) => wgpu::BufferBindingType::Uniform,
-                    Access::ReadWrite => wgpu::BufferBindingType::Storage { read_only: false },
-                    Access::Read | Access::Record => {
-                        wgpu::BufferBindingType::Storage { read_only: true }
-                    }
+                binding: slot.binding(),
+                visibility: wgpu::ShaderStages::COMPUTE,
+                ty: wgpu::BindingType::Buffer {
+                    ty: match slot.access() {
+                        _ if slot.uniform(uniform) => wgpu::BufferBindingType::Uniform,
+                        Access::ReadWrite => wgpu::BufferBindingType::Storage { read_only: false },
+                        Access::Read | Access::Record => {
+                            wgpu::BufferBindingType::Storage { read_only: true }
+                        }
+                    },
+                    has_dynamic_offset: false,
+                    min_binding_size: None,
                 },
-                has_dynamic_offset: false,
-                min_binding_size: None,
-            },
-            count: None,
-        })
+                count: None,
+            })
             .into();
         if ray_query {
             layout_entries.push(wgpu::BindGroupLayoutEntry {

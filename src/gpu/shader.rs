@@ -230,7 +230,7 @@ pub fn validate(source: &str) -> Result<naga::Module, String> {
         naga::valid::Capabilities::empty()
     };
     naga::valid::Validator::new(naga::valid::ValidationFlags::all(), capabilities)
-    .validate(&module)
-    .map_err(|e| e.emit_to_string_with_path(source, "vitrum.wgsl"))?;
+        .validate(&module)
+        .map_err(|e| e.emit_to_string_with_path(source, "vitrum.wgsl"))?;
     Ok(module)
 }
