@@ -330,3 +330,46 @@ fn the_limits_check_covers_the_acceleration_structure() {
     have.max_blas_primitive_count = 1 << 24;
     assert!(check_limits(&have, "lavapipe", &needs).is_ok());
 }
+
+#[cfg_attr(
+    vitrum_no_gpu,
+    ignore = "no Vulkan driver: install mesa-vulkan-drivers"
+)]
+#[test]
+fn the_photon_pass_through_ray_queries_lands_the_bvhs_photons() {
+    let name = "the_photon_pass_through_ray_queries_lands_the_bvhs_photons";
+    if !gpu_available(name) || !ray_queries_required(name) {
+        return;
+    }
+    // The built-in caustics scene: its wine glass is a mesh, which the
+    // photons cross and leave through ray queries here.
+    let mut scene = support::gpu::builtin("caustics", 48, 36);
+    scene.render.caustics.photons = 20_000;
+    assert!(has_mesh(&scene));
+    let shoot = |accel: Accel| {
+        let options = GpuOptions {
+            accel,
+            ..Default::default()
+        };
+        let mut r = GpuRenderer::new(&scene, &options).expect("a renderer");
+        let image = r.render(None).expect("a render").image;
+        (r.photon_map.take().expect("a photon map"), image)
+    };
+    let (bvh, bvh_image) = shoot(Accel::Bvh);
+    let (rq, rq_image) = shoot(Accel::RayQuery);
+    let (a, b) = (bvh.photons(), rq.photons());
+    assert!(a.len() > 1000, "photons kept: {}", a.len());
+    assert_eq!(a.len(), b.len(), "photons kept");
+    let moved = a
+        .iter()
+        .zip(b)
+        .filter(|(p, q)| p.p != q.p || p.power != q.power)
+        .count();
+    assert_eq!(moved, 0, "{moved} of {} photons landed elsewhere", a.len());
+    let d = difference(&bvh_image, &rq_image).unwrap();
+    assert!(
+        d.share_over(1) <= 0.001,
+        "{:.4}% of pixels differ",
+        100.0 * d.share_over(1)
+    );
+}
