@@ -19,15 +19,20 @@ use vitrum::image::difference;
 /// A soup of `n` random triangles in the unit cube about the origin, from
 /// a fixed seed: thin, overlapping and crossing triangles, the hard case
 /// for a nearest search.
-fn soup(n: usize, seed: u64) -> Tessellation {
+/// Uniform numbers in [0, 1) from `seed` by xorshift64*: a fixed sequence,
+/// the same on every machine.
+fn uniform(seed: u64) -> impl FnMut() -> f64 {
     let mut state = seed;
-    let mut next = move || {
-        // xorshift64*: a fixed sequence, the same on every machine.
+    move || {
         state ^= state >> 12;
         state ^= state << 25;
         state ^= state >> 27;
         (state.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
-    };
+    }
+}
+
+fn soup(n: usize, seed: u64) -> Tessellation {
+    let mut next = uniform(seed);
     let mut t = Tessellation::default();
     for k in 0..n {
         let c = DVec3::new(next(), next(), next()) - 0.5;
@@ -76,13 +81,7 @@ material = "glass"
 
 /// Rays from random points around the cube into it, from a fixed seed.
 fn rays(n: usize) -> Vec<ProbeRay> {
-    let mut state = 0x9e37_79b9_7f4a_7c15_u64;
-    let mut next = move || {
-        state ^= state >> 12;
-        state ^= state << 25;
-        state ^= state >> 27;
-        (state.wrapping_mul(0x2545_f491_4f6c_dd1d) >> 11) as f64 / (1u64 << 53) as f64
-    };
+    let mut next = uniform(0x9e37_79b9_7f4a_7c15);
     (0..n)
         .map(|_| {
             let from = DVec3::new(next(), next(), next()) * 4.0 - 2.0;

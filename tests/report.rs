@@ -12,27 +12,12 @@ use std::path::Path;
 use std::process::Output;
 
 use support::browser::{chromium, test_results, url, xmllint};
-use support::cli::{TempDir, vitrum};
+use support::cli::{TempDir, succeeds, text, vitrum};
 use vitrum::Image;
 use vitrum::image::flip_per_pixel;
 
 const W: u32 = 64;
 const H: u32 = 48;
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).into_owned()
-}
-
-#[track_caller]
-fn succeeds(o: &Output) -> String {
-    assert!(
-        o.status.success(),
-        "vitrum failed with {:?}; stderr:\n{}",
-        o.status.code(),
-        text(&o.stderr)
-    );
-    text(&o.stdout)
-}
 
 /// The one error line of a refused run.
 #[track_caller]

@@ -6,26 +6,9 @@
 
 mod support;
 
-use std::process::Output;
-
 use support::browser::{chromium, test_results, url, xmllint};
-use support::cli::{TINY_BALL, TempDir, vitrum};
+use support::cli::{TINY_BALL, TempDir, succeeds, text, vitrum};
 use support::gpu::gpu_available;
-
-fn text(bytes: &[u8]) -> String {
-    String::from_utf8_lossy(bytes).into_owned()
-}
-
-#[track_caller]
-fn succeeds(o: &Output) -> String {
-    assert!(
-        o.status.success(),
-        "vitrum failed with {:?}; stderr:\n{}",
-        o.status.code(),
-        text(&o.stderr)
-    );
-    text(&o.stdout)
-}
 
 /// Small renders: the figures, not the pictures, are under test.
 const SIZE: [&str; 4] = ["--width", "32", "--height", "24"];

@@ -17,7 +17,7 @@ pub use compare::{
 };
 pub use float::{AnyImage, Converted, FloatImage, Pixels};
 pub use heat::{false_color, ramp};
-pub use output::{Formats, check_output, is_animated, refuse_overwrite};
+pub use output::{Formats, check_output, check_writable, is_animated, refuse_overwrite};
 pub use zoom::{MAX_SCALE, Window, window, zoom};
 
 use crate::Error;

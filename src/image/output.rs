@@ -61,6 +61,13 @@ pub fn check_output(path: &Path, formats: Formats) -> Result<(), Error> {
             ),
         })?;
     }
+    check_writable(path)
+}
+
+/// Checks that a file can be written at `path` before the work that makes
+/// it: it is not a folder, its folder exists, and a file can be created
+/// there (one is made and removed).
+pub fn check_writable(path: &Path) -> Result<(), Error> {
     if path.is_dir() {
         return Err(refuse(path, "is a folder, not a file name"));
     }

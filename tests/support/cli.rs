@@ -59,3 +59,20 @@ pub const TINY_BALL: &str = "background = [0.1, 0.1, 0.1]\n\
 [[lights]]\nposition = [0.0, -1e4, 10.0]\nintensity = [1.0, 1.0, 1.0]\n\
 [materials.matte]\ncolor = [0.8, 0.2, 0.2]\nkd = 1.0\n\
 [[objects]]\ntype = \"ellipsoid\"\ncenter = [0.0, 0.0, 0.0]\naxes = [1e-3, 1e-3, 1e-3]\nmaterial = \"matte\"\n";
+
+/// Text from a process's output bytes.
+pub fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+/// The stdout of a run that must have succeeded; on failure, its stderr.
+#[track_caller]
+pub fn succeeds(o: &std::process::Output) -> String {
+    assert!(
+        o.status.success(),
+        "vitrum failed with {:?}; stderr:\n{}",
+        o.status.code(),
+        text(&o.stderr)
+    );
+    text(&o.stdout)
+}

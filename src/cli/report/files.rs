@@ -116,20 +116,7 @@ pub fn check_file_output(path: &Path, flag: &str, ext: &str) -> Result<(), Error
             format!("{flag} writes a .{ext} file: give a name ending in .{ext}"),
         ));
     }
-    if path.is_dir() {
-        return Err(refuse(path, "is a folder, not a file name"));
-    }
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d.to_path_buf(),
-        _ => PathBuf::from("."),
-    };
-    if !dir.is_dir() {
-        return Err(refuse(
-            path,
-            format!("folder {} does not exist", dir.display()),
-        ));
-    }
-    probe(&dir, path)
+    vitrum::image::check_writable(path)
 }
 
 /// A report being written: files go to a hidden staging folder until
