@@ -12,7 +12,7 @@
 // rounding of t. (Letting the driver pick the nearest triangle itself and
 // testing only that one measured 1.6x faster on lavapipe but changed 14 of
 // 30000 pixels of the wine glass, where it chose another triangle at an
-// edge: BENCHMARKS.md, "Ray queries".)
+// edge: BENCHMARKS.md, "Ray queries and the compute walk".)
 
 // The driver's t may differ from ours by a few ulp: its extent is widened
 // by this relative margin so that it never stops short of a triangle that

@@ -53,10 +53,7 @@ impl Accel {
     /// Whether a scene is traced with the BVH, for a backend whose lists
     /// win up to `list_max` primitives. A mesh always takes the BVH.
     pub fn use_bvh(self, scene: &Scene, list_max: usize) -> bool {
-        let has_mesh = scene
-            .objects
-            .iter()
-            .any(|o| matches!(o.shape, Shape::Mesh { .. }));
+        let has_mesh = scene.has_mesh();
         match self {
             Accel::Bvh | Accel::RayQuery => true,
             Accel::List => has_mesh,

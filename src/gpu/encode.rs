@@ -254,24 +254,22 @@ pub fn encode_with(
         }
     }
 
-    let has_mesh = scene
-        .objects
-        .iter()
-        .any(|o| matches!(o.shape, Shape::Mesh { .. }));
+    // Triangle t of the mesh that is object i, by its vertices' indices in
+    // the shared vertex buffer.
+    let mesh_prim = |i: usize, t: [u32; 3]| GpuPrim {
+        a: base[i] + t[0],
+        b: base[i] + t[1],
+        c: base[i] + t[2],
+        object: slot_of[i],
+    };
     // Without a mesh there is nothing to give the driver: the lists serve.
-    let ray_query = accel == Accel::RayQuery && has_mesh;
+    let ray_query = accel == Accel::RayQuery && scene.has_mesh();
     let bvh = !ray_query && accel.use_bvh(scene, GPU_LIST_MAX);
     let (nodes, prims) = if ray_query {
         let mut prims = Vec::new();
         for (i, o) in scene.objects.iter().enumerate() {
             if let Shape::Mesh { mesh } = &o.shape {
-                let b = base[i];
-                prims.extend(mesh.triangles.iter().map(|t| GpuPrim {
-                    a: b + t[0],
-                    b: b + t[1],
-                    c: b + t[2],
-                    object: slot_of[i],
-                }));
+                prims.extend(mesh.triangles.iter().map(|&t| mesh_prim(i, t)));
             }
         }
         (Vec::new(), prims)
@@ -294,26 +292,16 @@ pub fn encode_with(
         let prims = tree
             .prims
             .iter()
-            .map(|p| {
-                let object = slot_of[p.object as usize];
-                match &scene.objects[p.object as usize].shape {
-                    Shape::Mesh { mesh } => {
-                        let t = mesh.triangles[p.index as usize];
-                        let b = base[p.object as usize];
-                        GpuPrim {
-                            a: b + t[0],
-                            b: b + t[1],
-                            c: b + t[2],
-                            object,
-                        }
-                    }
-                    _ => GpuPrim {
-                        a: NONE,
-                        b: 0,
-                        c: 0,
-                        object,
-                    },
+            .map(|p| match &scene.objects[p.object as usize].shape {
+                Shape::Mesh { mesh } => {
+                    mesh_prim(p.object as usize, mesh.triangles[p.index as usize])
                 }
+                _ => GpuPrim {
+                    a: NONE,
+                    b: 0,
+                    c: 0,
+                    object: slot_of[p.object as usize],
+                },
             })
             .collect();
         (nodes, prims)

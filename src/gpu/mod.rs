@@ -11,7 +11,6 @@ mod precision;
 mod probe;
 pub use probe::ProbeRay;
 mod ray_query;
-pub use ray_query::offered as ray_queries_offered;
 mod render;
 mod setup;
 pub mod shader;

@@ -95,7 +95,7 @@ pub struct GpuRenderer {
 /// The structure a render on `adapter` takes for `requested`: ray queries
 /// only where asked for or, for `auto`, on a hardware adapter that offers
 /// them and a scene with a mesh (on lavapipe the compute BVH measured
-/// faster: BENCHMARKS.md, "Ray queries"); `rayquery` on an adapter without
+/// faster: BENCHMARKS.md, "Ray queries and the compute walk"); `rayquery` on an adapter without
 /// them is refused.
 pub(super) fn resolve_accel(
     requested: crate::accel::Accel,
@@ -112,10 +112,7 @@ pub(super) fn resolve_accel(
         Accel::Auto
             if offered
                 && adapter.get_info().device_type != wgpu::DeviceType::Cpu
-                && scene
-                    .objects
-                    .iter()
-                    .any(|o| matches!(o.shape, crate::scene::Shape::Mesh { .. })) =>
+                && scene.has_mesh() =>
         {
             Ok(Accel::RayQuery)
         }

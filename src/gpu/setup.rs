@@ -213,15 +213,14 @@ impl Pipelines {
     ) -> Result<Self, Error> {
         let device = &gpu.device;
         let scope = device.push_error_scope(wgpu::ErrorFilter::Validation);
-        let desc = wgpu::ShaderModuleDescriptor {
-            label: Some("trace.wgsl"),
-            source: wgpu::ShaderSource::Wgsl(source.as_str().into()),
-        };
         // The checked module: wgpu's trusted one without its index clamps
         // and loop bounds measured 5 % faster on lavapipe, within the noise
         // (BENCHMARKS.md, "Ray queries and the compute walk"): not worth
         // giving up the guarantee.
-        let module = device.create_shader_module(desc);
+        let module = device.create_shader_module(wgpu::ShaderModuleDescriptor {
+            label: Some("trace.wgsl"),
+            source: wgpu::ShaderSource::Wgsl(source.as_str().into()),
+        });
         let mut layout_entries: Vec<wgpu::BindGroupLayoutEntry> = Slot::ALL
             .map(|slot| wgpu::BindGroupLayoutEntry {
                 binding: slot.binding(),

@@ -692,6 +692,14 @@ impl Scene {
         self.materials.iter().any(|m| m.abbe.is_some())
     }
 
+    /// Whether any object is a mesh (what takes the BVH, and the driver's
+    /// acceleration structure with ray queries).
+    pub fn has_mesh(&self) -> bool {
+        self.objects
+            .iter()
+            .any(|o| matches!(o.shape, Shape::Mesh { .. }))
+    }
+
     /// The mesh files the scene read.
     pub fn mesh_files(&self) -> impl Iterator<Item = &std::path::Path> {
         self.objects.iter().filter_map(|o| match &o.shape {
