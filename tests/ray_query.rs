@@ -313,6 +313,7 @@ fn the_limits_check_covers_the_acceleration_structure() {
         workgroup_size: 64,
         storage_buffers: 4,
         blas_primitives: 1 << 24,
+        tlas_instances: 1,
     };
     let mut have = wgpu::Limits::downlevel_defaults();
     have.max_blas_primitive_count = (1 << 24) - 1;

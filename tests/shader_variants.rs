@@ -27,6 +27,8 @@ fn variant(bits: u32, shadows: Option<ShadowMode>, stack_size: u32) -> Variant {
         image_textures: bit(5),
         smooth: bit(7),
         mesh_uvs: bit(7),
+        // Instances of shared meshes come with meshes and their BVH.
+        instances: bit(6) && bit(8),
         bvh: bit(8),
         ray_query: false,
         absorption: false,

@@ -118,12 +118,47 @@ fn geometry_of(i: u32) -> ObjectGeometry {
     return ObjectGeometry(objects[i].origin.xyz, objects[i].axis_u.xyz, objects[i].axis_v.xyz, objects[i].normal.xyz, objects[i].flip, i);
 }
 
+// ---- Instances (docs/gpu.md, "Instances"): a mesh that several objects
+// share is stored once in its own frame, under its own tree, and each
+// object's record places it: M = R diag(scale) in frame_x/y/z, the
+// eye-relative translation T in origin.xyz (the mesh's largest coordinate
+// in origin.w), M^-1's columns in axis_u, axis_v and normal.xyz, uv_c.w = 1.
+
+fn is_instance(i: u32) -> bool {
+    return HAS_INSTANCES && objects[i].uv_c.w != 0.0;
+}
+
+// A vertex of instance i's mesh, placed: M l + T.
+fn placed(i: u32, l: vec3<f32>) -> vec3<f32> {
+    return objects[i].frame_x.xyz * l.x + objects[i].frame_y.xyz * l.y + objects[i].frame_z.xyz * l.z + objects[i].origin.xyz;
+}
+
+// A vertex normal of instance i's mesh, placed: normalize(M^-T n), whose
+// components are n's dots with the columns of M^-1 (the CPU's
+// Transform::normal).
+fn placed_normal(i: u32, n: vec3<f32>) -> vec3<f32> {
+    return normalize(vec3<f32>(dot(objects[i].axis_u.xyz, n), dot(objects[i].axis_v.xyz, n), dot(objects[i].normal.xyz, n)));
+}
+
+// A world point in instance i's frame: M^-1 (p - T) (for the box tests only).
+fn unplaced(i: u32, p: vec3<f32>) -> vec3<f32> {
+    return objects[i].axis_u.xyz * p.x + objects[i].axis_v.xyz * p.y + objects[i].normal.xyz * p.z;
+}
+
+// Vertex v of mesh primitive k, placed when its owner is an instance.
+fn mesh_vertex(v: u32, owner: u32) -> vec3<f32> {
+    if is_instance(owner) {
+        return placed(owner, vertices[v].xyz);
+    }
+    return vertices[v].xyz;
+}
+
 // A mesh triangle's geometry, as a triangle object's: its vertices and unit
 // normal (from the f32 vertices), with its mesh's flip.
 fn mesh_geometry(k: u32, owner: u32) -> ObjectGeometry {
-    let v0 = vertices[prims[k].a].xyz;
-    let v1 = vertices[prims[k].b].xyz;
-    let v2 = vertices[prims[k].c].xyz;
+    let v0 = mesh_vertex(prims[k].a, owner);
+    let v1 = mesh_vertex(prims[k].b, owner);
+    let v2 = mesh_vertex(prims[k].c, owner);
     return ObjectGeometry(v0, v1, v2, normalize(cross(v1 - v0, v2 - v0)), objects[owner].flip, owner);
 }
 
@@ -340,7 +375,7 @@ fn hit_of(f: Found, o: vec3<f32>, d: vec3<f32>, t_max: f32, shade: bool) -> Hit 
     if shade {
         interaction(&hit, g, kind, o, d, f.bary);
         if HAS_SMOOTH && f.kind == KIND_MESH && objects[f.object].normal.w != 0.0 {
-            hit.shading = smooth_normal(f.prim, f.bary, hit.n_out);
+            hit.shading = smooth_normal(f.prim, f.object, f.bary, hit.n_out);
         }
     }
     return hit;
@@ -349,8 +384,16 @@ fn hit_of(f: Found, o: vec3<f32>, d: vec3<f32>, t_max: f32, shade: bool) -> Hit 
 // A smooth mesh's shading normal at barycentric weights b: the vertex
 // normals interpolated, normalised and turned to the side of the geometric
 // normal n (the CPU's smooth_normal); n where the interpolation vanishes.
-fn smooth_normal(k: u32, b: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
-    let s = b.x * normals[prims[k].a].xyz + b.y * normals[prims[k].b].xyz + b.z * normals[prims[k].c].xyz;
+fn smooth_normal(k: u32, owner: u32, b: vec3<f32>, n: vec3<f32>) -> vec3<f32> {
+    var n0 = normals[prims[k].a].xyz;
+    var n1 = normals[prims[k].b].xyz;
+    var n2 = normals[prims[k].c].xyz;
+    if is_instance(owner) {
+        n0 = placed_normal(owner, n0);
+        n1 = placed_normal(owner, n1);
+        n2 = placed_normal(owner, n2);
+    }
+    let s = b.x * n0 + b.y * n1 + b.z * n2;
     let len = length(s);
     if !(len > 0.0) {
         return n;
@@ -490,32 +533,93 @@ fn list_walk(mode: u32, f: ptr<function, Found>, c: ptr<function, Crossings>, o:
     return false;
 }
 
-// Primitive k of the tree: a mesh triangle, or an object record.
+// Mesh triangle k of object i with vertices v0, v1, v2, by the walk's mode.
+fn walk_triangle(mode: u32, f: ptr<function, Found>, c: ptr<function, Crossings>, k: u32, i: u32, v0: vec3<f32>, v1: vec3<f32>, v2: vec3<f32>, o: vec3<f32>, d: vec3<f32>, sh: Sheared, t_max: f32, after_t: f32, after_i: u32) -> bool {
+    if mode == WALK_NEAREST {
+        let n = triangle_near(v0, v1, v2, o, sh, t_max, slack_of(*f));
+        if n.t > 0.0 && comes_after(n.t, i, after_t, after_i) {
+            offer(f, Found(n.t, i, KIND_MESH, n.bary, k, n.tol, (*f).ties));
+        }
+        return false;
+    }
+    let h = triangle_test(v0, v1, v2, o, sh, t_max);
+    if h.x > 0.0 {
+        if mode == WALK_BLOCKED {
+            return true;
+        }
+        if mode == WALK_CROSSINGS {
+            let exiting = dot(d, cross(v1 - v0, v2 - v0) * objects[i].flip) >= 0.0;
+            add_crossing(c, h.x, i, left_record(select(objects[i].outside, objects[i].material, exiting)));
+        }
+    }
+    return false;
+}
+
+// Triangle k of instance i's mesh: its vertices placed, then the test every
+// mesh triangle takes.
+fn walk_placed(mode: u32, f: ptr<function, Found>, c: ptr<function, Crossings>, k: u32, i: u32, o: vec3<f32>, d: vec3<f32>, sh: Sheared, t_max: f32, after_t: f32, after_i: u32) -> bool {
+    let prim = prims[k];
+    let v0 = placed(i, vertices[prim.a].xyz);
+    let v1 = placed(i, vertices[prim.b].xyz);
+    let v2 = placed(i, vertices[prim.c].xyz);
+    return walk_triangle(mode, f, c, k, i, v0, v1, v2, o, d, sh, t_max, after_t, after_i);
+}
+
+// Instance i: its mesh's tree from `root`, walked by the ray mapped into the
+// mesh's frame (the same line, the same t). The f32 mapping rounds by a few
+// ulp of the coordinates involved, so every box is grown by well over that
+// (4e-6 of them): the boxes then cull nothing the exact mapping keeps, and
+// the triangles themselves are tested placed, in the eye's frame.
+fn walk_instance(mode: u32, f: ptr<function, Found>, c: ptr<function, Crossings>, i: u32, root: u32, o: vec3<f32>, d: vec3<f32>, sh: Sheared, t_max: f32, after_t: f32, after_i: u32) -> bool {
+    let lo = unplaced(i, o - objects[i].origin.xyz);
+    let ld = unplaced(i, d);
+    let inv = safe_inverse(ld);
+    let neg = ld < vec3<f32>(0.0);
+    let a = abs(lo);
+    let pad = 4e-6 * (max(max(a.x, a.y), a.z) + objects[i].origin.w);
+    var stack: array<u32, BVH_STACK>;
+    var sp = 0u;
+    var node = root;
+    loop {
+        let limit = select(t_max, search_limit(f), mode == WALK_NEAREST);
+        if hits_node(nodes[node].lo - pad, nodes[node].hi + pad, lo, inv, limit) {
+            let info = nodes[node].info;
+            let offset = nodes[node].offset;
+            let count = info & NODE_COUNT_MASK;
+            if count == 0u {
+                let far_first = select(neg.x, select(neg.y, neg.z, (info >> 30u) == 2u), (info >> 30u) != 0u);
+                stack[sp] = select(offset, node + 1u, far_first);
+                sp += 1u;
+                node = select(node + 1u, offset, far_first);
+                continue;
+            }
+            for (var k = offset; k < offset + count; k++) {
+                let lim = select(t_max, search_limit(f), mode == WALK_NEAREST);
+                if walk_placed(mode, f, c, k, i, o, d, sh, lim, after_t, after_i) {
+                    return true;
+                }
+            }
+        }
+        if sp == 0u {
+            break;
+        }
+        sp -= 1u;
+        node = stack[sp];
+    }
+    return false;
+}
+
+// Primitive k of the tree: a mesh triangle, an instance, or an object record.
 fn walk_prim(mode: u32, f: ptr<function, Found>, c: ptr<function, Crossings>, k: u32, o: vec3<f32>, d: vec3<f32>, sh: Sheared, inv: vec3<f32>, t_max: f32, after_t: f32, after_i: u32) -> bool {
     let prim = prims[k];
+    if HAS_INSTANCES && prim.a == INSTANCE {
+        return walk_instance(mode, f, c, prim.object, prim.b, o, d, sh, t_max, after_t, after_i);
+    }
     if HAS_MESHES && prim.a != NONE {
         let v0 = vertices[prim.a].xyz;
         let v1 = vertices[prim.b].xyz;
         let v2 = vertices[prim.c].xyz;
-        if mode == WALK_NEAREST {
-            let n = triangle_near(v0, v1, v2, o, sh, t_max, slack_of(*f));
-            if n.t > 0.0 && comes_after(n.t, prim.object, after_t, after_i) {
-                offer(f, Found(n.t, prim.object, KIND_MESH, n.bary, k, n.tol, (*f).ties));
-            }
-            return false;
-        }
-        let h = triangle_test(v0, v1, v2, o, sh, t_max);
-        if h.x > 0.0 {
-            if mode == WALK_BLOCKED {
-                return true;
-            }
-            if mode == WALK_CROSSINGS {
-                let i = prim.object;
-                let exiting = dot(d, cross(v1 - v0, v2 - v0) * objects[i].flip) >= 0.0;
-                add_crossing(c, h.x, i, left_record(select(objects[i].outside, objects[i].material, exiting)));
-            }
-        }
-        return false;
+        return walk_triangle(mode, f, c, k, prim.object, v0, v1, v2, o, d, sh, t_max, after_t, after_i);
     }
     return walk_object(mode, f, c, prim.object, o, d, sh, inv, t_max, after_t, after_i);
 }

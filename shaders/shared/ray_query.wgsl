@@ -26,14 +26,29 @@ fn query_walk(mode: u32, f: ptr<function, Found>, c: ptr<function, Crossings>, o
     var rq: ray_query;
     rayQueryInitialize(&rq, scene_accel, RayDesc(RAY_FLAG_FORCE_NO_OPAQUE, 0xffu, 0.0, min(limit * (1.0 + QUERY_MARGIN), 3.4028234e38), o, d));
     while rayQueryProceed(&rq) {
-        let k = rayQueryGetCandidateIntersection(&rq).primitive_index;
+        let hit = rayQueryGetCandidateIntersection(&rq);
         let lim = select(t_max, search_limit(f), mode == WALK_NEAREST);
         let before = (*f).prim;
-        if walk_prim(mode, f, c, k, o, d, sh, inv, lim, after_t, after_i) {
+        let before_i = (*f).object;
+        var k = hit.primitive_index;
+        var stop: bool;
+        // An instance's structure holds its mesh's triangles, which start
+        // at the record's uv_ab.w in prims (the plain meshes' instance has
+        // no record: custom index 0xffffff).
+        let i = hit.instance_custom_data;
+        if HAS_INSTANCES && i != 0xffffffu {
+            k += bitcast<u32>(objects[i].uv_ab.w);
+            stop = walk_placed(mode, f, c, k, i, o, d, sh, lim, after_t, after_i);
+        } else {
+            stop = walk_prim(mode, f, c, k, o, d, sh, inv, lim, after_t, after_i);
+        }
+        if stop {
             rayQueryTerminate(&rq);
             return true;
         }
-        if mode == WALK_NEAREST && (*f).prim == k && before != k {
+        // A shared mesh's triangle k is every instance's: the object tells
+        // which one our test took.
+        if mode == WALK_NEAREST && (*f).prim == k && !(before == k && before_i == (*f).object) {
             rayQueryConfirmIntersection(&rq);
         }
     }

@@ -89,7 +89,7 @@ fn prim_box(scene: &Scene, p: Prim) -> (DVec3, DVec3) {
             let v = mesh.vertices(p.index as usize);
             (v[0].min(v[1]).min(v[2]), v[0].max(v[1]).max(v[2]))
         }
-        s @ Shape::Triangle { .. } => s.bounds(),
+        s @ (Shape::Triangle { .. } | Shape::Instance { .. }) => s.bounds(),
         s => s
             .culling_box()
             .expect("only bounded objects are primitives"),
@@ -107,6 +107,8 @@ impl SceneBvh {
             match &o.shape {
                 Shape::Mesh { mesh } => prims
                     .extend((0..mesh.triangles.len() as u32).map(|index| Prim { object, index })),
+                // One primitive; its own tree is over its mesh.
+                Shape::Instance { .. } => prims.push(Prim { object, index: 0 }),
                 s if matches!(s, Shape::Triangle { .. }) || s.culling_box().is_some() => {
                     prims.push(Prim { object, index: 0 })
                 }

@@ -6,10 +6,12 @@
 
 use std::sync::Arc;
 
-use glam::{DVec2, DVec3};
+use std::collections::HashMap;
+
+use glam::{DMat3, DVec2, DVec3};
 
 use crate::accel::{Accel, CPU_LIST_MAX, SceneBvh};
-use crate::scene::{Mesh, Scene, Shape};
+use crate::scene::{Mesh, Placement, Scene, Shape};
 use crate::shape::disk::{disk_basic, disk_interaction};
 use crate::shape::quadric::{
     quadric_gradient, quadric_in_segment, quadric_interaction, quadric_roots, quadric_tolerance,
@@ -18,7 +20,7 @@ use crate::shape::triangle::{Sheared, shear_ray, triangle_interaction, triangle_
 use crate::shape::{BoundedPoint, Frame, Ray, Span, cuboid, cylinder, gamma};
 
 mod walk;
-use walk::{Tree, hits_box};
+use walk::{Tree, hits_box, walk_tree};
 
 /// The nearest hit of a ray: which object, where, and its outward normal.
 #[derive(Clone, Copy, Debug)]
@@ -119,6 +121,102 @@ enum Prim {
     Disk(Box<Disk>),
     /// A convex solid, entered and left once by a line (crate::shape).
     Solid(Box<Solid>),
+    /// A shared mesh, placed.
+    Instance(Box<Instance>),
+}
+
+/// An instance of a shared mesh (docs/model.md §3.10, "Instances"): the
+/// tree over the mesh's triangles in its own frame, walked by the ray mapped
+/// into that frame; each triangle it lets through is tested in world space
+/// on its vertices placed as a plain mesh stores them, so the hit is the
+/// same to the bit.
+#[derive(Clone, Debug)]
+struct Instance {
+    mesh: Arc<Mesh>,
+    place: Arc<Placement>,
+    bottom: Arc<Bottom>,
+    /// `l = to_local (p - translate)`: the placement undone, for the box
+    /// tests only.
+    to_local: DMat3,
+    /// The largest coordinate of the mesh's own box.
+    reach: f64,
+    /// The placed vertices' box.
+    bounds: (DVec3, DVec3),
+}
+
+/// The tree over one shared mesh's triangles, in the mesh's frame.
+#[derive(Debug)]
+struct Bottom {
+    tree: Tree,
+    /// The triangles in the tree's leaf order.
+    order: Vec<u32>,
+}
+
+impl Bottom {
+    fn new(mesh: &Mesh) -> Self {
+        use rayon::prelude::*;
+        let boxes: Vec<(DVec3, DVec3)> = (0..mesh.triangles.len())
+            .into_par_iter()
+            .map(|k| {
+                let v = mesh.vertices(k);
+                (v[0].min(v[1]).min(v[2]), v[0].max(v[1]).max(v[2]))
+            })
+            .collect();
+        let bvh = crate::accel::build(&boxes, &|_, _| {});
+        Self {
+            tree: Tree::new(&bvh.nodes),
+            order: bvh.order,
+        }
+    }
+}
+
+/// The trees of a scene's shared meshes, one per mesh.
+type Bottoms = HashMap<usize, Arc<Bottom>>;
+
+fn bottoms(scene: &Scene) -> Bottoms {
+    let mut out = Bottoms::new();
+    for o in &scene.objects {
+        if let Shape::Instance { mesh, .. } = &o.shape {
+            out.entry(Arc::as_ptr(mesh) as usize)
+                .or_insert_with(|| Arc::new(Bottom::new(mesh)));
+        }
+    }
+    out
+}
+
+impl Instance {
+    /// Calls `visit(k, vertices, t_max)` for every triangle `k` whose box
+    /// the ray may meet before `t_max`, with its placed vertices; `visit`
+    /// may shrink `t_max` and returns `false` to stop, as then does this.
+    #[inline]
+    fn walk(
+        &self,
+        ray: &Ray,
+        t_max: &mut f64,
+        visit: &mut impl FnMut(u32, &[DVec3; 3], &mut f64) -> bool,
+    ) -> bool {
+        let local = Ray {
+            origin: self.to_local * (ray.origin - self.place.tf.translate),
+            dir: self.to_local * ray.dir,
+        };
+        // The same line in the mesh's frame, with the same parameter t. The
+        // mapping rounds by a few ulps of the coordinates involved; boxes
+        // grown by a billionth of them cull nothing the exact mapping would
+        // keep (the triangles themselves are tested in world space).
+        let pad = 1e-9 * (local.origin.abs().max_element() + self.reach);
+        let inv = local.dir.recip();
+        walk_tree::<true>(
+            &self.bottom.tree,
+            &local,
+            inv,
+            pad,
+            t_max,
+            &mut |slot, t_max| {
+                let k = self.bottom.order[slot];
+                visit(k, &self.place.vertices(&self.mesh, k as usize), t_max)
+            },
+        )
+    }
 }
 
 /// `sign` is `(1, 1, 1)` for an ellipsoid, `(1, 1, -1)` for a hyperboloid.
@@ -221,7 +319,7 @@ pub struct Geometry {
     meshes: Vec<Option<Arc<Mesh>>>,
 }
 
-fn prepare(scene: &Scene, object: u32, index: u32) -> Prepared {
+fn prepare(scene: &Scene, bottoms: &Bottoms, object: u32, index: u32) -> Prepared {
     let o = &scene.objects[object as usize];
     let opaque = scene.materials[o.material].ior.is_none();
     let flip = if o.flip_normal { -1.0 } else { 1.0 };
@@ -231,6 +329,24 @@ fn prepare(scene: &Scene, object: u32, index: u32) -> Prepared {
         Shape::Mesh { ref mesh } => Prim::Triangle {
             p: mesh.vertices(index as usize),
         },
+        Shape::Instance {
+            ref mesh,
+            ref place,
+        } => {
+            let tf = &place.tf;
+            let reach = mesh
+                .positions
+                .iter()
+                .fold(0.0f64, |r, p| r.max(p.abs().max_element()));
+            Prim::Instance(Box::new(Instance {
+                mesh: mesh.clone(),
+                place: place.clone(),
+                bottom: bottoms[&(Arc::as_ptr(mesh) as usize)].clone(),
+                to_local: DMat3::from_diagonal(tf.scale.recip()) * tf.rotation.transpose(),
+                reach,
+                bounds: (place.lo, place.hi),
+            }))
+        }
         Shape::Ellipsoid {
             center,
             axes,
@@ -310,6 +426,7 @@ impl Prepared {
             Prim::Quadric(q) => q.bounds,
             Prim::Disk(d) => d.bounds,
             Prim::Solid(s) => s.bounds,
+            Prim::Instance(i) => Some(i.bounds),
         }
     }
 
@@ -334,6 +451,20 @@ impl Prepared {
                     let n = self.flip * (p[1] - p[0]).cross(p[2] - p[0]).normalize();
                     f(t, tol, n, b);
                 }
+            }
+            // Every crossing of every triangle (the crossings search; the
+            // nearest one walks an instance itself, see Geometry::nearest).
+            Prim::Instance(inst) => {
+                let mut limit = t_max;
+                inst.walk(ray, &mut limit, &mut |_, p, _| {
+                    match triangle_near(p, ray, sh, t_max, slack) {
+                        Some((t, b, tol)) => {
+                            let n = self.flip * (p[1] - p[0]).cross(p[2] - p[0]).normalize();
+                            f(t, tol, n, b)
+                        }
+                        None => true,
+                    }
+                });
             }
             Prim::Quadric(q) => {
                 let Quadric {
@@ -419,9 +550,23 @@ impl Prepared {
     /// `t` found by `crossings` (normal `n`, weights `b`), with its point
     /// refined by the kind's interaction function and that point's spawn
     /// offset.
-    fn interaction(&self, ray: &Ray, t: f64, n: DVec3, b: DVec3, mesh: Option<&Mesh>) -> Hit {
+    /// `sub` is an instance's triangle.
+    fn interaction(
+        &self,
+        ray: &Ray,
+        t: f64,
+        n: DVec3,
+        b: DVec3,
+        sub: u32,
+        mesh: Option<&Mesh>,
+    ) -> Hit {
         let (point, n, extra) = match &self.prim {
             Prim::Triangle { p: v } => (triangle_interaction(v, b), n, 0.0),
+            Prim::Instance(inst) => (
+                triangle_interaction(&inst.place.vertices(&inst.mesh, sub as usize), b),
+                n,
+                0.0,
+            ),
             Prim::Quadric(q) => {
                 quadric_interaction(q.center, q.inv_axes, q.sign, &q.frame, self.flip, ray, t, n)
             }
@@ -442,12 +587,23 @@ impl Prepared {
             }
         };
         let offset = spawn_offset(n, point.p, point.err, extra);
-        let n_shade = match mesh.and_then(|m| m.normals.as_ref().map(|ns| (m, ns))) {
-            Some((m, ns)) => smooth_normal(ns, m.triangles[self.index as usize], b, n),
-            None => n,
+        let n_shade = match &self.prim {
+            Prim::Instance(inst) if inst.mesh.normals.is_some() => {
+                let tri = inst.mesh.triangles[sub as usize];
+                smooth_normal(tri.map(|i| inst.place.normal(&inst.mesh, i)), b, n)
+            }
+            _ => match mesh.and_then(|m| m.normals.as_ref().map(|ns| (m, ns))) {
+                Some((m, ns)) => smooth_normal(
+                    m.triangles[self.index as usize].map(|i| ns[i as usize]),
+                    b,
+                    n,
+                ),
+                None => n,
+            },
         };
         let prim = match &self.prim {
             Prim::Solid(_) => b.x as u32,
+            Prim::Instance(_) => sub,
             _ => self.index,
         };
         Hit {
@@ -468,8 +624,8 @@ impl Prepared {
 /// geometric normal `n` (after `flip_normal`), so that a file whose normals
 /// disagree with its winding shades the way its winding says
 /// (docs/model.md §3.10). `n` itself where the interpolation vanishes.
-fn smooth_normal(ns: &[DVec3], tri: [u32; 3], b: DVec3, n: DVec3) -> DVec3 {
-    let s = b.x * ns[tri[0] as usize] + b.y * ns[tri[1] as usize] + b.z * ns[tri[2] as usize];
+fn smooth_normal(ns: [DVec3; 3], b: DVec3, n: DVec3) -> DVec3 {
+    let s = b.x * ns[0] + b.y * ns[1] + b.z * ns[2];
     match s.try_normalize() {
         Some(s) if s.dot(n) < 0.0 => -s,
         Some(s) => s,
@@ -482,6 +638,8 @@ fn smooth_normal(ns: &[DVec3], tri: [u32; 3], b: DVec3, n: DVec3) -> DVec3 {
 /// then the lower object index.
 struct Candidate {
     k: usize,
+    /// An instance's triangle.
+    sub: u32,
     t: f64,
     tol: f64,
     n: DVec3,
@@ -532,12 +690,13 @@ impl Geometry {
                 _ => None,
             })
             .collect();
+        let bottoms = bottoms(scene);
         if !accel.use_bvh(scene, CPU_LIST_MAX) {
             let prims: Vec<Prepared> = scene
                 .objects
                 .iter()
                 .enumerate()
-                .map(|(i, _)| prepare(scene, i as u32, 0))
+                .map(|(i, _)| prepare(scene, &bottoms, i as u32, 0))
                 .collect();
             return Self {
                 always: (0..prims.len() as u32).collect(),
@@ -551,10 +710,14 @@ impl Geometry {
         let mut prims: Vec<Prepared> = tree
             .prims
             .par_iter()
-            .map(|p| prepare(scene, p.object, p.index))
+            .map(|p| prepare(scene, &bottoms, p.object, p.index))
             .collect();
         let first = prims.len() as u32;
-        prims.extend(tree.unbounded.iter().map(|&i| prepare(scene, i, 0)));
+        prims.extend(
+            tree.unbounded
+                .iter()
+                .map(|&i| prepare(scene, &bottoms, i, 0)),
+        );
         Self {
             always: (first..prims.len() as u32).collect(),
             prims,
@@ -591,14 +754,39 @@ impl Geometry {
             {
                 return true;
             }
+            let rank = (!o.opaque, o.object);
+            if let Prim::Instance(inst) = &o.prim {
+                // Each triangle as a mesh's own primitive would be offered.
+                inst.walk(ray, t_max, &mut |sub, p, t_max| {
+                    if let Some((t, b, tol)) = triangle_near(p, ray, &sh, *t_max, true) {
+                        let n = o.flip * (p[1] - p[0]).cross(p[2] - p[0]).normalize();
+                        let c = Candidate {
+                            k: i,
+                            sub,
+                            t,
+                            tol,
+                            n,
+                            b,
+                            rank,
+                        };
+                        if best.as_ref().is_none_or(|b| c.beats(b)) {
+                            *t_max = t + tol;
+                            best = Some(c);
+                        }
+                    }
+                    true
+                });
+                return true;
+            }
             o.crossings(ray, &sh, *t_max, true, &mut |t, tol, n, b| {
                 let c = Candidate {
                     k: i,
+                    sub: 0,
                     t,
                     tol,
                     n,
                     b,
-                    rank: (!o.opaque, o.object),
+                    rank,
                 };
                 if best.as_ref().is_none_or(|b| c.beats(b)) {
                     // The walk goes on up to where a tie is still possible:
@@ -618,6 +806,7 @@ impl Geometry {
                 c.t,
                 c.n,
                 c.b,
+                c.sub,
                 self.meshes[o.object as usize].as_deref(),
             )
         })

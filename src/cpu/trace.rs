@@ -139,6 +139,7 @@ impl<'s> Tracer<'s> {
                 ),
                 None => hit.bary,
             },
+            Shape::Instance { .. } => hit.bary,
             // Quadrics and disks: in their own frame.
             Shape::Ellipsoid {
                 center,

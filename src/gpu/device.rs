@@ -133,9 +133,11 @@ pub struct Needs {
     pub workgroups: u32,
     pub workgroup_size: u32,
     pub storage_buffers: u32,
-    /// Triangles in the ray-query path's acceleration structure (0 without
-    /// it).
+    /// Triangles in the ray-query path's largest bottom-level structure (0
+    /// without it).
     pub blas_primitives: u64,
+    /// Instances in its top-level structure (0 without it).
+    pub tlas_instances: u64,
 }
 
 /// An open device, with errors collected instead of panicking.
@@ -396,6 +398,10 @@ pub fn check_limits(have: &wgpu::Limits, name: &str, needs: &Needs) -> Result<()
                 "the meshes' acceleration structure",
                 "fewer mesh triangles or --accel bvh",
             ),
+            "max_tlas_instance_count" => (
+                "the meshes' acceleration structure",
+                "fewer mesh objects or --accel bvh",
+            ),
             _ => ("the tile's dispatch", "a smaller --tile or fewer samples"),
         };
         GpuError::Limit {
@@ -455,6 +461,11 @@ pub fn check_limits(have: &wgpu::Limits, name: &str, needs: &Needs) -> Result<()
             "max_blas_primitive_count",
             needs.blas_primitives,
             u64::from(have.max_blas_primitive_count),
+        ),
+        (
+            "max_tlas_instance_count",
+            needs.tlas_instances,
+            u64::from(have.max_tlas_instance_count),
         ),
     ];
     for (limit, need, has) in checks {

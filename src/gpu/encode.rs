@@ -2,13 +2,16 @@
 //! Positions are made relative to the camera in f64 before the cast to f32,
 //! so a scene far from the origin keeps its precision on the GPU.
 
+use std::collections::HashMap;
+use std::sync::Arc;
+
 use glam::{DMat3, DVec3};
 
 use super::layout::{
-    GpuLight, GpuMaterial, GpuNode, GpuObject, GpuParams, GpuPrim, GpuTexture, NONE,
+    GpuLight, GpuMaterial, GpuNode, GpuObject, GpuParams, GpuPrim, GpuTexture, INSTANCE, NONE,
 };
 use crate::accel::{Accel, GPU_LIST_MAX, SceneBvh};
-use crate::scene::{Kind, Scene, Shape, Texture, TextureKind};
+use crate::scene::{Kind, Mesh, Scene, Shape, Texture, TextureKind};
 
 /// The scene as GPU buffers (the tile fields of `params` are filled per dispatch).
 #[derive(Clone, Debug)]
@@ -31,13 +34,35 @@ pub struct Encoded {
     /// Whether the scene is traced with the BVH.
     pub bvh: bool,
     /// Whether the meshes go to the driver's acceleration structure (ray
-    /// queries): `prims` then holds every mesh triangle in scene order, the
-    /// index of the acceleration structure's primitive, and `nodes` is empty.
+    /// queries): `prims` then holds every plain mesh's triangles in scene
+    /// order, then each shared mesh's, and `nodes` is empty.
     pub ray_query: bool,
+    /// With ray queries: each bottom-level structure's run of `prims`
+    /// (first, count), the plain meshes' first where there are any.
+    pub blas: Vec<[u32; 2]>,
+    /// With ray queries: the top-level instances.
+    pub placements: Vec<Placed>,
     /// The photon map (`shadows = "caustics"`), cell by cell, and where
     /// each cell starts; empty until the photon pass has run.
     pub photons: Vec<super::layout::GpuPhoton>,
     pub cells: Vec<u32>,
+}
+
+/// One top-level instance of the ray-query path: which of
+/// [`Encoded::blas`], its 3x4 row-major transform (relative to the eye),
+/// and the instance's object record (`NONE` for the plain meshes, whose
+/// vertices are already placed).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Placed {
+    pub blas: u32,
+    pub transform: [f32; 12],
+    pub object: u32,
+}
+
+/// An instance's placement as the shader reads it (intersect.wgsl,
+/// "Instances"): `M = R diag(scale)`, local to eye-relative world.
+fn placement_matrix(tf: &crate::scene::Transform) -> DMat3 {
+    tf.rotation * DMat3::from_diagonal(tf.scale)
 }
 
 fn v4(v: DVec3, w: f32) -> [f32; 4] {
@@ -121,6 +146,31 @@ fn object(shape: &Shape, eye: DVec3) -> GpuObject {
                 0.0,
                 if mesh.normals.is_some() { 1.0 } else { 0.0 },
             ];
+        }
+        // An instance (intersect.wgsl, "Instances"): M's columns in the
+        // frame, the eye-relative translation in `origin` with the mesh's
+        // reach in its w, M^-1's columns in `axis_u`, `axis_v`, `normal`;
+        // `uv_c.w` = 1 marks it (`uv_ab.w` is set with the primitives).
+        Shape::Instance {
+            ref mesh,
+            ref place,
+        } => {
+            let m = placement_matrix(&place.tf);
+            let inv = DMat3::from_diagonal(place.tf.scale.recip()) * place.tf.rotation.transpose();
+            let reach = mesh
+                .positions
+                .iter()
+                .fold(0.0f64, |r, p| r.max(p.abs().max_element()));
+            g.frame_x = v4(m.x_axis, 0.0);
+            g.frame_y = v4(m.y_axis, 0.0);
+            g.frame_z = v4(m.z_axis, 0.0);
+            g.origin = v4(place.tf.translate - eye, reach as f32);
+            g.axis_u = v4(inv.x_axis, 0.0);
+            g.axis_v = v4(inv.y_axis, 0.0);
+            let smooth = if mesh.normals.is_some() { 1.0 } else { 0.0 };
+            g.normal = v4(inv.z_axis, smooth);
+            g.uv_ab = [0.0, 0.0, 1.0, 0.0];
+            g.uv_c = [0.0, 1.0, 0.0, 1.0];
         }
         Shape::Cuboid {
             center,
@@ -216,10 +266,9 @@ pub fn encode_with(
     // mesh is smooth.
     let mut vertices = Vec::new();
     let mut normals = Vec::new();
-    let any_smooth = scene
-        .objects
-        .iter()
-        .any(|o| matches!(&o.shape, Shape::Mesh { mesh } if mesh.normals.is_some()));
+    let any_smooth = scene.objects.iter().any(|o| {
+        matches!(&o.shape, Shape::Mesh { mesh } | Shape::Instance { mesh, .. } if mesh.normals.is_some())
+    });
     // A mesh's per-vertex uv travel in the `w` of its vertices (u) and
     // normals (v), so the normals are there when any mesh has uv.
     let any_uvs = scene
@@ -227,7 +276,29 @@ pub fn encode_with(
         .iter()
         .any(|o| matches!(&o.shape, Shape::Mesh { mesh } if mesh.uvs.is_some()));
     let mut base = vec![0u32; scene.objects.len()];
+    // A shared mesh's vertices once, in its own frame, by the mesh.
+    let mut shared: HashMap<usize, u32> = HashMap::new();
+    // The shared meshes in the order of their first instance.
+    let mut shared_meshes: Vec<&Arc<Mesh>> = Vec::new();
     for (i, o) in scene.objects.iter().enumerate() {
+        if let Shape::Instance { mesh, .. } = &o.shape {
+            let key = Arc::as_ptr(mesh) as usize;
+            if let Some(&b) = shared.get(&key) {
+                base[i] = b;
+                continue;
+            }
+            base[i] = vertices.len() as u32;
+            shared.insert(key, base[i]);
+            shared_meshes.push(mesh);
+            vertices.extend(mesh.positions.iter().map(|&p| v4(p, 0.0)));
+            if any_smooth || any_uvs {
+                match &mesh.normals {
+                    Some(ns) => normals.extend(ns.iter().map(|&n| v4(n, 0.0))),
+                    None => normals.extend((0..mesh.positions.len()).map(|_| [0.0; 4])),
+                }
+            }
+            continue;
+        }
         if let Shape::Mesh { mesh } = &o.shape {
             base[i] = vertices.len() as u32;
             let uv = |k: usize| {
@@ -265,11 +336,56 @@ pub fn encode_with(
     // Without a mesh there is nothing to give the driver: the lists serve.
     let ray_query = accel == Accel::RayQuery && scene.has_mesh();
     let bvh = !ray_query && accel.use_bvh(scene, GPU_LIST_MAX);
+    // A shared mesh's triangle, by its vertices' indices (the object field
+    // is unused: the instance being walked is the object).
+    let shared_prim = |m: &Arc<Mesh>, t: [u32; 3]| {
+        let b = shared[&(Arc::as_ptr(m) as usize)];
+        GpuPrim {
+            a: b + t[0],
+            b: b + t[1],
+            c: b + t[2],
+            object: NONE,
+        }
+    };
+    // Where each shared mesh's triangles start in `prims`, by the mesh.
+    let mut first_prim: HashMap<usize, u32> = HashMap::new();
+    let mut blas = Vec::new();
+    let mut placements = Vec::new();
     let (nodes, prims) = if ray_query {
         let mut prims = Vec::new();
         for (i, o) in scene.objects.iter().enumerate() {
             if let Shape::Mesh { mesh } = &o.shape {
                 prims.extend(mesh.triangles.iter().map(|&t| mesh_prim(i, t)));
+            }
+        }
+        if !prims.is_empty() {
+            blas.push([0, prims.len() as u32]);
+            placements.push(Placed {
+                blas: 0,
+                transform: [1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0],
+                object: NONE,
+            });
+        }
+        let mut blas_of: HashMap<usize, u32> = HashMap::new();
+        for m in &shared_meshes {
+            let key = Arc::as_ptr(m) as usize;
+            first_prim.insert(key, prims.len() as u32);
+            blas_of.insert(key, blas.len() as u32);
+            blas.push([prims.len() as u32, m.triangles.len() as u32]);
+            prims.extend(m.triangles.iter().map(|&t| shared_prim(m, t)));
+        }
+        for (i, o) in scene.objects.iter().enumerate() {
+            if let Shape::Instance { mesh, place } = &o.shape {
+                let m = placement_matrix(&place.tf).as_mat3();
+                let t = (place.tf.translate - eye).as_vec3();
+                placements.push(Placed {
+                    blas: blas_of[&(Arc::as_ptr(mesh) as usize)],
+                    transform: [
+                        m.x_axis.x, m.y_axis.x, m.z_axis.x, t.x, m.x_axis.y, m.y_axis.y,
+                        m.z_axis.y, t.y, m.x_axis.z, m.y_axis.z, m.z_axis.z, t.z,
+                    ],
+                    object: slot_of[i],
+                });
             }
         }
         (Vec::new(), prims)
@@ -289,21 +405,69 @@ pub fn encode_with(
                 }
             })
             .collect();
-        let prims = tree
-            .prims
-            .iter()
-            .map(|p| match &scene.objects[p.object as usize].shape {
+        let mut nodes: Vec<GpuNode> = nodes;
+        let mut prims: Vec<GpuPrim> = Vec::with_capacity(tree.prims.len());
+        // Each shared mesh's own tree, in its frame, after the scene's:
+        // its root by the mesh.
+        let mut root: HashMap<usize, u32> = HashMap::new();
+        let mut bottoms: Vec<(GpuNode, bool)> = Vec::new();
+        let mut bottom_prims: Vec<GpuPrim> = Vec::new();
+        let node_base = nodes.len() as u32;
+        let prim_base = tree.prims.len() as u32;
+        for m in &shared_meshes {
+            let boxes: Vec<(DVec3, DVec3)> = (0..m.triangles.len())
+                .map(|k| {
+                    let v = m.vertices(k);
+                    (v[0].min(v[1]).min(v[2]), v[0].max(v[1]).max(v[2]))
+                })
+                .collect();
+            let b = crate::accel::build(&boxes, &|_, _| {});
+            root.insert(Arc::as_ptr(m) as usize, node_base + bottoms.len() as u32);
+            let (n0, p0) = (bottoms.len() as u32, bottom_prims.len() as u32);
+            for n in &b.nodes {
+                let (lo, hi) = gpu_box(n.lo, n.hi, DVec3::ZERO);
+                let leaf = n.count > 0;
+                let offset = if leaf { n.offset + p0 } else { n.offset + n0 };
+                bottoms.push((
+                    GpuNode {
+                        lo,
+                        offset,
+                        hi,
+                        info: n.count | u32::from(n.axis) << 30,
+                    },
+                    leaf,
+                ));
+            }
+            bottom_prims.extend(b.order.iter().map(|&k| shared_prim(m, m.triangles[k as usize])));
+        }
+        for p in &tree.prims {
+            prims.push(match &scene.objects[p.object as usize].shape {
                 Shape::Mesh { mesh } => {
                     mesh_prim(p.object as usize, mesh.triangles[p.index as usize])
                 }
+                Shape::Instance { mesh, .. } => GpuPrim {
+                    a: INSTANCE,
+                    b: root[&(Arc::as_ptr(mesh) as usize)],
+                    c: 0,
+                    object: slot_of[p.object as usize],
+                },
                 _ => GpuPrim {
                     a: NONE,
                     b: 0,
                     c: 0,
                     object: slot_of[p.object as usize],
                 },
-            })
-            .collect();
+            });
+        }
+        nodes.extend(bottoms.into_iter().map(|(mut n, leaf)| {
+            if leaf {
+                n.offset += prim_base;
+            } else {
+                n.offset += node_base;
+            }
+            n
+        }));
+        prims.extend(bottom_prims);
         (nodes, prims)
     } else {
         (Vec::new(), Vec::new())
@@ -434,6 +598,12 @@ pub fn encode_with(
         ..Default::default()
     };
     for (g, &i) in objects.iter_mut().zip(&order) {
+        // Where an instance's mesh's triangles start (ray queries).
+        if let Shape::Instance { mesh, .. } = &scene.objects[i].shape
+            && let Some(&first) = first_prim.get(&(Arc::as_ptr(mesh) as usize))
+        {
+            g.uv_ab[3] = f32::from_bits(first);
+        }
         let m: &GpuMaterial = &materials[scene.objects[i].material];
         g.texture = m.texture;
         g.color = m.color;
@@ -453,6 +623,8 @@ pub fn encode_with(
         normals,
         bvh,
         ray_query,
+        blas,
+        placements,
         photons: Vec::new(),
         cells: Vec::new(),
     }

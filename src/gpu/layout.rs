@@ -10,6 +10,10 @@ use crate::scene::{Encoding, Kind, ShadowMode, TextureKind, Tone};
 /// "No index": air as a medium, no texture, no object.
 pub const NONE: u32 = u32::MAX;
 
+/// A BVH primitive's `a` for an instance of a shared mesh: `b` is the root
+/// of the mesh's own tree, `object` the instance's record.
+pub const INSTANCE: u32 = u32::MAX - 1;
+
 // Object kinds (`KIND_*`), shadow modes (`SHADOW_*`) and texture kinds
 // (`TEXTURE_*`) are the scene's enums `Kind`, `ShadowMode` and
 // `TextureKind`: `wgsl_constants` writes their codes into the shader.
@@ -574,7 +578,7 @@ pub fn shadow_const(m: ShadowMode) -> String {
 
 /// The shared constants as WGSL `const` declarations, prepended to every variant.
 pub fn wgsl_constants() -> String {
-    let mut u: Vec<(String, u32)> = vec![("NONE".into(), NONE)];
+    let mut u: Vec<(String, u32)> = vec![("NONE".into(), NONE), ("INSTANCE".into(), INSTANCE)];
     u.extend(Kind::ALL.map(|k| (kind_const(k), k.code())));
     u.extend(ShadowMode::ALL.map(|m| (shadow_const(m), m.code())));
     u.push(("SHADOW_RUNTIME".into(), SHADOW_RUNTIME));

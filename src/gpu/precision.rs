@@ -67,7 +67,7 @@ fn extent(shape: &Shape) -> (f64, DVec3) {
         } => crate::shape::cylinder::extent(center, radius, height, rotation),
         // The whole mesh's box: small triangles of a large mesh are a surface
         // f32 resolves as well as the mesh.
-        Shape::Mesh { .. } => {
+        Shape::Mesh { .. } | Shape::Instance { .. } => {
             let (lo, hi) = shape.bounds();
             ((hi - lo).min_element(), (lo + hi) / 2.0)
         }

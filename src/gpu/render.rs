@@ -275,8 +275,8 @@ impl GpuRenderer {
         write(&b.lights, bytemuck::cast_slice(&encoded.lights));
         write(&b.nodes, bytemuck::cast_slice(&encoded.nodes));
         write(&b.vertices, bytemuck::cast_slice(&encoded.vertices));
-        if let Some(a) = &b.accel {
-            a.rebuild(&self.gpu, &b.vertices);
+        if let Some(a) = &mut self.buffers.accel {
+            a.rebuild(&self.gpu, &encoded, &self.buffers.vertices);
         }
         self.encoded = encoded;
         self.eye = scene.camera.eye;

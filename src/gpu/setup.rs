@@ -140,11 +140,13 @@ impl Plan {
             workgroups: trace_groups(tile, tile, samples),
             workgroup_size: layout::WORKGROUP_SIZE,
             storage_buffers: Slot::ALL.iter().filter(|s| !s.uniform(uniform)).count() as u32,
-            blas_primitives: if encoded.ray_query {
-                encoded.prims.len() as u64
-            } else {
-                0
-            },
+            blas_primitives: encoded
+                .blas
+                .iter()
+                .map(|&[_, count]| u64::from(count))
+                .max()
+                .unwrap_or(0),
+            tlas_instances: encoded.placements.len() as u64,
         };
         Self {
             tile,

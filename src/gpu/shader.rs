@@ -72,6 +72,8 @@ pub struct Variant {
     pub smooth: bool,
     /// A textured mesh with per-vertex uv.
     pub mesh_uvs: bool,
+    /// Instances of shared meshes (intersect.wgsl, "Instances").
+    pub instances: bool,
     /// The BVH instead of the loops (set from the encoded scene).
     pub bvh: bool,
     /// The meshes through the driver's acceleration structure (ray
@@ -113,8 +115,11 @@ impl Variant {
         };
         Self {
             kinds: Kind::ALL.map(|k| scene.objects.iter().any(|o| o.shape.kind() == k)),
-            smooth: has(|s| matches!(s, Shape::Mesh { mesh } if mesh.normals.is_some())),
+            smooth: has(|s| {
+                matches!(s, Shape::Mesh { mesh } | Shape::Instance { mesh, .. } if mesh.normals.is_some())
+            }),
             mesh_uvs: has(|s| matches!(s, Shape::Mesh { mesh } if mesh.uvs.is_some())),
+            instances: scene.has_instances(),
             bvh: crate::accel::Accel::Auto.use_bvh(scene, crate::accel::GPU_LIST_MAX),
             ray_query: false,
             checker: tex(|t| matches!(t, Texture::Checker { .. })),
@@ -135,6 +140,7 @@ impl Variant {
             kinds: [true; Kind::ALL.len()],
             smooth: true,
             mesh_uvs: true,
+            instances: true,
             bvh: false,
             ray_query: false,
             checker: true,
@@ -157,6 +163,7 @@ impl Variant {
         let flags = kinds.into_iter().chain([
             ("HAS_SMOOTH", self.smooth),
             ("HAS_MESH_UVS", self.mesh_uvs),
+            ("HAS_INSTANCES", self.instances),
             ("SCENE_BVH", self.bvh),
             ("SCENE_RAYQUERY", self.ray_query),
             ("HAS_CHECKER", self.checker),

@@ -19,7 +19,7 @@ use crate::shape::Reader;
 use glam::DMat3;
 
 mod mesh;
-use mesh::{mesh, placed_gltf};
+use mesh::{Sources, mesh, placed_gltf, unshare};
 
 /// Largest `max_depth` accepted (docs/model.md §7).
 pub const MAX_DEPTH: u32 = 16;
@@ -185,6 +185,7 @@ fn read_scene(root: &Table, base_dir: &Path) -> Result<Scene, SceneError> {
                 warnings: &mut warnings,
                 inputs: &mut inputs,
                 triangles: 0,
+                sources: Sources::new(),
                 materials: &mut all_materials,
             };
             for (k, item) in items.iter().enumerate() {
@@ -193,6 +194,7 @@ fn read_scene(root: &Table, base_dir: &Path) -> Result<Scene, SceneError> {
                     sources.push(k);
                 }
             }
+            unshare(&mut objects);
             (objects, sources)
         }
         None => (Vec::new(), Vec::new()),
@@ -631,8 +633,10 @@ struct Reading<'a> {
     warnings: &'a mut Vec<String>,
     /// Files read that no object records (a placed glTF file's buffers).
     inputs: &'a mut Vec<PathBuf>,
-    /// Mesh triangles read so far.
+    /// Mesh triangles read so far (a file that objects share, once).
     triangles: usize,
+    /// The mesh files read so far, each shared by the objects that use it.
+    sources: Sources,
     /// The scene's materials, to which placed glTF files add theirs.
     materials: &'a mut Vec<Material>,
 }

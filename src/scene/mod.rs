@@ -490,9 +490,44 @@ pub enum Shape {
     Mesh {
         mesh: Arc<Mesh>,
     },
+    /// A mesh file that several objects use (docs/model.md §3.10,
+    /// "Instances"): one copy of its vertices in the file's own frame,
+    /// shared, and this object's placement. Triangle `k` is the triangle
+    /// whose vertices are `place.tf.point` of the file's, computed the same
+    /// way as a [`Shape::Mesh`] of the same file stores them, so an instance
+    /// is traced exactly as a separately loaded copy.
+    Instance {
+        mesh: Arc<Mesh>,
+        place: Arc<Placement>,
+    },
 }
 
-/// A triangle mesh read from a file, in world coordinates (docs/model.md §3.10).
+/// Where an instance puts its mesh: the object's placement, and the box
+/// around its placed vertices.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Placement {
+    pub tf: transform::Transform,
+    pub lo: DVec3,
+    pub hi: DVec3,
+}
+
+impl Placement {
+    /// The world-space vertices of triangle `k` of `mesh`.
+    #[inline]
+    pub fn vertices(&self, mesh: &Mesh, k: usize) -> [DVec3; 3] {
+        mesh.triangles[k].map(|i| self.tf.point(mesh.positions[i as usize]))
+    }
+
+    /// The world-space normal of vertex `i` of a smooth `mesh`.
+    #[inline]
+    pub fn normal(&self, mesh: &Mesh, i: u32) -> DVec3 {
+        let ns = mesh.normals.as_ref().expect("a smooth mesh");
+        self.tf.normal(ns[i as usize])
+    }
+}
+
+/// A triangle mesh read from a file, in world coordinates (docs/model.md
+/// §3.10), or in the file's own frame when an [`Shape::Instance`] places it.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Mesh {
     /// The file it was read from, for messages.
@@ -526,7 +561,7 @@ impl Shape {
             Shape::Disk { .. } => Kind::Disk,
             Shape::Cuboid { .. } => Kind::Cuboid,
             Shape::Cylinder { .. } => Kind::Cylinder,
-            Shape::Mesh { .. } => Kind::Mesh,
+            Shape::Mesh { .. } | Shape::Instance { .. } => Kind::Mesh,
         }
     }
 
@@ -575,6 +610,7 @@ impl Shape {
                 .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), &p| {
                     (lo.min(p), hi.max(p))
                 }),
+            Shape::Instance { ref place, .. } => (place.lo, place.hi),
         }
     }
 
@@ -583,7 +619,10 @@ impl Shape {
     /// triangle (its own test is as cheap) or an unbounded quadric.
     pub fn culling_box(&self) -> Option<(DVec3, DVec3)> {
         // (Checked before `bounds`, which walks a whole mesh.)
-        if matches!(self, Shape::Triangle { .. } | Shape::Mesh { .. }) {
+        if matches!(
+            self,
+            Shape::Triangle { .. } | Shape::Mesh { .. } | Shape::Instance { .. }
+        ) {
             return None;
         }
         let (lo, hi) = self.bounds();
@@ -697,23 +736,55 @@ impl Scene {
     pub fn has_mesh(&self) -> bool {
         self.objects
             .iter()
-            .any(|o| matches!(o.shape, Shape::Mesh { .. }))
+            .any(|o| matches!(o.shape, Shape::Mesh { .. } | Shape::Instance { .. }))
+    }
+
+    /// Whether any object is an instance of a shared mesh.
+    pub fn has_instances(&self) -> bool {
+        self.objects
+            .iter()
+            .any(|o| matches!(o.shape, Shape::Instance { .. }))
+    }
+
+    /// The mesh an object traces, if it is a mesh or an instance.
+    pub fn mesh_of(&self, object: usize) -> Option<&Arc<Mesh>> {
+        match &self.objects[object].shape {
+            Shape::Mesh { mesh } | Shape::Instance { mesh, .. } => Some(mesh),
+            _ => None,
+        }
     }
 
     /// The mesh files the scene read.
     pub fn mesh_files(&self) -> impl Iterator<Item = &std::path::Path> {
         self.objects.iter().filter_map(|o| match &o.shape {
-            Shape::Mesh { mesh } => Some(mesh.file.as_path()),
+            Shape::Mesh { mesh } | Shape::Instance { mesh, .. } => Some(mesh.file.as_path()),
             _ => None,
         })
     }
 
-    /// How many triangles the scene's meshes hold.
+    /// How many triangles the scene's meshes hold: a mesh that instances
+    /// share counts once (docs/model.md §3.10).
     pub fn mesh_triangles(&self) -> usize {
+        let mut seen = std::collections::HashSet::new();
         self.objects
             .iter()
             .map(|o| match &o.shape {
                 Shape::Mesh { mesh } => mesh.triangles.len(),
+                Shape::Instance { mesh, .. } if seen.insert(Arc::as_ptr(mesh)) => {
+                    mesh.triangles.len()
+                }
+                _ => 0,
+            })
+            .sum()
+    }
+
+    /// How many triangles the scene's objects place: an instance counts
+    /// its mesh's triangles every time.
+    pub fn placed_triangles(&self) -> usize {
+        self.objects
+            .iter()
+            .map(|o| match &o.shape {
+                Shape::Mesh { mesh } | Shape::Instance { mesh, .. } => mesh.triangles.len(),
                 _ => 0,
             })
             .sum()

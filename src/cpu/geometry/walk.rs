@@ -109,18 +109,32 @@ impl Pair {
     /// the slab test of [`hits_box`] with the far distance enlarged by
     /// `1 + 2 gamma(3)`, so that rounding in the six slab distances never
     /// culls a ray that meets the box (pbrt-v4's `Bounds3::IntersectP`).
+    /// With `PAD` the box is first grown by `pad` on every side (an
+    /// instance's tree, walked by a ray mapped into the mesh's frame: see
+    /// `Instance::walk`).
     #[inline]
-    fn hits_node(&self, c: usize, ray: &Ray, inv: DVec3, t_max: f64) -> Option<f64> {
-        let lo = DVec3::new(
+    fn hits_node<const PAD: bool>(
+        &self,
+        c: usize,
+        ray: &Ray,
+        inv: DVec3,
+        pad: f64,
+        t_max: f64,
+    ) -> Option<f64> {
+        let mut lo = DVec3::new(
             self.lo[c][0].into(),
             self.lo[c][1].into(),
             self.lo[c][2].into(),
         );
-        let hi = DVec3::new(
+        let mut hi = DVec3::new(
             self.hi[c][0].into(),
             self.hi[c][1].into(),
             self.hi[c][2].into(),
         );
+        if PAD {
+            lo -= pad;
+            hi += pad;
+        }
         let t1 = (lo - ray.origin) * inv;
         let t2 = (hi - ray.origin) * inv;
         let near = t1.min(t2);
@@ -129,6 +143,77 @@ impl Pair {
         let t_far = far.x.min(far.y).min(far.z) * (1.0 + 2.0 * gamma(3));
         (t_near <= t_far.min(t_max)).then_some(t_near)
     }
+}
+
+/// Calls `visit(k, t_max)` for every leaf slot `k` of `tree` whose box the
+/// ray's test lets through, nearest child first. `visit` may shrink
+/// `t_max`, and returns `false` to stop; so does this walk, returning
+/// `false`. With `PAD` every box is grown by `pad` (see [`Pair::hits_node`]).
+#[inline]
+pub(super) fn walk_tree<const PAD: bool>(
+    tree: &Tree,
+    ray: &Ray,
+    inv: DVec3,
+    pad: f64,
+    t_max: &mut f64,
+    visit: &mut impl FnMut(usize, &mut f64) -> bool,
+) -> bool {
+    match tree {
+        Tree::Leaf { first, count } => {
+            for k in *first..first + count {
+                if !visit(k as usize, t_max) {
+                    return false;
+                }
+            }
+        }
+        Tree::Pairs(pairs) => {
+            // A child waiting on the stack: (offset, count, entry t).
+            let mut stack = [(0u32, 0u32, 0.0f64); crate::accel::MAX_DEPTH];
+            let mut sp = 0;
+            // The child in hand; the root pair is interior.
+            let mut child = (0u32, 0u32);
+            'walk: loop {
+                let (offset, count) = child;
+                if count > 0 {
+                    for k in offset..offset + count {
+                        if !visit(k as usize, t_max) {
+                            return false;
+                        }
+                    }
+                } else {
+                    let p = &pairs[offset as usize];
+                    let a = p.hits_node::<PAD>(0, ray, inv, pad, *t_max);
+                    let b = p.hits_node::<PAD>(1, ray, inv, pad, *t_max);
+                    let (near, far) = match (a, b) {
+                        (Some(ta), Some(tb)) if tb < ta => ((1, tb), Some((0, ta))),
+                        (Some(ta), Some(tb)) => ((0, ta), Some((1, tb))),
+                        (Some(ta), None) => ((0, ta), None),
+                        (None, Some(tb)) => ((1, tb), None),
+                        (None, None) => ((2, 0.0), None),
+                    };
+                    if near.0 < 2 {
+                        if let Some((c, t)) = far {
+                            stack[sp] = (p.offset[c], p.count[c], t);
+                            sp += 1;
+                        }
+                        child = (p.offset[near.0], p.count[near.0]);
+                        continue;
+                    }
+                }
+                // The next waiting child the ray may still meet before t_max.
+                while sp > 0 {
+                    sp -= 1;
+                    let (offset, count, t) = stack[sp];
+                    if t <= *t_max {
+                        child = (offset, count);
+                        continue 'walk;
+                    }
+                }
+                break;
+            }
+        }
+    }
+    true
 }
 
 impl Geometry {
@@ -144,61 +229,10 @@ impl Geometry {
         mut t_max: f64,
         visit: &mut impl FnMut(usize, &mut f64) -> bool,
     ) {
-        match &self.tree {
-            Some(Tree::Leaf { first, count }) => {
-                for k in *first..first + count {
-                    if !visit(k as usize, &mut t_max) {
-                        return;
-                    }
-                }
-            }
-            Some(Tree::Pairs(pairs)) => {
-                // A child waiting on the stack: (offset, count, entry t).
-                let mut stack = [(0u32, 0u32, 0.0f64); crate::accel::MAX_DEPTH];
-                let mut sp = 0;
-                // The child in hand; the root pair is interior.
-                let mut child = (0u32, 0u32);
-                'walk: loop {
-                    let (offset, count) = child;
-                    if count > 0 {
-                        for k in offset..offset + count {
-                            if !visit(k as usize, &mut t_max) {
-                                return;
-                            }
-                        }
-                    } else {
-                        let p = &pairs[offset as usize];
-                        let a = p.hits_node(0, ray, inv, t_max);
-                        let b = p.hits_node(1, ray, inv, t_max);
-                        let (near, far) = match (a, b) {
-                            (Some(ta), Some(tb)) if tb < ta => ((1, tb), Some((0, ta))),
-                            (Some(ta), Some(tb)) => ((0, ta), Some((1, tb))),
-                            (Some(ta), None) => ((0, ta), None),
-                            (None, Some(tb)) => ((1, tb), None),
-                            (None, None) => ((2, 0.0), None),
-                        };
-                        if near.0 < 2 {
-                            if let Some((c, t)) = far {
-                                stack[sp] = (p.offset[c], p.count[c], t);
-                                sp += 1;
-                            }
-                            child = (p.offset[near.0], p.count[near.0]);
-                            continue;
-                        }
-                    }
-                    // The next waiting child the ray may still meet before t_max.
-                    while sp > 0 {
-                        sp -= 1;
-                        let (offset, count, t) = stack[sp];
-                        if t <= t_max {
-                            child = (offset, count);
-                            continue 'walk;
-                        }
-                    }
-                    break;
-                }
-            }
-            None => {}
+        if let Some(tree) = &self.tree
+            && !walk_tree::<false>(tree, ray, inv, 0.0, &mut t_max, visit)
+        {
+            return;
         }
         for &k in &self.always {
             if !visit(k as usize, &mut t_max) {
