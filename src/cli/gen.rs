@@ -1,5 +1,6 @@
 //! `vitrum gen`: write a generated mesh (glassware or a geodesic sphere) as
-//! a Wavefront OBJ file, or the procedural studio environment as .hdr/.exr.
+//! a Wavefront OBJ file, the procedural studio environment as .hdr/.exr, or
+//! a scene of many wine glasses on one mesh (instancing) as TOML.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -27,7 +28,16 @@ pub enum Target {
     Mesh(Model),
     /// The studio environment image.
     Environment,
+    /// A scene of `--count` wine glasses that share one generated mesh.
+    Glasses,
 }
+
+/// The glasses `vitrum gen glasses` places when `--count` is not given.
+const DEFAULT_GLASSES: usize = 1000;
+
+/// Most glasses it places (the scene's other objects leave room in
+/// `MAX_OBJECTS`).
+const MAX_GLASSES: usize = 100_000;
 
 #[derive(Args)]
 pub struct GenArgs {
@@ -43,8 +53,12 @@ pub struct GenArgs {
     /// half); default 512.
     #[arg(long, value_name = "W")]
     pub width: Option<u32>,
+    /// glasses: how many wine glasses, 1..=100000; default 1000.
+    #[arg(long, value_name = "N")]
+    pub count: Option<usize>,
     /// The output: a .obj file for a mesh (default SHAPE.obj), a .hdr or
-    /// .exr file for the environment (default studio.hdr).
+    /// .exr file for the environment (default studio.hdr), a .toml scene
+    /// for glasses (default glasses.toml).
     #[arg(short, long, value_name = "FILE")]
     pub output: Option<PathBuf>,
 }
@@ -53,9 +67,10 @@ fn target_parser() -> impl TypedValueParser<Value = Target> {
     let names = Model::ALL
         .map(Model::name)
         .into_iter()
-        .chain(["environment"]);
+        .chain(["environment", "glasses"]);
     PossibleValuesParser::new(names).map(|s| match Model::parse(&s) {
         Some(model) => Target::Mesh(model),
+        None if s == "glasses" => Target::Glasses,
         None => Target::Environment,
     })
 }
@@ -66,6 +81,9 @@ fn not_for(flag: &str, what: &str) -> Error {
 }
 
 pub fn run(args: &GenArgs) -> Result<(), Error> {
+    if args.count.is_some() && args.shape != Target::Glasses {
+        return Err(not_for("--count", "this shape (it is for gen glasses)"));
+    }
     match args.shape {
         Target::Mesh(model) => {
             if args.width.is_some() {
@@ -79,7 +97,118 @@ pub fn run(args: &GenArgs) -> Result<(), Error> {
             }
             environment(args.width.unwrap_or(DEFAULT_WIDTH), args)
         }
+        Target::Glasses => {
+            if args.width.is_some() {
+                return Err(not_for("--width", "gen glasses (it is for gen environment)"));
+            }
+            glasses(
+                args.count.unwrap_or(DEFAULT_GLASSES),
+                args.triangles.unwrap_or(DEFAULT_TRIANGLES),
+                args,
+            )
+        }
     }
+}
+
+/// A scene of `count` smooth wine glasses of `triangles` triangles each in
+/// rows on a chequered table, every one `generate = "wineglass"` with the
+/// same count, so that they share one mesh (docs/model.md §3.10,
+/// "Instances"); each is turned about its axis by its own angle. The camera
+/// frames the rows, so a count of 1 fills the frame with one glass.
+fn glasses(count: usize, triangles: usize, args: &GenArgs) -> Result<(), Error> {
+    let output = args
+        .output
+        .clone()
+        .unwrap_or_else(|| PathBuf::from("glasses.toml"));
+    if !(1..=MAX_GLASSES).contains(&count) {
+        return Err(setting(
+            "--count",
+            format!("gen glasses takes 1..={MAX_GLASSES} glasses, got {count}"),
+        ));
+    }
+    let model = Model::Wineglass;
+    let min = min_triangles(model);
+    if !(min..=MAX_TRIANGLES).contains(&triangles) {
+        return Err(setting(
+            "--triangles",
+            format!("{model} takes {min}..={MAX_TRIANGLES} triangles, got {triangles}"),
+        ));
+    }
+    check_output(&output, &["toml"], "unsupported scene extension (use .toml)")?;
+    let text = glasses_scene(count, triangles);
+    vitrum::io::write_atomically(&output, |tmp| {
+        std::fs::write(tmp, text.as_bytes()).map_err(|e| e.to_string())
+    })?;
+    outln!(
+        "{}: {count} wine glasses on one mesh of {triangles} triangles",
+        output.display()
+    )
+}
+
+/// The TOML of [`glasses`].
+fn glasses_scene(count: usize, triangles: usize) -> String {
+    use std::fmt::Write as _;
+    // The glass's footprint, from the generator's smallest mesh of it.
+    let small = generate(Model::Wineglass, min_triangles(Model::Wineglass));
+    let (lo, hi) = small.positions.iter().fold(
+        (glam::DVec3::INFINITY, glam::DVec3::NEG_INFINITY),
+        |(lo, hi), &p| (lo.min(p), hi.max(p)),
+    );
+    let width = (hi.x - lo.x).max(hi.y - lo.y);
+    let height = hi.z - lo.z;
+    let step = 1.25 * width;
+    // Rows across about 1.6 times as wide as they are deep.
+    let cols = ((count as f64 * 1.6).sqrt().ceil() as usize).clamp(1, count);
+    let rows = count.div_ceil(cols);
+    let (w, d) = (cols as f64 * step, rows as f64 * step);
+    let reach = 0.5 * w.max(d * 1.6).max(height);
+    let mut s = format!(
+        "# {count} wine glasses on one generated mesh of {triangles} triangles\n\
+         # (vitrum gen glasses): the objects share the mesh, so the scene holds\n\
+         # its triangles once.\n\n\
+         ambient = [0.12, 0.12, 0.14]\nbackground = [0.2, 0.2, 0.25]\n\n\
+         [render]\nwidth = 800\nheight = 500\nmax_depth = 8\nsamples = 1\n\
+         shadows = \"realistic\"\ncutoff = 0.001\n\n\
+         [camera]\nlook_at = [0.0, 0.0, {:.4}]\nradius = {:.4}\nazimuth = -90.0\n\
+         elevation = 35.0\nfov = 30.0\n\n\
+         [[lights]]\nposition = [{:.4}, {:.4}, {:.4}]\nintensity = [0.75, 0.75, 0.7]\n\n\
+         [[lights]]\nposition = [{:.4}, {:.4}, {:.4}]\nintensity = [0.35, 0.35, 0.45]\n\n\
+         [materials.glass]\ncolor = [0.92, 0.96, 1.0]\nkd = 0.04\nks = 0.9\np = 150\n\
+         ior = 1.5\nattenuation = 4.0\n\n\
+         [materials.table]\ncolor = [1.0, 1.0, 1.0]\nkd = 0.75\nks = 0.25\np = 30\n\
+         texture = {{ checker = [[0.85, 0.78, 0.62], [0.35, 0.22, 0.12]], repeat = [{}, {}] }}\n\n\
+         [[objects]]\ntype = \"quad\"\ncorner = [{:.4}, {:.4}, 0.0]\n\
+         edge_u = [{:.4}, 0.0, 0.0]\nedge_v = [0.0, {:.4}, 0.0]\nmaterial = \"table\"\n",
+        0.4 * height,
+        // Far enough for a 30 degree view of the rows' width.
+        reach / (15f64.to_radians().tan()) * 1.25,
+        0.6 * w,
+        -0.6 * d - 2.0 * height,
+        2.0 * reach + 2.0 * height,
+        -0.7 * w,
+        -0.3 * d - height,
+        reach + height,
+        2 * cols,
+        2 * rows,
+        -0.5 * w - step,
+        -0.5 * d - step,
+        w + 2.0 * step,
+        d + 2.0 * step,
+    );
+    for k in 0..count {
+        let (r, c) = (k / cols, k % cols);
+        let x = (c as f64 + 0.5) * step - 0.5 * w;
+        let y = (r as f64 + 0.5) * step - 0.5 * d;
+        // Its foot a hair above the table, so the two do not coincide.
+        let _ = write!(
+            s,
+            "\n[[objects]]\ntype = \"mesh\"\ngenerate = \"wineglass\"\ntriangles = {triangles}\n\
+             smooth = true\ntranslate = [{x:.4}, {y:.4}, 0.001]\nrotate = [0.0, 0.0, {}.0]\n\
+             material = \"glass\"\n",
+            (k * 37) % 360
+        );
+    }
+    s
 }
 
 fn mesh(model: Model, triangles: usize, args: &GenArgs) -> Result<(), Error> {

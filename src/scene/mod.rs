@@ -24,7 +24,9 @@ use std::sync::Arc;
 pub use self::gltf::{is_gltf, load_gltf, place_gltf};
 pub use builtin::{BUILTIN_SCENES, BuiltinScene, builtin};
 pub use environment::{EnvImage, Environment};
-pub use load::{MAX_DEPTH, MAX_LIGHTS, MAX_OBJECTS, MAX_SAMPLES, MAX_SCENE_BYTES, MAX_SIZE};
+pub use load::{
+    MAX_DEPTH, MAX_LIGHTS, MAX_MESH_TRIANGLES, MAX_OBJECTS, MAX_SAMPLES, MAX_SCENE_BYTES, MAX_SIZE,
+};
 pub use mesh_file::{
     MeshData, MeshError, MeshReport, angle_weighted_normals, edge_report, read_mesh,
 };

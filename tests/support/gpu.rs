@@ -151,10 +151,7 @@ pub fn compare(name: &str, scene: &Scene, max_bound: u8) -> (Render, Render) {
 
 /// Whether the scene has a mesh (what the ray-query path takes).
 pub fn has_mesh(scene: &Scene) -> bool {
-    scene
-        .objects
-        .iter()
-        .any(|o| matches!(o.shape, vitrum::scene::Shape::Mesh { .. }))
+    scene.has_mesh()
 }
 
 /// Whether the first adapter offers ray queries; where it does not, panics

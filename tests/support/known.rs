@@ -210,7 +210,9 @@ fn map_lengths(scene: &Scene, point: impl Fn(DVec3) -> DVec3, s: f64) -> Scene {
                 height: height * s,
                 rotation: *rotation,
             },
-            Shape::Mesh { .. } => panic!("the scaled-scene helper takes no meshes"),
+            Shape::Mesh { .. } | Shape::Instance { .. } => {
+                panic!("the scaled-scene helper takes no meshes")
+            }
         };
     }
     out
