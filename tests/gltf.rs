@@ -1161,3 +1161,108 @@ fn no_truncation_or_flipped_byte_of_a_glb_makes_the_loader_panic() {
         2 * bytes.len()
     );
 }
+
+// ------------------------------------------------------------ instances
+
+/// Five nodes drawing the glass cube (with vertex normals, so it is shaded
+/// smooth) under different transforms, a mirror among them, over the
+/// floor; `shared` draws one mesh from every node, otherwise each node has
+/// its own mesh with its own copy of the data.
+fn five_cubes_doc(shared: bool) -> (Bin, Value) {
+    let mut bin = Bin::default();
+    let f = floor();
+    let fp: Vec<[f32; 3]> = f.positions.iter().map(|&p| to_gltf(p)).collect();
+    let floor_pos = bin.positions(&fp);
+    let floor_ind = bin.indices(&f.triangles);
+    let cube = unit_cube();
+    let cp: Vec<[f32; 3]> = cube.positions.iter().map(|&p| to_gltf(p)).collect();
+    let cn: Vec<[f32; 3]> = cube
+        .positions
+        .iter()
+        .map(|&p| to_gltf(p.normalize()))
+        .collect();
+    let mut meshes = vec![json!({"primitives": [{"attributes": {"POSITION": floor_pos}, "indices": floor_ind, "material": 0}]})];
+    for _ in 0..if shared { 1 } else { 5 } {
+        let pos = bin.positions(&cp);
+        let nor = bin.floats(&cn, "VEC3", false, true);
+        let ind = bin.indices(&cube.triangles);
+        meshes.push(json!({"primitives": [{"attributes": {"POSITION": pos, "NORMAL": nor}, "indices": ind, "material": 1}]}));
+    }
+    let s = std::f64::consts::FRAC_1_SQRT_2 as f32;
+    let places = [
+        json!({"translation": [-1.2, 0.4, 0.3], "scale": [0.4, 0.4, 0.4]}),
+        json!({"translation": [0.0, 0.5, 0.0], "scale": [0.5, 0.8, 0.3], "rotation": [0.0, s, 0.0, s]}),
+        json!({"translation": [1.2, 0.45, 0.2], "scale": [-0.45, 0.45, 0.45]}),
+        json!({"translation": [-0.6, 0.3, -0.9], "rotation": [0.2, 0.1, 0.3, 0.927]}),
+        json!({"matrix": [0.3, 0.1, 0.0, 0.0,  0.0, 0.35, 0.05, 0.0,  0.0, 0.0, 0.3, 0.0,  0.7, 0.3, -0.8, 1.0]}),
+    ];
+    let mut nodes = vec![json!({"mesh": 0})];
+    for (k, p) in places.iter().enumerate() {
+        let mut n = p.clone();
+        n["mesh"] = json!(if shared { 1 } else { 1 + k });
+        nodes.push(n);
+    }
+    nodes.push(json!({"name": "eye", "camera": 0, "translation": to_gltf(EYE)}));
+    nodes.push(json!({"name": "lamp", "translation": to_gltf(LIGHT), "extensions": {"KHR_lights_punctual": {"light": 0}}}));
+    let root = json!({
+        "scene": 0,
+        "scenes": [{"nodes": (0..nodes.len()).collect::<Vec<_>>()}],
+        "nodes": nodes,
+        "meshes": meshes,
+        "materials": [
+            {"name": "floor", "pbrMetallicRoughness": {"baseColorFactor": [0.8, 0.6, 0.4, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.5}},
+            {"name": "glass",
+             "pbrMetallicRoughness": {"baseColorFactor": [1.0, 1.0, 1.0, 1.0], "metallicFactor": 0.0, "roughnessFactor": 0.0},
+             "extensions": {"KHR_materials_transmission": {"transmissionFactor": 1.0}, "KHR_materials_ior": {"ior": 1.5}}},
+        ],
+        "cameras": [{"name": "eye", "type": "perspective", "perspective": {"yfov": YFOV, "aspectRatio": 1.5, "znear": 0.01}}],
+        "extensionsUsed": ["KHR_lights_punctual", "KHR_materials_transmission", "KHR_materials_ior"],
+        "extensions": {"KHR_lights_punctual": {"lights": [
+            {"name": "lamp", "type": "point", "color": LIGHT_COLOR, "intensity": CANDELA},
+        ]}},
+    });
+    (bin, root)
+}
+
+#[test]
+fn nodes_drawing_one_mesh_are_instances_that_render_as_copies_to_the_bit() {
+    let dir = TempDir::new("gltf-instances");
+    let (bin, root) = five_cubes_doc(true);
+    let shared = small(load_gltf(&write_gltf(&dir, "shared.gltf", &bin, root), None).unwrap());
+    let (bin, root) = five_cubes_doc(false);
+    let copies = small(load_gltf(&write_gltf(&dir, "copies.gltf", &bin, root), None).unwrap());
+    let instances = |s: &Scene| {
+        s.objects
+            .iter()
+            .filter(|o| matches!(o.shape, Shape::Instance { .. }))
+            .count()
+    };
+    // The mirrored node is an instance of the mirrored winding, alone with
+    // it: a plain mesh; the other four share the mesh.
+    assert_eq!(instances(&shared), 4);
+    assert_eq!(instances(&copies), 0);
+    assert_eq!(shared.mesh_triangles(), 2 + 2 * 12);
+    assert_eq!(copies.mesh_triangles(), 2 + 5 * 12);
+    assert_eq!(shared.placed_triangles(), copies.placed_triangles());
+    let a = cpu_image(&shared);
+    let b = cpu_image(&copies);
+    assert!(a.rgb8 == b.rgb8, "instances and copies render differently");
+    let mut bare = shared.clone();
+    bare.objects.truncate(1);
+    assert!(cpu_image(&bare).rgb8 != a.rgb8, "the cubes are in the picture");
+}
+
+#[cfg_attr(
+    vitrum_no_gpu,
+    ignore = "no Vulkan driver: install mesa-vulkan-drivers"
+)]
+#[test]
+fn gltf_instances_render_on_the_gpu_as_on_the_cpu() {
+    if !gpu_available("gltf_instances_render_on_the_gpu_as_on_the_cpu") {
+        return;
+    }
+    let dir = TempDir::new("gltf-instances-gpu");
+    let (bin, root) = five_cubes_doc(true);
+    let scene = small(load_gltf(&write_gltf(&dir, "shared.gltf", &bin, root), None).unwrap());
+    compare("gltf_instances", &scene, 4);
+}

@@ -305,7 +305,7 @@ fn rayquery_on_an_adapter_without_ray_queries_is_one_error_line() {
 }
 
 #[test]
-fn the_limits_check_covers_the_acceleration_structure() {
+fn the_limits_check_covers_the_acceleration_structures() {
     let needs = Needs {
         largest_buffer: 1024,
         largest_name: "the BVH and mesh buffers",
@@ -313,10 +313,11 @@ fn the_limits_check_covers_the_acceleration_structure() {
         workgroup_size: 64,
         storage_buffers: 4,
         blas_primitives: 1 << 24,
-        tlas_instances: 1,
+        tlas_instances: 1001,
     };
     let mut have = wgpu::Limits::downlevel_defaults();
     have.max_blas_primitive_count = (1 << 24) - 1;
+    have.max_tlas_instance_count = 1 << 24;
     let e = check_limits(&have, "lavapipe", &needs)
         .unwrap_err()
         .to_string();
@@ -329,6 +330,16 @@ fn the_limits_check_covers_the_acceleration_structure() {
     );
     have.max_blas_primitive_count = 1 << 24;
     assert!(check_limits(&have, "lavapipe", &needs).is_ok());
+    // The top level: one instance per object that places a shared mesh,
+    // and one for the plain meshes.
+    have.max_tlas_instance_count = 1000;
+    let e = check_limits(&have, "lavapipe", &needs)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("max_tlas_instance_count") && e.contains("1001") && e.contains("1000"),
+        "{e}"
+    );
 }
 
 #[cfg_attr(

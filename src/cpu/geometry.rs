@@ -135,9 +135,10 @@ struct Instance {
     mesh: Arc<Mesh>,
     place: Arc<Placement>,
     bottom: Arc<Bottom>,
-    /// `l = to_local (p - translate)`: the placement undone, for the box
+    /// `l = to_local (p - origin)`: the placement undone, for the box
     /// tests only.
     to_local: DMat3,
+    origin: DVec3,
     /// The largest coordinate of the mesh's own box.
     reach: f64,
     /// The placed vertices' box.
@@ -196,7 +197,7 @@ impl Instance {
         visit: &mut impl FnMut(u32, &[DVec3; 3], &mut f64) -> bool,
     ) -> bool {
         let local = Ray {
-            origin: self.to_local * (ray.origin - self.place.tf.translate),
+            origin: self.to_local * (ray.origin - self.origin),
             dir: self.to_local * ray.dir,
         };
         // The same line in the mesh's frame, with the same parameter t. The
@@ -333,7 +334,7 @@ fn prepare(scene: &Scene, bottoms: &Bottoms, object: u32, index: u32) -> Prepare
             ref mesh,
             ref place,
         } => {
-            let tf = &place.tf;
+            let (m, origin) = place.affine();
             let reach = mesh
                 .positions
                 .iter()
@@ -342,7 +343,8 @@ fn prepare(scene: &Scene, bottoms: &Bottoms, object: u32, index: u32) -> Prepare
                 mesh: mesh.clone(),
                 place: place.clone(),
                 bottom: bottoms[&(Arc::as_ptr(mesh) as usize)].clone(),
-                to_local: DMat3::from_diagonal(tf.scale.recip()) * tf.rotation.transpose(),
+                to_local: m.inverse(),
+                origin,
                 reach,
                 bounds: (place.lo, place.hi),
             }))

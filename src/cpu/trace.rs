@@ -132,14 +132,13 @@ impl<'s> Tracer<'s> {
             Shape::Triangle { uv, .. } => triangle::triangle_uv(uv, hit.bary),
             // A mesh's uv are its vertices' uv interpolated, or without
             // them the barycentrics (b, c) (docs/model.md §8.6).
-            Shape::Mesh { mesh } => match &mesh.uvs {
+            Shape::Mesh { mesh } | Shape::Instance { mesh, .. } => match &mesh.uvs {
                 Some(uvs) => triangle::triangle_uv(
                     &mesh.triangles[hit.prim as usize].map(|i| uvs[i as usize]),
                     hit.bary,
                 ),
                 None => hit.bary,
             },
-            Shape::Instance { .. } => hit.bary,
             // Quadrics and disks: in their own frame.
             Shape::Ellipsoid {
                 center,

@@ -59,12 +59,6 @@ pub struct Placed {
     pub object: u32,
 }
 
-/// An instance's placement as the shader reads it (intersect.wgsl,
-/// "Instances"): `M = R diag(scale)`, local to eye-relative world.
-fn placement_matrix(tf: &crate::scene::Transform) -> DMat3 {
-    tf.rotation * DMat3::from_diagonal(tf.scale)
-}
-
 fn v4(v: DVec3, w: f32) -> [f32; 4] {
     let v = v.as_vec3();
     [v.x, v.y, v.z, w]
@@ -155,8 +149,8 @@ fn object(shape: &Shape, eye: DVec3) -> GpuObject {
             ref mesh,
             ref place,
         } => {
-            let m = placement_matrix(&place.tf);
-            let inv = DMat3::from_diagonal(place.tf.scale.recip()) * place.tf.rotation.transpose();
+            let (m, t) = place.affine();
+            let inv = m.inverse();
             let reach = mesh
                 .positions
                 .iter()
@@ -164,13 +158,13 @@ fn object(shape: &Shape, eye: DVec3) -> GpuObject {
             g.frame_x = v4(m.x_axis, 0.0);
             g.frame_y = v4(m.y_axis, 0.0);
             g.frame_z = v4(m.z_axis, 0.0);
-            g.origin = v4(place.tf.translate - eye, reach as f32);
+            g.origin = v4(t - eye, reach as f32);
             g.axis_u = v4(inv.x_axis, 0.0);
             g.axis_v = v4(inv.y_axis, 0.0);
             let smooth = if mesh.normals.is_some() { 1.0 } else { 0.0 };
             g.normal = v4(inv.z_axis, smooth);
             g.uv_ab = [0.0, 0.0, 1.0, 0.0];
-            g.uv_c = [0.0, 1.0, 0.0, 1.0];
+            g.uv_c = [0.0, 1.0, if mesh.uvs.is_some() { 1.0 } else { 0.0 }, 1.0];
         }
         Shape::Cuboid {
             center,
@@ -271,10 +265,9 @@ pub fn encode_with(
     });
     // A mesh's per-vertex uv travel in the `w` of its vertices (u) and
     // normals (v), so the normals are there when any mesh has uv.
-    let any_uvs = scene
-        .objects
-        .iter()
-        .any(|o| matches!(&o.shape, Shape::Mesh { mesh } if mesh.uvs.is_some()));
+    let any_uvs = scene.objects.iter().any(|o| {
+        matches!(&o.shape, Shape::Mesh { mesh } | Shape::Instance { mesh, .. } if mesh.uvs.is_some())
+    });
     let mut base = vec![0u32; scene.objects.len()];
     // A shared mesh's vertices once, in its own frame, by the mesh.
     let mut shared: HashMap<usize, u32> = HashMap::new();
@@ -290,11 +283,25 @@ pub fn encode_with(
             base[i] = vertices.len() as u32;
             shared.insert(key, base[i]);
             shared_meshes.push(mesh);
-            vertices.extend(mesh.positions.iter().map(|&p| v4(p, 0.0)));
+            let uv = |k: usize| {
+                mesh.uvs
+                    .as_ref()
+                    .map_or([0.0; 2], |uvs| uvs[k].as_vec2().to_array())
+            };
+            vertices.extend(
+                mesh.positions
+                    .iter()
+                    .enumerate()
+                    .map(|(k, &p)| v4(p, uv(k)[0])),
+            );
             if any_smooth || any_uvs {
                 match &mesh.normals {
-                    Some(ns) => normals.extend(ns.iter().map(|&n| v4(n, 0.0))),
-                    None => normals.extend((0..mesh.positions.len()).map(|_| [0.0; 4])),
+                    Some(ns) => {
+                        normals.extend(ns.iter().enumerate().map(|(k, &n)| v4(n, uv(k)[1])))
+                    }
+                    None => {
+                        normals.extend((0..mesh.positions.len()).map(|k| [0.0, 0.0, 0.0, uv(k)[1]]))
+                    }
                 }
             }
             continue;
@@ -376,8 +383,8 @@ pub fn encode_with(
         }
         for (i, o) in scene.objects.iter().enumerate() {
             if let Shape::Instance { mesh, place } = &o.shape {
-                let m = placement_matrix(&place.tf).as_mat3();
-                let t = (place.tf.translate - eye).as_vec3();
+                let (m, t) = place.affine();
+                let (m, t) = (m.as_mat3(), (t - eye).as_vec3());
                 placements.push(Placed {
                     blas: blas_of[&(Arc::as_ptr(mesh) as usize)],
                     transform: [

@@ -118,7 +118,9 @@ impl Variant {
             smooth: has(|s| {
                 matches!(s, Shape::Mesh { mesh } | Shape::Instance { mesh, .. } if mesh.normals.is_some())
             }),
-            mesh_uvs: has(|s| matches!(s, Shape::Mesh { mesh } if mesh.uvs.is_some())),
+            mesh_uvs: has(|s| {
+                matches!(s, Shape::Mesh { mesh } | Shape::Instance { mesh, .. } if mesh.uvs.is_some())
+            }),
             instances: scene.has_instances(),
             bvh: crate::accel::Accel::Auto.use_bvh(scene, crate::accel::GPU_LIST_MAX),
             ray_query: false,

@@ -110,7 +110,7 @@ pub fn coplanar_warnings(scene: &Scene) -> Vec<String> {
     let name = |i: usize| {
         let entry = scene.object_sources.get(i).copied().unwrap_or(i);
         match &scene.objects[i].shape {
-            Shape::Mesh { mesh } => format!(
+            Shape::Mesh { mesh } | Shape::Instance { mesh, .. } => format!(
                 "objects[{entry}] ({})",
                 mesh.file.file_name().map_or_else(
                     || mesh.file.display().to_string(),
@@ -171,7 +171,7 @@ fn points_box(p: &[DVec3]) -> (DVec3, DVec3) {
 fn flat_face_count(o: &Object) -> usize {
     match &o.shape {
         Shape::Triangle { .. } | Shape::Disk { .. } => 1,
-        Shape::Mesh { mesh } => mesh.triangles.len(),
+        Shape::Mesh { mesh } | Shape::Instance { mesh, .. } => mesh.triangles.len(),
         _ => 0,
     }
 }
@@ -183,6 +183,11 @@ fn for_each_face(objects: &[Object], f: &mut impl FnMut(usize, usize, &[DVec3]))
             Shape::Mesh { mesh } => {
                 for k in 0..mesh.triangles.len() {
                     f(i, k, &mesh.vertices(k));
+                }
+            }
+            Shape::Instance { mesh, place } => {
+                for k in 0..mesh.triangles.len() {
+                    f(i, k, &place.vertices(mesh, k));
                 }
             }
             Shape::Triangle { .. } | Shape::Disk { .. } => f(i, 0, &face_points(o, 0)),
@@ -197,6 +202,7 @@ fn face_points(o: &Object, face: usize) -> Vec<DVec3> {
     match &o.shape {
         Shape::Triangle { vertices, .. } => vertices.to_vec(),
         Shape::Mesh { mesh } => mesh.vertices(face).to_vec(),
+        Shape::Instance { mesh, place } => place.vertices(mesh, face).to_vec(),
         Shape::Disk {
             center,
             radius,

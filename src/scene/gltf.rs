@@ -11,7 +11,7 @@ mod material;
 mod mesh;
 mod view;
 
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 use std::path::{Path, PathBuf};
 
 use ::gltf::mesh::Semantic;
@@ -450,8 +450,10 @@ fn scene_of(a: Asset, camera_name: Option<&str>, mut notes: Notes) -> Result<Sce
         materials: material::Materials::default(),
         triangles: 0,
         reported: HashSet::new(),
+        shared: HashMap::new(),
     };
-    let objects = b.objects(&nodes, &mut materials, &mut notes)?;
+    let mut objects = b.objects(&nodes, &mut materials, &mut notes)?;
+    super::load::unshare(&mut objects);
     let box_ = mesh::bounds(&objects).unwrap_or((-DVec3::ONE, DVec3::ONE));
     let mut lights = view::lights(&a, &nodes, (box_.0 + box_.1) / 2.0, &mut notes)?;
     let (camera, aspect) = view::camera(&a, &nodes, camera_name, box_, &mut notes)?;
@@ -539,6 +541,7 @@ pub(crate) fn place_gltf_reading(
         materials: material::Materials::default(),
         triangles: 0,
         reported: HashSet::new(),
+        shared: HashMap::new(),
     };
     let objects = b.objects(&nodes, materials, &mut notes)?;
     warnings.extend(notes.finish());

@@ -504,27 +504,55 @@ pub enum Shape {
     },
 }
 
-/// Where an instance puts its mesh: the object's placement, and the box
+/// Where an instance puts its mesh: the object's placement (after a glTF
+/// node's transform, for a mesh drawn by several nodes), and the box
 /// around its placed vertices.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Placement {
     pub tf: transform::Transform,
+    /// A glTF node's world transform and its 3x3 part's inverse transpose,
+    /// applied before `tf`.
+    pub node: Option<(glam::DMat4, DMat3)>,
     pub lo: DVec3,
     pub hi: DVec3,
 }
 
 impl Placement {
+    /// A vertex of the mesh's own frame, placed.
+    #[inline]
+    pub fn point(&self, p: DVec3) -> DVec3 {
+        match &self.node {
+            Some((m, _)) => self.tf.point(m.transform_point3(p)),
+            None => self.tf.point(p),
+        }
+    }
+
     /// The world-space vertices of triangle `k` of `mesh`.
     #[inline]
     pub fn vertices(&self, mesh: &Mesh, k: usize) -> [DVec3; 3] {
-        mesh.triangles[k].map(|i| self.tf.point(mesh.positions[i as usize]))
+        mesh.triangles[k].map(|i| self.point(mesh.positions[i as usize]))
     }
 
-    /// The world-space normal of vertex `i` of a smooth `mesh`.
+    /// The world-space normal of vertex `i` of a smooth `mesh`, unit.
     #[inline]
     pub fn normal(&self, mesh: &Mesh, i: u32) -> DVec3 {
-        let ns = mesh.normals.as_ref().expect("a smooth mesh");
-        self.tf.normal(ns[i as usize])
+        let n = mesh.normals.as_ref().expect("a smooth mesh")[i as usize];
+        match &self.node {
+            Some((_, inv_t)) => self.tf.normal(inv_t.mul_vec3(n)).normalize_or_zero(),
+            None => self.tf.normal(n),
+        }
+    }
+
+    /// The placement as `p -> M p + T`: `(M, T)`.
+    pub fn affine(&self) -> (DMat3, DVec3) {
+        let rs = self.tf.rotation * DMat3::from_diagonal(self.tf.scale);
+        match &self.node {
+            Some((m, _)) => (
+                rs * DMat3::from_mat4(*m),
+                self.tf.point(m.transform_point3(DVec3::ZERO)),
+            ),
+            None => (rs, self.tf.translate),
+        }
     }
 }
 

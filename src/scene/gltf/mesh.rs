@@ -3,7 +3,7 @@
 //! transform (winding turned round under a mirror), zero-area triangles
 //! dropped and counted.
 
-use std::collections::HashSet;
+use std::collections::{HashMap, HashSet};
 use std::path::Path;
 use std::sync::Arc;
 
@@ -14,7 +14,7 @@ use super::{Asset, Notes, data, material};
 use crate::scene::load::{MAX_MESH_TRIANGLES, MAX_OBJECTS};
 use crate::scene::mesh_file::{MeshReport, angle_weighted_normals, edge_report};
 use crate::scene::transform::Transform;
-use crate::scene::{Material, Mesh, Object, SceneError, Shape};
+use crate::scene::{Material, Mesh, Object, Placement, SceneError, Shape};
 
 /// Turns the meshes of the walked nodes into objects.
 pub(super) struct Builder<'a> {
@@ -26,6 +26,10 @@ pub(super) struct Builder<'a> {
     /// Primitives already reported (a mesh drawn by several nodes is
     /// reported once).
     pub reported: HashSet<(usize, usize)>,
+    /// Each primitive drawn so far, in its own frame, by (mesh, primitive,
+    /// mirrored): what the nodes that draw it share (docs/model.md §3.10,
+    /// "Instances").
+    pub shared: HashMap<(usize, usize, bool), Arc<Mesh>>,
 }
 
 impl Builder<'_> {
@@ -130,7 +134,11 @@ impl Builder<'_> {
             (Some(acc), _) | (None, Some(acc)) => acc.count(),
             (None, None) => 0,
         };
-        let total = self.triangles.saturating_add(corners / 3);
+        // A primitive drawn again by another node is stored once.
+        let seen = self.shared.keys().any(|k| (k.0, k.1) == (mesh.index(), prim.index()));
+        let total = self
+            .triangles
+            .saturating_add(if seen { 0 } else { corners / 3 });
         if total > MAX_MESH_TRIANGLES {
             return Err(a.error(
                 &at,
@@ -221,7 +229,9 @@ impl Builder<'_> {
                 ),
             ));
         }
-        self.triangles += indices.len() / 3;
+        if !seen {
+            self.triangles += indices.len() / 3;
+        }
         if self.triangles > MAX_MESH_TRIANGLES {
             return Err(a.error(
                 &at,
@@ -280,6 +290,7 @@ impl Builder<'_> {
         if triangles.is_empty() {
             return Ok(None);
         }
+        let file_normals = normals.clone();
         let normals = match normals {
             Some(n) => {
                 let inv_t = m3.inverse().transpose();
@@ -313,16 +324,92 @@ impl Builder<'_> {
                 })
                 .collect()
         });
-        Ok(Some(Object {
-            shape: Shape::Mesh {
-                mesh: Arc::new(Mesh {
-                    file: a.file.clone(),
-                    positions,
-                    normals,
-                    triangles,
-                    uvs,
+        let copy = Mesh {
+            file: a.file.clone(),
+            positions,
+            normals,
+            triangles,
+            uvs,
+        };
+        // The primitive in its own frame, with the triangles and normals a
+        // copy placed here has when nothing is lost in the placing (its
+        // file normals valid there, no face zero-area only there): then
+        // this node's object is an instance of it.
+        let key = (mesh.index(), prim.index(), mirrored);
+        let local = self.shared.entry(key).or_insert_with(|| {
+            let positions: Vec<DVec3> = raw
+                .chunks_exact(3)
+                .map(|c| DVec3::new(c[0], c[1], c[2]))
+                .collect();
+            let triangles = indices
+                .chunks_exact(3)
+                .map(|t| {
+                    if mirrored {
+                        [t[0], t[2], t[1]]
+                    } else {
+                        [t[0], t[1], t[2]]
+                    }
+                })
+                .filter(|&[i, j, k]| {
+                    let [p, q, r] = [i, j, k].map(|v| positions[v as usize]);
+                    let n = (q - p).cross(r - p).length();
+                    i != j && j != k && i != k && n.is_finite() && n > 0.0
+                })
+                .collect();
+            Arc::new(Mesh {
+                file: a.file.clone(),
+                normals: file_normals.as_ref().map(|n| {
+                    n.chunks_exact(3)
+                        .map(|c| DVec3::new(c[0], c[1], c[2]))
+                        .collect()
                 }),
-            },
+                positions,
+                triangles,
+                uvs: copy.uvs.clone(),
+            })
+        });
+        let place = Placement {
+            tf: self.tf,
+            node: Some((world, m3.inverse().transpose())),
+            lo: DVec3::ZERO,
+            hi: DVec3::ZERO,
+        };
+        let shareable = local.triangles == copy.triangles
+            && local.normals.is_some() == copy.normals.is_some()
+            && copy.normals.as_ref().is_none_or(|ns| {
+                (0..ns.len() as u32).all(|i| place.normal(local, i) == ns[i as usize])
+            });
+        let shape = if shareable {
+            let (lo, hi) = copy
+                .positions
+                .iter()
+                .fold((DVec3::INFINITY, DVec3::NEG_INFINITY), |(lo, hi), &p| {
+                    (lo.min(p), hi.max(p))
+                });
+            Shape::Instance {
+                mesh: local.clone(),
+                place: Arc::new(Placement { lo, hi, ..place }),
+            }
+        } else {
+            if seen {
+                // A copy of its own counts again.
+                self.triangles += copy.triangles.len();
+                if self.triangles > MAX_MESH_TRIANGLES {
+                    return Err(a.error(
+                        &at,
+                        format!(
+                            "the file's meshes hold {} triangles: at most {MAX_MESH_TRIANGLES} are supported",
+                            self.triangles
+                        ),
+                    ));
+                }
+            }
+            Shape::Mesh {
+                mesh: Arc::new(copy),
+            }
+        };
+        Ok(Some(Object {
+            shape,
             material,
             outside: None,
             flip_normal: false,

@@ -177,7 +177,12 @@ pub(super) fn mesh(t: &Table, tf: &Transform, reading: &mut Reading) -> Result<S
             });
         return Ok(Shape::Instance {
             mesh: local.clone(),
-            place: Arc::new(Placement { tf: *tf, lo, hi }),
+            place: Arc::new(Placement {
+                tf: *tf,
+                node: None,
+                lo,
+                hi,
+            }),
         });
     }
     // Some faces are lost in this placement: a copy of its own.
@@ -223,22 +228,22 @@ pub(super) fn mesh(t: &Table, tf: &Transform, reading: &mut Reading) -> Result<S
 /// The same mesh in world coordinates: what an instance that no other
 /// object shares becomes, computed exactly as the instance's triangles are.
 fn placed_copy(mesh: &Mesh, place: &Placement) -> Mesh {
-    let tf = &place.tf;
     Mesh {
         file: mesh.file.clone(),
-        positions: mesh.positions.iter().map(|&p| tf.point(p)).collect(),
-        normals: mesh
-            .normals
-            .as_ref()
-            .map(|ns| ns.iter().map(|&n| tf.normal(n)).collect()),
+        positions: mesh.positions.iter().map(|&p| place.point(p)).collect(),
+        normals: mesh.normals.as_ref().map(|ns| {
+            (0..ns.len() as u32)
+                .map(|i| place.normal(mesh, i))
+                .collect()
+        }),
         triangles: mesh.triangles.clone(),
-        uvs: None,
+        uvs: mesh.uvs.clone(),
     }
 }
 
 /// Turns each instance whose mesh no other object uses into a plain mesh
 /// (one copy, in world coordinates: the BVH over it is the flat one).
-pub(super) fn unshare(objects: &mut [Object]) {
+pub(crate) fn unshare(objects: &mut [Object]) {
     let mut uses: HashMap<*const Mesh, usize> = HashMap::new();
     for o in objects.iter() {
         if let Shape::Instance { mesh, .. } = &o.shape {
@@ -284,13 +289,19 @@ pub(super) fn placed_gltf(
         // The file's own materials are not used: drop the ones it added.
         reading.materials.truncate(before);
     }
+    let mut counted = std::collections::HashSet::new();
     for o in &mut objects {
         if let Some(m) = material {
             o.material = m;
         }
         o.outside = outside;
-        if let Shape::Mesh { mesh } = &o.shape {
-            reading.triangles += mesh.triangles.len();
+        match &o.shape {
+            Shape::Mesh { mesh } => reading.triangles += mesh.triangles.len(),
+            // A primitive that several nodes draw is stored once.
+            Shape::Instance { mesh, .. } if counted.insert(Arc::as_ptr(mesh)) => {
+                reading.triangles += mesh.triangles.len()
+            }
+            _ => {}
         }
     }
     if reading.triangles > MAX_MESH_TRIANGLES {
