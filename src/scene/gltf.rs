@@ -543,7 +543,8 @@ pub(crate) fn place_gltf_reading(
         reported: HashSet::new(),
         shared: HashMap::new(),
     };
-    let objects = b.objects(&nodes, materials, &mut notes)?;
+    let mut objects = b.objects(&nodes, materials, &mut notes)?;
+    super::load::unshare(&mut objects);
     warnings.extend(notes.finish());
     Ok(objects)
 }

@@ -143,7 +143,7 @@ impl Builder<'_> {
             return Err(a.error(
                 &at,
                 format!(
-                    "the file's meshes hold at least {total} triangles (each node drawing a mesh counts): at most {MAX_MESH_TRIANGLES} are supported"
+                    "the file's meshes hold at least {total} triangles: at most {MAX_MESH_TRIANGLES} are supported"
                 ),
             ));
         }
@@ -236,7 +236,7 @@ impl Builder<'_> {
             return Err(a.error(
                 &at,
                 format!(
-                    "the file's meshes hold {} triangles (each node drawing a mesh counts): at most {MAX_MESH_TRIANGLES} are supported",
+                    "the file's meshes hold {} triangles: at most {MAX_MESH_TRIANGLES} are supported",
                     self.triangles
                 ),
             ));
