@@ -62,3 +62,34 @@ for b in $backends; do
   echo "| many: $px_many px covered, $(per "$t_many" "$t_many_table" "$px_many") s per 10^5 px over the table's time | $b | | | | | |"
   python3 -c "print(f'| ratios many/one | $b | | render {$t_many / $t_one:.2f}x, per covered px {(($t_many - $t_many_table) / $px_many) / (($t_one - $t_one_table) / $px_one):.2f}x | | memory {$rss_many / $rss_one:.2f}x | |')"
 done
+
+# What sharing itself costs: COPIES glasses (default 40) as instances of one
+# OBJ file against the same glasses each on its own copy of the file, which
+# trace the same rays (the CPU's images are the same to the bit).
+copies="${COPIES:-40}"
+"$vitrum" gen wineglass --triangles "$triangles" -o "$work/g.obj" >/dev/null
+"$vitrum" gen glasses --count "$copies" --triangles "$triangles" -o "$work/c.toml" >/dev/null
+awk '{ if ($0 ~ /^generate = /) next; if ($0 ~ /^triangles = /) { print "file = \"g.obj\""; next } print }' "$work/c.toml" > "$work/shared.toml"
+awk '{ if ($0 ~ /^generate = /) next; if ($0 ~ /^triangles = /) { printf "file = \"g%d.obj\"\n", n++; next } print }' "$work/c.toml" > "$work/copies.toml"
+for k in $(seq 0 $((copies - 1))); do cp "$work/g.obj" "$work/g$k.obj"; done
+echo
+echo "| $copies glasses | backend | set-up s | render s | rays | peak RSS MiB | GPU mesh bytes |"
+echo "|---|---|---:|---:|---:|---:|---:|"
+for b in $backends; do
+  accel=auto
+  case "$b" in *:*) accel="${b#*:}" ;; esac
+  for s in shared copies; do
+    /usr/bin/time -v -o "$work/time" "$vitrum" render "$work/$s.toml" --width "$w" --height "$h" \
+      --backend "${b%%:*}" --accel "$accel" -q -o "$work/$s.png" >"$work/out" 2>"$work/err" || {
+      echo "| $s | $b | failed: $(tail -1 "$work/err") | | | | |"; continue; }
+    line="$(cat "$work/out")"
+    setup="$(sed -n 's/.*set-up \([0-9.]*\) s.*/\1/p' <<<"$line")"
+    render="$(sed -n 's/.*render \([0-9.]*\) s.*/\1/p' <<<"$line")"
+    rays="$(sed -n 's/.* \([0-9]*\) rays (.*/\1/p' <<<"$line")"
+    eval "c_$s=$render"
+    rss="$(awk -F': ' '/Maximum resident/ {printf "%.0f", $2/1024}' "$work/time")"
+    bytes="$(sed -n 's/.*BVH and mesh buffers \([0-9]*\) bytes.*/\1/p' "$work/err")"
+    echo "| $s | $b | $setup | $render | $rays | $rss | ${bytes:--} |"
+  done
+  python3 -c "print(f'| shared/copies | $b | | {$c_shared / $c_copies:.2f}x | | | |')"
+done
