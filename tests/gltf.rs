@@ -1181,7 +1181,9 @@ fn five_cubes_doc(shared: bool) -> (Bin, Value) {
         .iter()
         .map(|&p| to_gltf(p.normalize()))
         .collect();
-    let mut meshes = vec![json!({"primitives": [{"attributes": {"POSITION": floor_pos}, "indices": floor_ind, "material": 0}]})];
+    let mut meshes = vec![
+        json!({"primitives": [{"attributes": {"POSITION": floor_pos}, "indices": floor_ind, "material": 0}]}),
+    ];
     for _ in 0..if shared { 1 } else { 5 } {
         let pos = bin.positions(&cp);
         let nor = bin.floats(&cn, "VEC3", false, true);
@@ -1249,7 +1251,10 @@ fn nodes_drawing_one_mesh_are_instances_that_render_as_copies_to_the_bit() {
     assert!(a.rgb8 == b.rgb8, "instances and copies render differently");
     let mut bare = shared.clone();
     bare.objects.truncate(1);
-    assert!(cpu_image(&bare).rgb8 != a.rgb8, "the cubes are in the picture");
+    assert!(
+        cpu_image(&bare).rgb8 != a.rgb8,
+        "the cubes are in the picture"
+    );
 }
 
 #[cfg_attr(

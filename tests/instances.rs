@@ -164,8 +164,14 @@ fn instances_equal_separately_loaded_copies_on_the_cpu_to_the_bit() {
         let a = cpu_render(&shared);
         let b = cpu_render(&copies);
         assert_eq!(a.rays, b.rays, "{shadows}: ray counts");
-        assert!(a.image.rgb8 == b.image.rgb8, "{shadows}: 8-bit pixels differ");
-        let (ha, hb) = (&a.pixels.as_ref().unwrap().hdr, &b.pixels.as_ref().unwrap().hdr);
+        assert!(
+            a.image.rgb8 == b.image.rgb8,
+            "{shadows}: 8-bit pixels differ"
+        );
+        let (ha, hb) = (
+            &a.pixels.as_ref().unwrap().hdr,
+            &b.pixels.as_ref().unwrap().hdr,
+        );
         let differ = ha
             .iter()
             .zip(hb)
@@ -291,7 +297,16 @@ fn gen_glasses_writes_a_scene_of_glasses_on_one_mesh() {
     let dir = TempDir::new("instances-gen");
     let out = vitrum(
         &dir,
-        &["gen", "glasses", "--count", "1000", "--triangles", "2000", "-o", "g.toml"],
+        &[
+            "gen",
+            "glasses",
+            "--count",
+            "1000",
+            "--triangles",
+            "2000",
+            "-o",
+            "g.toml",
+        ],
     );
     let said = succeeds(&out);
     assert!(said.contains("1000 wine glasses"), "{said}");
@@ -307,7 +322,11 @@ fn gen_glasses_writes_a_scene_of_glasses_on_one_mesh() {
     for bad in ["0", "100001"] {
         let out = vitrum(&dir, &["gen", "glasses", "--count", bad, "-o", "bad.toml"]);
         assert!(!out.status.success());
-        assert!(text(&out.stderr).contains("--count"), "{}", text(&out.stderr));
+        assert!(
+            text(&out.stderr).contains("--count"),
+            "{}",
+            text(&out.stderr)
+        );
         assert!(!dir.path().join("bad.toml").exists());
     }
     let out = vitrum(&dir, &["gen", "wineglass", "--count", "3"]);

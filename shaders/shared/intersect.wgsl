@@ -565,11 +565,21 @@ fn walk_placed(mode: u32, f: ptr<function, Found>, c: ptr<function, Crossings>, 
     return walk_triangle(mode, f, c, k, i, v0, v1, v2, o, d, sh, t_max, after_t, after_i);
 }
 
+// An interior node's children in the order a walk takes them, (near, far):
+// the child on the ray's side of the node's split axis first (direction
+// signs `neg`).
+fn children(node: u32, info: u32, offset: u32, neg: vec3<bool>) -> vec2<u32> {
+    let far_first = select(neg.x, select(neg.y, neg.z, (info >> 30u) == 2u), (info >> 30u) != 0u);
+    return select(vec2<u32>(node + 1u, offset), vec2<u32>(offset, node + 1u), far_first);
+}
+
 // Instance i: its mesh's tree from `root`, walked by the ray mapped into the
 // mesh's frame (the same line, the same t). The f32 mapping rounds by a few
 // ulp of the coordinates involved, so every box is grown by well over that
 // (4e-6 of them): the boxes then cull nothing the exact mapping keeps, and
-// the triangles themselves are tested placed, in the eye's frame.
+// the triangles themselves are tested placed, in the eye's frame. (WGSL
+// has no recursion, so this loop is bvh_walk's own, nested in it through
+// walk_prim, with the mesh's tree and the mapped ray.)
 fn walk_instance(mode: u32, f: ptr<function, Found>, c: ptr<function, Crossings>, i: u32, root: u32, o: vec3<f32>, d: vec3<f32>, sh: Sheared, t_max: f32, after_t: f32, after_i: u32) -> bool {
     let lo = unplaced(i, o - objects[i].origin.xyz);
     let ld = unplaced(i, d);
@@ -587,10 +597,10 @@ fn walk_instance(mode: u32, f: ptr<function, Found>, c: ptr<function, Crossings>
             let offset = nodes[node].offset;
             let count = info & NODE_COUNT_MASK;
             if count == 0u {
-                let far_first = select(neg.x, select(neg.y, neg.z, (info >> 30u) == 2u), (info >> 30u) != 0u);
-                stack[sp] = select(offset, node + 1u, far_first);
+                let next = children(node, info, offset, neg);
+                stack[sp] = next.y;
                 sp += 1u;
-                node = select(node + 1u, offset, far_first);
+                node = next.x;
                 continue;
             }
             for (var k = offset; k < offset + count; k++) {
@@ -644,10 +654,10 @@ fn bvh_walk(mode: u32, f: ptr<function, Found>, c: ptr<function, Crossings>, o: 
                 let offset = nodes[node].offset;
                 let count = info & NODE_COUNT_MASK;
                 if count == 0u {
-                    let far_first = select(neg.x, select(neg.y, neg.z, (info >> 30u) == 2u), (info >> 30u) != 0u);
-                    stack[sp] = select(offset, node + 1u, far_first);
+                    let next = children(node, info, offset, neg);
+                    stack[sp] = next.y;
                     sp += 1u;
-                    node = select(node + 1u, offset, far_first);
+                    node = next.x;
                     continue;
                 }
                 for (var k = offset; k < offset + count; k++) {

@@ -99,7 +99,10 @@ pub fn run(args: &GenArgs) -> Result<(), Error> {
         }
         Target::Glasses => {
             if args.width.is_some() {
-                return Err(not_for("--width", "gen glasses (it is for gen environment)"));
+                return Err(not_for(
+                    "--width",
+                    "gen glasses (it is for gen environment)",
+                ));
             }
             glasses(
                 args.count.unwrap_or(DEFAULT_GLASSES),
@@ -134,7 +137,11 @@ fn glasses(count: usize, triangles: usize, args: &GenArgs) -> Result<(), Error> 
             format!("{model} takes {min}..={MAX_TRIANGLES} triangles, got {triangles}"),
         ));
     }
-    check_output(&output, &["toml"], "unsupported scene extension (use .toml)")?;
+    check_output(
+        &output,
+        &["toml"],
+        "unsupported scene extension (use .toml)",
+    )?;
     let text = glasses_scene(count, triangles);
     vitrum::io::write_atomically(&output, |tmp| {
         std::fs::write(tmp, text.as_bytes()).map_err(|e| e.to_string())

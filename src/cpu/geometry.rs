@@ -458,14 +458,14 @@ impl Prepared {
             // nearest one walks an instance itself, see Geometry::nearest).
             Prim::Instance(inst) => {
                 let mut limit = t_max;
-                inst.walk(ray, &mut limit, &mut |_, p, _| {
-                    match triangle_near(p, ray, sh, t_max, slack) {
-                        Some((t, b, tol)) => {
-                            let n = self.flip * (p[1] - p[0]).cross(p[2] - p[0]).normalize();
-                            f(t, tol, n, b)
-                        }
-                        None => true,
+                inst.walk(ray, &mut limit, &mut |_, p, _| match triangle_near(
+                    p, ray, sh, t_max, slack,
+                ) {
+                    Some((t, b, tol)) => {
+                        let n = self.flip * (p[1] - p[0]).cross(p[2] - p[0]).normalize();
+                        f(t, tol, n, b)
                     }
+                    None => true,
                 });
             }
             Prim::Quadric(q) => {

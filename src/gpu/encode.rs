@@ -269,66 +269,50 @@ pub fn encode_with(
         matches!(&o.shape, Shape::Mesh { mesh } | Shape::Instance { mesh, .. } if mesh.uvs.is_some())
     });
     let mut base = vec![0u32; scene.objects.len()];
-    // A shared mesh's vertices once, in its own frame, by the mesh.
+    // A mesh's vertices (each moved by `shift`) with its uv in their w, and
+    // its normals beside them where any mesh needs them.
+    let mut push = |mesh: &Mesh, shift: DVec3| {
+        let first = vertices.len() as u32;
+        let uv = |k: usize| {
+            mesh.uvs
+                .as_ref()
+                .map_or([0.0; 2], |uvs| uvs[k].as_vec2().to_array())
+        };
+        vertices.extend(
+            mesh.positions
+                .iter()
+                .enumerate()
+                .map(|(k, &p)| v4(p - shift, uv(k)[0])),
+        );
+        if any_smooth || any_uvs {
+            match &mesh.normals {
+                Some(ns) => normals.extend(ns.iter().enumerate().map(|(k, &n)| v4(n, uv(k)[1]))),
+                None => normals.extend((0..mesh.positions.len()).map(|k| [0.0, 0.0, 0.0, uv(k)[1]])),
+            }
+        }
+        first
+    };
+    // A shared mesh's vertices once, in its own frame, by the mesh; a plain
+    // mesh's placed, relative to the eye.
     let mut shared: HashMap<usize, u32> = HashMap::new();
     // The shared meshes in the order of their first instance.
     let mut shared_meshes: Vec<&Arc<Mesh>> = Vec::new();
     for (i, o) in scene.objects.iter().enumerate() {
-        if let Shape::Instance { mesh, .. } = &o.shape {
-            let key = Arc::as_ptr(mesh) as usize;
-            if let Some(&b) = shared.get(&key) {
-                base[i] = b;
-                continue;
-            }
-            base[i] = vertices.len() as u32;
-            shared.insert(key, base[i]);
-            shared_meshes.push(mesh);
-            let uv = |k: usize| {
-                mesh.uvs
-                    .as_ref()
-                    .map_or([0.0; 2], |uvs| uvs[k].as_vec2().to_array())
-            };
-            vertices.extend(
-                mesh.positions
-                    .iter()
-                    .enumerate()
-                    .map(|(k, &p)| v4(p, uv(k)[0])),
-            );
-            if any_smooth || any_uvs {
-                match &mesh.normals {
-                    Some(ns) => {
-                        normals.extend(ns.iter().enumerate().map(|(k, &n)| v4(n, uv(k)[1])))
-                    }
+        match &o.shape {
+            Shape::Instance { mesh, .. } => {
+                let key = Arc::as_ptr(mesh) as usize;
+                base[i] = match shared.get(&key) {
+                    Some(&b) => b,
                     None => {
-                        normals.extend((0..mesh.positions.len()).map(|k| [0.0, 0.0, 0.0, uv(k)[1]]))
+                        shared_meshes.push(mesh);
+                        let b = push(mesh, DVec3::ZERO);
+                        shared.insert(key, b);
+                        b
                     }
-                }
+                };
             }
-            continue;
-        }
-        if let Shape::Mesh { mesh } = &o.shape {
-            base[i] = vertices.len() as u32;
-            let uv = |k: usize| {
-                mesh.uvs
-                    .as_ref()
-                    .map_or([0.0; 2], |uvs| uvs[k].as_vec2().to_array())
-            };
-            vertices.extend(
-                mesh.positions
-                    .iter()
-                    .enumerate()
-                    .map(|(k, &p)| v4(p - eye, uv(k)[0])),
-            );
-            if any_smooth || any_uvs {
-                match &mesh.normals {
-                    Some(ns) => {
-                        normals.extend(ns.iter().enumerate().map(|(k, &n)| v4(n, uv(k)[1])))
-                    }
-                    None => {
-                        normals.extend((0..mesh.positions.len()).map(|k| [0.0, 0.0, 0.0, uv(k)[1]]))
-                    }
-                }
-            }
+            Shape::Mesh { mesh } => base[i] = push(mesh, eye),
+            _ => {}
         }
     }
 
@@ -445,7 +429,11 @@ pub fn encode_with(
                     leaf,
                 ));
             }
-            bottom_prims.extend(b.order.iter().map(|&k| shared_prim(m, m.triangles[k as usize])));
+            bottom_prims.extend(
+                b.order
+                    .iter()
+                    .map(|&k| shared_prim(m, m.triangles[k as usize])),
+            );
         }
         for p in &tree.prims {
             prims.push(match &scene.objects[p.object as usize].shape {

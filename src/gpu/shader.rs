@@ -115,12 +115,12 @@ impl Variant {
         };
         Self {
             kinds: Kind::ALL.map(|k| scene.objects.iter().any(|o| o.shape.kind() == k)),
-            smooth: has(|s| {
-                matches!(s, Shape::Mesh { mesh } | Shape::Instance { mesh, .. } if mesh.normals.is_some())
-            }),
-            mesh_uvs: has(|s| {
-                matches!(s, Shape::Mesh { mesh } | Shape::Instance { mesh, .. } if mesh.uvs.is_some())
-            }),
+            smooth: has(
+                |s| matches!(s, Shape::Mesh { mesh } | Shape::Instance { mesh, .. } if mesh.normals.is_some()),
+            ),
+            mesh_uvs: has(
+                |s| matches!(s, Shape::Mesh { mesh } | Shape::Instance { mesh, .. } if mesh.uvs.is_some()),
+            ),
             instances: scene.has_instances(),
             bvh: crate::accel::Accel::Auto.use_bvh(scene, crate::accel::GPU_LIST_MAX),
             ray_query: false,

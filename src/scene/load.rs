@@ -19,8 +19,8 @@ use crate::shape::Reader;
 use glam::DMat3;
 
 mod mesh;
-use mesh::{Sources, mesh, placed_gltf};
 pub(crate) use mesh::unshare;
+use mesh::{Sources, mesh, placed_gltf};
 
 /// Largest `max_depth` accepted (docs/model.md §7).
 pub const MAX_DEPTH: u32 = 16;

@@ -135,7 +135,10 @@ impl Builder<'_> {
             (None, None) => 0,
         };
         // A primitive drawn again by another node is stored once.
-        let seen = self.shared.keys().any(|k| (k.0, k.1) == (mesh.index(), prim.index()));
+        let seen = self
+            .shared
+            .keys()
+            .any(|k| (k.0, k.1) == (mesh.index(), prim.index()));
         let total = self
             .triangles
             .saturating_add(if seen { 0 } else { corners / 3 });
@@ -258,23 +261,7 @@ impl Builder<'_> {
             ));
         }
         let before = indices.len() / 3;
-        let triangles: Vec<[u32; 3]> = indices
-            .chunks_exact(3)
-            // A transform with a negative determinant mirrors the mesh: the
-            // winding turns round to keep outward normals outward.
-            .map(|t| {
-                if mirrored {
-                    [t[0], t[2], t[1]]
-                } else {
-                    [t[0], t[1], t[2]]
-                }
-            })
-            .filter(|&[i, j, k]| {
-                let [p, q, r] = [i, j, k].map(|v| positions[v as usize]);
-                let n = (q - p).cross(r - p).length();
-                i != j && j != k && i != k && n.is_finite() && n > 0.0
-            })
-            .collect();
+        let triangles = kept_triangles(&indices, mirrored, &positions);
         let glass = out[material].ior.is_some();
         let first = self.reported.insert((mesh.index(), prim.index()));
         // Openness matters only where rays travel inside: glass.
@@ -341,21 +328,7 @@ impl Builder<'_> {
                 .chunks_exact(3)
                 .map(|c| DVec3::new(c[0], c[1], c[2]))
                 .collect();
-            let triangles = indices
-                .chunks_exact(3)
-                .map(|t| {
-                    if mirrored {
-                        [t[0], t[2], t[1]]
-                    } else {
-                        [t[0], t[1], t[2]]
-                    }
-                })
-                .filter(|&[i, j, k]| {
-                    let [p, q, r] = [i, j, k].map(|v| positions[v as usize]);
-                    let n = (q - p).cross(r - p).length();
-                    i != j && j != k && i != k && n.is_finite() && n > 0.0
-                })
-                .collect();
+            let triangles = kept_triangles(&indices, mirrored, &positions);
             Arc::new(Mesh {
                 file: a.file.clone(),
                 normals: file_normals.as_ref().map(|n| {
@@ -415,6 +388,28 @@ impl Builder<'_> {
             flip_normal: false,
         }))
     }
+}
+
+/// The triangles of `indices` over `positions`, zero-area ones (a repeated
+/// index, a cross product of length 0 or not finite) dropped. A transform
+/// with a negative determinant (`mirrored`) mirrors the mesh: the winding
+/// turns round to keep outward normals outward.
+fn kept_triangles(indices: &[u32], mirrored: bool, positions: &[DVec3]) -> Vec<[u32; 3]> {
+    indices
+        .chunks_exact(3)
+        .map(|t| {
+            if mirrored {
+                [t[0], t[2], t[1]]
+            } else {
+                [t[0], t[1], t[2]]
+            }
+        })
+        .filter(|&[i, j, k]| {
+            let [p, q, r] = [i, j, k].map(|v| positions[v as usize]);
+            let n = (q - p).cross(r - p).length();
+            i != j && j != k && i != k && n.is_finite() && n > 0.0
+        })
+        .collect()
 }
 
 /// The box around every vertex of the objects' meshes.

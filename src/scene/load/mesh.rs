@@ -94,7 +94,10 @@ pub(super) fn mesh(t: &Table, tf: &Transform, reading: &mut Reading) -> Result<S
             let data = if reading.sources.contains_key(&key) {
                 None
             } else {
-                Some((path.clone(), read_mesh(&path).map_err(|e| f.error(e.to_string()))?))
+                Some((
+                    path.clone(),
+                    read_mesh(&path).map_err(|e| f.error(e.to_string()))?,
+                ))
             };
             (f, key, data)
         }
