@@ -287,7 +287,9 @@ pub fn encode_with(
         if any_smooth || any_uvs {
             match &mesh.normals {
                 Some(ns) => normals.extend(ns.iter().enumerate().map(|(k, &n)| v4(n, uv(k)[1]))),
-                None => normals.extend((0..mesh.positions.len()).map(|k| [0.0, 0.0, 0.0, uv(k)[1]])),
+                None => {
+                    normals.extend((0..mesh.positions.len()).map(|k| [0.0, 0.0, 0.0, uv(k)[1]]))
+                }
             }
         }
         first
