@@ -2,7 +2,7 @@
 //! per object. On the CPU an instance is traced exactly as a separately
 //! loaded copy (same HDR pixels, same rays); on the GPU, through the
 //! compute walk and ray queries, an instanced scene keeps to the CPU's
-//! bounds; the scene limits count the triangles stored; and `vitrum gen
+//! bounds and follows an animation's frames; the scene limits count the triangles stored; and `vitrum gen
 //! glasses` writes a scene of many glasses on one mesh.
 
 mod support;
@@ -332,4 +332,56 @@ fn gen_glasses_writes_a_scene_of_glasses_on_one_mesh() {
     let out = vitrum(&dir, &["gen", "wineglass", "--count", "3"]);
     assert!(!out.status.success());
     assert!(text(&out.stderr).contains("--count"));
+}
+
+#[cfg_attr(
+    vitrum_no_gpu,
+    ignore = "no Vulkan driver: install mesa-vulkan-drivers"
+)]
+#[test]
+fn an_animation_frame_moves_the_instances_with_the_eye() {
+    let name = "an_animation_frame_moves_the_instances_with_the_eye";
+    if !gpu_available(name) {
+        return;
+    }
+    use vitrum::accel::Accel;
+    use vitrum::gpu::{GpuOptions, GpuRenderer};
+    let dir = TempDir::new("instances-frame");
+    let (first, _) = shared_and_copies(&dir, "solid");
+    // Another frame: the camera moved, so every eye-relative placement did.
+    let mut second = first.clone();
+    let c = &first.camera;
+    second.camera = vitrum::scene::Camera::look_at(
+        c.eye + DVec3::new(0.8, -0.5, 0.4),
+        c.look_at,
+        c.up_hint,
+        c.fov,
+    )
+    .expect("a camera");
+    let mut accels = vec![Accel::Bvh];
+    if support::gpu::ray_queries_required(name) {
+        accels.push(Accel::RayQuery);
+    }
+    for accel in accels {
+        let options = GpuOptions {
+            accel,
+            ..Default::default()
+        };
+        let mut animated = GpuRenderer::new(&first, &options).unwrap();
+        let before = animated.render(None).unwrap();
+        animated.set_frame(&second).unwrap();
+        let after = animated.render(None).unwrap();
+        let fresh = GpuRenderer::new(&second, &options)
+            .unwrap()
+            .render(None)
+            .unwrap();
+        assert!(
+            after.image.rgb8 == fresh.image.rgb8,
+            "{accel:?}: the frame equals a fresh render"
+        );
+        assert!(
+            after.image.rgb8 != before.image.rgb8,
+            "{accel:?}: the frame shows the new view"
+        );
+    }
 }
