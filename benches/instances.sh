@@ -10,7 +10,8 @@
 # usage: benches/instances.sh [COUNT [TRIANGLES]]   (default 1000 100000)
 # env:   VITRUM (default target/release/vitrum)  BACKENDS (default "cpu gpu";
 #        BACKEND:ACCEL picks the structure, e.g. "gpu:rayquery")
-#        SIZE (default 800x500)
+#        SIZE (default 800x500)  COPIES (default 40; 0 skips the table of
+#        instances against copies)
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 vitrum="${VITRUM:-$root/target/release/vitrum}"
@@ -65,8 +66,10 @@ done
 
 # What sharing itself costs: COPIES glasses (default 40) as instances of one
 # OBJ file against the same glasses each on its own copy of the file, which
-# trace the same rays (the CPU's images are the same to the bit).
+# trace the same rays (the CPU's images are the same to the bit). COPIES=0
+# skips this table.
 copies="${COPIES:-40}"
+[ "$copies" -gt 0 ] || exit 0
 "$vitrum" gen wineglass --triangles "$triangles" -o "$work/g.obj" >/dev/null
 "$vitrum" gen glasses --count "$copies" --triangles "$triangles" -o "$work/c.toml" >/dev/null
 awk '{ if ($0 ~ /^generate = /) next; if ($0 ~ /^triangles = /) { print "file = \"g.obj\""; next } print }' "$work/c.toml" > "$work/shared.toml"
