@@ -8,7 +8,7 @@ use glam::DVec3;
 
 pub use build::{Bvh, MAX_DEPTH, MAX_LEAF, Node, build};
 
-use crate::scene::{Scene, Shape};
+use crate::scene::{Mesh, Scene, Shape};
 
 /// How the tracers find what a ray meets.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
@@ -85,15 +85,29 @@ pub struct SceneBvh {
 /// a disk's culling box (padded for rounding: docs/model.md §3).
 fn prim_box(scene: &Scene, p: Prim) -> (DVec3, DVec3) {
     match &scene.objects[p.object as usize].shape {
-        Shape::Mesh { mesh } => {
-            let v = mesh.vertices(p.index as usize);
-            (v[0].min(v[1]).min(v[2]), v[0].max(v[1]).max(v[2]))
-        }
+        Shape::Mesh { mesh } => triangle_box(mesh, p.index as usize),
         s @ (Shape::Triangle { .. } | Shape::Instance { .. }) => s.bounds(),
         s => s
             .culling_box()
             .expect("only bounded objects are primitives"),
     }
+}
+
+/// Triangle `k` of `mesh`'s box.
+fn triangle_box(mesh: &Mesh, k: usize) -> (DVec3, DVec3) {
+    let v = mesh.vertices(k);
+    (v[0].min(v[1]).min(v[2]), v[0].max(v[1]).max(v[2]))
+}
+
+/// The tree over a shared mesh's triangles in the mesh's own frame (each
+/// backend's bottom level under its instances: docs/gpu.md, "Instances").
+pub fn mesh_bvh(mesh: &Mesh) -> Bvh {
+    use rayon::prelude::*;
+    let boxes: Vec<(DVec3, DVec3)> = (0..mesh.triangles.len())
+        .into_par_iter()
+        .map(|k| triangle_box(mesh, k))
+        .collect();
+    build(&boxes, &|_, _| {})
 }
 
 impl SceneBvh {

@@ -4,9 +4,8 @@
 //! The walk over the BVH and the lists that every search goes through is in
 //! `walk.rs`.
 
-use std::sync::Arc;
-
 use std::collections::HashMap;
+use std::sync::Arc;
 
 use glam::{DMat3, DVec2, DVec3};
 
@@ -139,8 +138,6 @@ struct Instance {
     /// tests only.
     to_local: DMat3,
     origin: DVec3,
-    /// The largest coordinate of the mesh's own box.
-    reach: f64,
     /// The placed vertices' box.
     bounds: (DVec3, DVec3),
 }
@@ -151,22 +148,17 @@ struct Bottom {
     tree: Tree,
     /// The triangles in the tree's leaf order.
     order: Vec<u32>,
+    /// The mesh's [`Mesh::reach`].
+    reach: f64,
 }
 
 impl Bottom {
     fn new(mesh: &Mesh) -> Self {
-        use rayon::prelude::*;
-        let boxes: Vec<(DVec3, DVec3)> = (0..mesh.triangles.len())
-            .into_par_iter()
-            .map(|k| {
-                let v = mesh.vertices(k);
-                (v[0].min(v[1]).min(v[2]), v[0].max(v[1]).max(v[2]))
-            })
-            .collect();
-        let bvh = crate::accel::build(&boxes, &|_, _| {});
+        let bvh = crate::accel::mesh_bvh(mesh);
         Self {
             tree: Tree::new(&bvh.nodes),
             order: bvh.order,
+            reach: mesh.reach(),
         }
     }
 }
@@ -204,7 +196,7 @@ impl Instance {
         // mapping rounds by a few ulps of the coordinates involved; boxes
         // grown by a billionth of them cull nothing the exact mapping would
         // keep (the triangles themselves are tested in world space).
-        let pad = 1e-9 * (local.origin.abs().max_element() + self.reach);
+        let pad = 1e-9 * (local.origin.abs().max_element() + self.bottom.reach);
         let inv = local.dir.recip();
         walk_tree::<true>(
             &self.bottom.tree,
@@ -335,17 +327,12 @@ fn prepare(scene: &Scene, bottoms: &Bottoms, object: u32, index: u32) -> Prepare
             ref place,
         } => {
             let (m, origin) = place.affine();
-            let reach = mesh
-                .positions
-                .iter()
-                .fold(0.0f64, |r, p| r.max(p.abs().max_element()));
             Prim::Instance(Box::new(Instance {
                 mesh: mesh.clone(),
                 place: place.clone(),
                 bottom: bottoms[&(Arc::as_ptr(mesh) as usize)].clone(),
                 to_local: m.inverse(),
                 origin,
-                reach,
                 bounds: (place.lo, place.hi),
             }))
         }
@@ -757,33 +744,12 @@ impl Geometry {
                 return true;
             }
             let rank = (!o.opaque, o.object);
-            if let Prim::Instance(inst) = &o.prim {
-                // Each triangle as a mesh's own primitive would be offered.
-                inst.walk(ray, t_max, &mut |sub, p, t_max| {
-                    if let Some((t, b, tol)) = triangle_near(p, ray, &sh, *t_max, true) {
-                        let n = o.flip * (p[1] - p[0]).cross(p[2] - p[0]).normalize();
-                        let c = Candidate {
-                            k: i,
-                            sub,
-                            t,
-                            tol,
-                            n,
-                            b,
-                            rank,
-                        };
-                        if best.as_ref().is_none_or(|b| c.beats(b)) {
-                            *t_max = t + tol;
-                            best = Some(c);
-                        }
-                    }
-                    true
-                });
-                return true;
-            }
-            o.crossings(ray, &sh, *t_max, true, &mut |t, tol, n, b| {
+            // A crossing offered as the nearest; `sub` is an instance's
+            // triangle.
+            let mut offer = |sub, t, tol, n, b, t_max: &mut f64| {
                 let c = Candidate {
                     k: i,
-                    sub: 0,
+                    sub,
                     t,
                     tol,
                     n,
@@ -797,6 +763,20 @@ impl Geometry {
                     *t_max = t + tol;
                     best = Some(c);
                 }
+            };
+            if let Prim::Instance(inst) = &o.prim {
+                // Each triangle as a mesh's own primitive would be offered.
+                inst.walk(ray, t_max, &mut |sub, p, t_max| {
+                    if let Some((t, b, tol)) = triangle_near(p, ray, &sh, *t_max, true) {
+                        let n = o.flip * (p[1] - p[0]).cross(p[2] - p[0]).normalize();
+                        offer(sub, t, tol, n, b, t_max);
+                    }
+                    true
+                });
+                return true;
+            }
+            o.crossings(ray, &sh, *t_max, true, &mut |t, tol, n, b| {
+                offer(0, t, tol, n, b, t_max);
                 false
             });
             true

@@ -142,23 +142,20 @@ fn object(shape: &Shape, eye: DVec3) -> GpuObject {
             ];
         }
         // An instance (intersect.wgsl, "Instances"): M's columns in the
-        // frame, the eye-relative translation in `origin` with the mesh's
-        // reach in its w, M^-1's columns in `axis_u`, `axis_v`, `normal`;
-        // `uv_c.w` = 1 marks it (`uv_ab.w` is set with the primitives).
+        // frame, the eye-relative translation in `origin`, M^-1's columns
+        // in `axis_u`, `axis_v`, `normal`; `uv_c.w` = 1 marks it. The
+        // mesh's reach (`origin.w`) and `uv_ab.w` are set once per mesh
+        // with the primitives.
         Shape::Instance {
             ref mesh,
             ref place,
         } => {
             let (m, t) = place.affine();
             let inv = m.inverse();
-            let reach = mesh
-                .positions
-                .iter()
-                .fold(0.0f64, |r, p| r.max(p.abs().max_element()));
             g.frame_x = v4(m.x_axis, 0.0);
             g.frame_y = v4(m.y_axis, 0.0);
             g.frame_z = v4(m.z_axis, 0.0);
-            g.origin = v4(t - eye, reach as f32);
+            g.origin = v4(t - eye, 0.0);
             g.axis_u = v4(inv.x_axis, 0.0);
             g.axis_v = v4(inv.y_axis, 0.0);
             let smooth = if mesh.normals.is_some() { 1.0 } else { 0.0 };
@@ -297,6 +294,8 @@ pub fn encode_with(
     // A shared mesh's vertices once, in its own frame, by the mesh; a plain
     // mesh's placed, relative to the eye.
     let mut shared: HashMap<usize, u32> = HashMap::new();
+    // Each shared mesh's reach, by the mesh.
+    let mut reach: HashMap<usize, f32> = HashMap::new();
     // The shared meshes in the order of their first instance.
     let mut shared_meshes: Vec<&Arc<Mesh>> = Vec::new();
     for (i, o) in scene.objects.iter().enumerate() {
@@ -307,6 +306,7 @@ pub fn encode_with(
                     Some(&b) => b,
                     None => {
                         shared_meshes.push(mesh);
+                        reach.insert(key, mesh.reach() as f32);
                         let b = push(mesh, DVec3::ZERO);
                         shared.insert(key, b);
                         b
@@ -408,13 +408,7 @@ pub fn encode_with(
         let node_base = nodes.len() as u32;
         let prim_base = tree.prims.len() as u32;
         for m in &shared_meshes {
-            let boxes: Vec<(DVec3, DVec3)> = (0..m.triangles.len())
-                .map(|k| {
-                    let v = m.vertices(k);
-                    (v[0].min(v[1]).min(v[2]), v[0].max(v[1]).max(v[2]))
-                })
-                .collect();
-            let b = crate::accel::build(&boxes, &|_, _| {});
+            let b = crate::accel::mesh_bvh(m);
             root.insert(Arc::as_ptr(m) as usize, node_base + bottoms.len() as u32);
             let (n0, p0) = (bottoms.len() as u32, bottom_prims.len() as u32);
             for n in &b.nodes {
@@ -595,11 +589,13 @@ pub fn encode_with(
         ..Default::default()
     };
     for (g, &i) in objects.iter_mut().zip(&order) {
-        // Where an instance's mesh's triangles start (ray queries).
-        if let Shape::Instance { mesh, .. } = &scene.objects[i].shape
-            && let Some(&first) = first_prim.get(&(Arc::as_ptr(mesh) as usize))
-        {
-            g.uv_ab[3] = f32::from_bits(first);
+        if let Shape::Instance { mesh, .. } = &scene.objects[i].shape {
+            let key = Arc::as_ptr(mesh) as usize;
+            g.origin[3] = reach[&key];
+            // Where its mesh's triangles start (ray queries).
+            if let Some(&first) = first_prim.get(&key) {
+                g.uv_ab[3] = f32::from_bits(first);
+            }
         }
         let m: &GpuMaterial = &materials[scene.objects[i].material];
         g.texture = m.texture;

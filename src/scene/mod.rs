@@ -578,6 +578,14 @@ impl Mesh {
     pub fn vertices(&self, k: usize) -> [DVec3; 3] {
         self.triangles[k].map(|i| self.positions[i as usize])
     }
+
+    /// The largest coordinate magnitude of its vertices: the scale of the
+    /// rounding when a ray is mapped into its frame.
+    pub fn reach(&self) -> f64 {
+        self.positions
+            .iter()
+            .fold(0.0f64, |r, p| r.max(p.abs().max_element()))
+    }
 }
 
 pub use crate::shape::Kind;
