@@ -33,6 +33,22 @@ pub(super) struct Builder<'a> {
 }
 
 impl Builder<'_> {
+    /// Counts `n` more stored triangles, refusing at `at` a file whose
+    /// meshes then hold more than [`MAX_MESH_TRIANGLES`].
+    fn count_triangles(&mut self, n: usize, at: &str) -> Result<(), SceneError> {
+        self.triangles += n;
+        if self.triangles > MAX_MESH_TRIANGLES {
+            return Err(self.a.error(
+                at,
+                format!(
+                    "the file's meshes hold {} triangles: at most {MAX_MESH_TRIANGLES} are supported",
+                    self.triangles
+                ),
+            ));
+        }
+        Ok(())
+    }
+
     pub fn objects(
         &mut self,
         nodes: &[(usize, DMat4)],
@@ -232,18 +248,7 @@ impl Builder<'_> {
                 ),
             ));
         }
-        if !seen {
-            self.triangles += indices.len() / 3;
-        }
-        if self.triangles > MAX_MESH_TRIANGLES {
-            return Err(a.error(
-                &at,
-                format!(
-                    "the file's meshes hold {} triangles: at most {MAX_MESH_TRIANGLES} are supported",
-                    self.triangles
-                ),
-            ));
-        }
+        self.count_triangles(if seen { 0 } else { indices.len() / 3 }, &at)?;
 
         let m3 = DMat3::from_mat4(world);
         let mirrored = m3.determinant() * self.tf.scale.element_product() < 0.0;
@@ -366,16 +371,7 @@ impl Builder<'_> {
         } else {
             if seen {
                 // A copy of its own counts again.
-                self.triangles += copy.triangles.len();
-                if self.triangles > MAX_MESH_TRIANGLES {
-                    return Err(a.error(
-                        &at,
-                        format!(
-                            "the file's meshes hold {} triangles: at most {MAX_MESH_TRIANGLES} are supported",
-                            self.triangles
-                        ),
-                    ));
-                }
+                self.count_triangles(copy.triangles.len(), &at)?;
             }
             Shape::Mesh {
                 mesh: Arc::new(copy),

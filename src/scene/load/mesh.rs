@@ -125,13 +125,7 @@ pub(super) fn mesh(t: &Table, tf: &Transform, reading: &mut Reading) -> Result<S
     };
     if let Some((path, data)) = data {
         let triangles = data.triangles.len();
-        reading.triangles += triangles;
-        if reading.triangles > MAX_MESH_TRIANGLES {
-            return Err(file_node.error(format!(
-                "the scene's meshes hold {} triangles: at most {MAX_MESH_TRIANGLES} are supported",
-                reading.triangles
-            )));
-        }
+        reading.count_triangles(triangles, &file_node)?;
         if triangles > 0
             && let Some(w) = data.report.warning(&path)
         {
@@ -155,7 +149,7 @@ pub(super) fn mesh(t: &Table, tf: &Transform, reading: &mut Reading) -> Result<S
         reading.sources.insert(key.clone(), source);
     }
     let source = &reading.sources[&key];
-    let local = &source.mesh;
+    let (local, file_normals) = (source.mesh.clone(), source.file_normals);
     let path = &local.file;
     let positions: Vec<DVec3> = local.positions.iter().map(|&p| tf.point(p)).collect();
     if let Some(bad) = positions.iter().position(|p| !p.is_finite()) {
@@ -179,7 +173,7 @@ pub(super) fn mesh(t: &Table, tf: &Transform, reading: &mut Reading) -> Result<S
                 (lo.min(p), hi.max(p))
             });
         return Ok(Shape::Instance {
-            mesh: local.clone(),
+            mesh: local,
             place: Arc::new(Placement {
                 tf: *tf,
                 node: None,
@@ -200,14 +194,8 @@ pub(super) fn mesh(t: &Table, tf: &Transform, reading: &mut Reading) -> Result<S
     if let Some(w) = report.warning(path) {
         reading.warnings.push(w);
     }
-    reading.triangles += triangles.len();
-    if reading.triangles > MAX_MESH_TRIANGLES {
-        return Err(file_node.error(format!(
-            "the scene's meshes hold {} triangles: at most {MAX_MESH_TRIANGLES} are supported",
-            reading.triangles
-        )));
-    }
-    let normals = match (&local.normals, source.file_normals) {
+    reading.count_triangles(triangles.len(), &file_node)?;
+    let normals = match (&local.normals, file_normals) {
         (Some(ns), true) => Some(ns.iter().map(|&n| tf.normal(n)).collect()),
         (Some(_), false) => Some(
             angle_weighted_normals(&local.positions, &triangles)
@@ -264,6 +252,22 @@ pub(crate) fn unshare(objects: &mut [Object]) {
     }
 }
 
+impl Reading<'_> {
+    /// Counts `n` more stored mesh triangles (0: checks the count so far),
+    /// refusing at `node` a scene whose meshes then hold more than
+    /// [`MAX_MESH_TRIANGLES`].
+    fn count_triangles(&mut self, n: usize, node: &Node) -> Result<(), SceneError> {
+        self.triangles += n;
+        if self.triangles > MAX_MESH_TRIANGLES {
+            return Err(node.error(format!(
+                "the scene's meshes hold {} triangles: at most {MAX_MESH_TRIANGLES} are supported",
+                self.triangles
+            )));
+        }
+        Ok(())
+    }
+}
+
 /// A glTF file placed as an object (`type = "gltf"`, docs/model.md §10):
 /// its meshes with their node transforms, then the object's own `scale`,
 /// `rotate` and `translate`; its materials, unless `material` names one
@@ -307,12 +311,7 @@ pub(super) fn placed_gltf(
             _ => {}
         }
     }
-    if reading.triangles > MAX_MESH_TRIANGLES {
-        return Err(f.error(format!(
-            "the scene's meshes hold {} triangles: at most {MAX_MESH_TRIANGLES} are supported",
-            reading.triangles
-        )));
-    }
+    reading.count_triangles(0, &f)?;
     t.finish()?;
     Ok(objects)
 }
